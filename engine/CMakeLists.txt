@@ -1,0 +1,22 @@
+# rvs_engine: the simulator. Each subsystem folder adds its sources with target_sources().
+# It talks to the onboard stack only through src/interface/.
+# Debian's BulletConfig.cmake has relative include paths; pkg-config gets them right.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
+find_package(assimp REQUIRED)
+find_package(fcl REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+add_library(rvs_engine STATIC)
+target_include_directories(rvs_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(rvs_engine PUBLIC rvs_onboard PkgConfig::BULLET assimp::assimp fcl
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(rvs_engine PUBLIC RVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+rvs_target_defaults(rvs_engine)
+
+# Subsystems (guards are temporary while they are being written in parallel).
+foreach(sub assets collision world)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()

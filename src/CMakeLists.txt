@@ -1,0 +1,10 @@
+# rvs_onboard: the stack that would fly on the drone. Eigen only (OpenCV arrives with perception).
+# Never includes engine/; sees the world only through src/interface/.
+add_library(rvs_onboard
+  manifold/so3.cpp
+  manifold/s2.cpp
+  control/box_qp.cpp
+)
+target_include_directories(rvs_onboard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rvs_onboard PUBLIC Eigen3::Eigen)
+rvs_target_defaults(rvs_onboard)
