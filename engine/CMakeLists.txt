@@ -7,7 +7,9 @@ find_package(assimp REQUIRED)
 find_package(fcl REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
-add_library(rvs_engine STATIC)
+add_library(rvs_engine STATIC
+  core/random.cpp
+)
 target_include_directories(rvs_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(rvs_engine PUBLIC rvs_onboard PkgConfig::BULLET assimp::assimp fcl
   nlohmann_json::nlohmann_json)

@@ -3,8 +3,10 @@
 add_library(rvs_onboard
   manifold/so3.cpp
   manifold/s2.cpp
-  control/box_qp.cpp
 )
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/control/box_qp.cpp)  # TEMPORARY guard
+  target_sources(rvs_onboard PRIVATE control/box_qp.cpp)
+endif()
 target_include_directories(rvs_onboard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rvs_onboard PUBLIC Eigen3::Eigen)
 rvs_target_defaults(rvs_onboard)

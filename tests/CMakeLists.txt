@@ -1,12 +1,13 @@
 # Unit tests mirror src/ and engine/ by folder; scenario tests carry the `scenario` label.
 add_library(rvs_test_support STATIC support/allocation_counter.cpp)
-target_include_directories(rvs_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(rvs_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
+target_link_libraries(rvs_test_support PUBLIC rvs_engine)
 rvs_target_defaults(rvs_test_support)
 
 rvs_add_test(NAME manifold_test
   SOURCES manifold/so3_test.cpp manifold/s2_test.cpp manifold/state_test.cpp
-  LIBS rvs_onboard)
-rvs_add_test(NAME model_test SOURCES model/robocentric_model_test.cpp LIBS rvs_onboard)
+  LIBS rvs_onboard rvs_test_support)
+rvs_add_test(NAME model_test SOURCES model/robocentric_model_test.cpp LIBS rvs_onboard rvs_test_support)
 rvs_add_test(NAME box_qp_test SOURCES control/box_qp_test.cpp LIBS rvs_onboard rvs_test_support)
 
 # Engine tests: one folder per subsystem (guards are temporary while they are written in parallel).

@@ -36,22 +36,7 @@ class Random {
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
 
   /// Standard normal (Marsaglia polar method; deterministic given the seed).
-  double normal() {
-    if (has_spare_normal_) {
-      has_spare_normal_ = false;
-      return spare_normal_;
-    }
-    double u, v, s;
-    do {
-      u = 2.0 * uniform() - 1.0;
-      v = 2.0 * uniform() - 1.0;
-      s = u * u + v * v;
-    } while (s >= 1.0 || s == 0.0);
-    const double k = std::sqrt(-2.0 * std::log(s) / s);
-    spare_normal_ = v * k;
-    has_spare_normal_ = true;
-    return u * k;
-  }
+  double normal();
   double normal(double mean, double sigma) { return mean + sigma * normal(); }
 
   /// An independent generator for a sub-system (IMU, camera, …), derived from this one's stream.

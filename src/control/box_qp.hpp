@@ -9,7 +9,8 @@ namespace rvs {
 
 struct BoxQpSettings {
   int max_iterations = 100;
-  /// Converged when the projected gradient's infinity norm is below this (units of the objective).
+  /// Converged when the projected gradient's infinity norm is below this times the gradient's scale
+  /// max(|h|∞, max|H_ij|·|x|∞) (relative, so that rounding cannot stall it and scaling H, h is moot).
   double tolerance = 1e-10;
 };
 
@@ -44,11 +45,16 @@ class BoxQpSolver {
   int capacity() const { return capacity_; }
 
  private:
+  /// Gathers H_ff (free_index_'s first free_count entries) into factor_ and factors it in place.
+  bool factor_free_block(const Eigen::Ref<const Eigen::MatrixXd>& H, int free_count);
+
   int capacity_;
-  Eigen::MatrixXd factor_;   // Cholesky factor of the free block (capacity × capacity)
-  Eigen::VectorXd gradient_, step_, candidate_, rhs_;
-  Eigen::VectorXi free_index_;
-  Eigen::Matrix<bool, Eigen::Dynamic, 1> is_free_;
+  Eigen::MatrixXd factor_;           // Cholesky factor of the free block, top-left free × free
+  Eigen::VectorXd gradient_;         // Hx + h at the iterate
+  Eigen::VectorXd trial_gradient_;   // Hx + h at the line-search candidate
+  Eigen::VectorXd step_;             // Newton step on the free variables, in free_index_ order
+  Eigen::VectorXd candidate_;        // line-search candidate P(x + α d)
+  Eigen::VectorXi free_index_;       // free variables, ascending
 };
 
 }  // namespace rvs

@@ -2,15 +2,9 @@
 // charts of paper Eq. (15): tangent coordinates are rotation angles in radians, whatever ρ is.
 #pragma once
 
-#include <Eigen/Core>
+#include "manifold/types.hpp"
 
 namespace rvs {
-
-using Vec2 = Eigen::Vector2d;
-using Vec3 = Eigen::Vector3d;
-using Mat2 = Eigen::Matrix2d;
-using Mat3 = Eigen::Matrix3d;
-using Mat32 = Eigen::Matrix<double, 3, 2>;
 
 /// Free functions on a point x of S²(‖x‖) held as a plain 3-vector, so compound states can store
 /// sphere components inline. The radius is always the norm of the point operated on.

@@ -2,12 +2,9 @@
 // MPC need when body rates are near zero. Rotation vectors are in radians.
 #pragma once
 
-#include <Eigen/Core>
+#include "manifold/types.hpp"
 
 namespace rvs::so3 {
-
-using Vec3 = Eigen::Vector3d;
-using Mat3 = Eigen::Matrix3d;
 
 /// Skew-symmetric matrix: hat(a) * b == a.cross(b).
 inline Mat3 hat(const Vec3& a) {

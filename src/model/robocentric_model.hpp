@@ -10,8 +10,6 @@
 
 namespace rvs {
 
-using Vec4 = Eigen::Vector4d;
-
 /// The kinematic input of the models: body rate (rad/s, B) and specific force (m/s², B). The IMU
 /// measures both (after bias removal); the MPC commands ω and a = -a_T e3.
 struct BodyInput {
