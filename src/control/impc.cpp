@@ -1,0 +1,301 @@
+// On-manifold iterative MPC (see impc.hpp). Condensing uses the backward recursions
+//   Λ_N = M_N,  Λ_k = M_k + A_kᵀ Λ_{k+1} A_k,     λ_k = M_k c_k + m_k + A_kᵀ λ_{k+1},
+//   H_ij = B_iᵀ Λ_{i+1} Φ(i+1, j+1) B_j (i ≥ j),   h_j = B_jᵀ λ_{j+1} + R (ū_j - u_h),
+// where c_k is the free response of δx_0 and (M_k, m_k) the Gauss–Newton model of the stage cost.
+// Cost O(N n³ + N² n m²) and no N·n × N·m prediction matrix.
+#include "control/impc.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace rvs {
+
+const char* to_string(ImpcStatus status) {
+  switch (status) {
+    case ImpcStatus::kOk: return "ok";
+    case ImpcStatus::kNotConverged: return "not converged";
+    case ImpcStatus::kQpFailed: return "QP failed";
+    case ImpcStatus::kRejectedNonFinite: return "rejected: non-finite state";
+  }
+  return "?";
+}
+
+ImpcSettings ImpcSettings::paper_hover() {
+  ImpcSettings s;
+  s.dt = 0.02;
+  s.horizon = 12;
+  s.max_iterations = 1;
+  s.Q = {Vec3(125, 40, 45), Vec3(80, 30, 10), Vec2(10, 10), Vec2(180, 10)};
+  s.P_N = s.Q;
+  s.R = Vec4(1, 2, 1, 0.2);
+  s.u_min = Vec4(-3.5, -3.5, -1.75, 5.0);
+  s.u_max = Vec4(3.5, 3.5, 1.75, 12.0);
+  s.reference = Reference::kHoverPoint;
+  return s;
+}
+
+ImpcSettings ImpcSettings::paper_avoid() {
+  ImpcSettings s;
+  s.dt = 0.02;
+  s.horizon = 4;
+  s.max_iterations = 3;
+  s.Q = {Vec3(80, 30, 30), Vec3(30, 5, 5), Vec2(10, 10), Vec2(40, 15)};
+  s.P_N = s.Q;
+  s.R = Vec4(0.6, 0.6, 0.4, 0.1);
+  s.u_min = Vec4(-7, -7, -5, 2.0);
+  s.u_max = Vec4(7, 7, 5, 16.0);
+  s.safe_distance = 2.0;
+  s.obstacle_weight = 600.0;
+  s.reference = Reference::kRollout;
+  return s;
+}
+
+std::string ImpcSettings::validate() const {
+  std::ostringstream err;
+  auto weights_ok = [](const TaskWeights& w) {
+    return w.p.allFinite() && w.v.allFinite() && w.g.allFinite() && w.r.allFinite() &&
+           (w.p.array() >= 0).all() && (w.v.array() >= 0).all() && (w.g.array() >= 0).all() &&
+           (w.r.array() >= 0).all();
+  };
+  if (!(dt > 0.0) || !std::isfinite(dt)) err << "dt = " << dt << " s: must be a positive time step (e.g. 0.02)";
+  else if (horizon < 1) err << "horizon N = " << horizon << ": must be at least 1 (paper: 12 hover, 4 avoid)";
+  else if (horizon > 200) err << "horizon N = " << horizon << ": at most 200 steps are supported";
+  else if (max_iterations < 1) err << "iterations N_iter = " << max_iterations << ": must be at least 1";
+  else if (!(tolerance >= 0.0)) err << "tolerance = " << tolerance << ": must be non-negative";
+  else if (!weights_ok(Q)) err << "Q: state weights must be finite and non-negative";
+  else if (!weights_ok(P_N)) err << "P_N: terminal weights must be finite and non-negative";
+  else if (!R.allFinite() || (R.array() <= 0).any())
+    err << "R = (" << R.transpose() << "): input weights must be positive (the QP needs R > 0)";
+  else if (!u_min.allFinite() || !u_max.allFinite() || (u_min.array() > u_max.array()).any())
+    err << "u_min = (" << u_min.transpose() << ") / u_max = (" << u_max.transpose()
+        << "): need finite bounds with u_min <= u_max in every component";
+  else if (u_min[3] < 0.0) err << "u_min thrust = " << u_min[3] << " m/s²: a quadrotor cannot pull (need >= 0)";
+  else if (!(safe_distance > 0.0)) err << "safe_distance d = " << safe_distance << " m: must be positive";
+  else if (!(obstacle_weight >= 0.0)) err << "obstacle_weight Q_obs = " << obstacle_weight << ": must be non-negative";
+  return err.str();
+}
+
+template <class L>
+HoverGoal<L> make_hover_goal(const Vec3& p_h, const Vec3& g0, const Vec3& r0, double gravity, double heading) {
+  HoverGoal<L> goal;
+  goal.x_h.x.setZero();
+  goal.x_h[Part::kP] = p_h;
+  goal.x_h[Part::kG] = Vec3(0.0, 0.0, gravity);
+  if constexpr (L::has(Part::kR)) {
+    const double c_over_g = std::clamp(g0.normalized().dot(r0.normalized()), -1.0, 1.0);  // (3)
+    const double s = std::sqrt(std::max(0.0, 1.0 - c_over_g * c_over_g));
+    // Vertically stacked targets (s → 0): (21) has no heading to hold; keep the observed r0.
+    goal.x_h[Part::kR] = s < 1e-6 ? Vec3(r0.normalized())
+                                  : Vec3(s * std::sin(heading), s * std::cos(heading), c_over_g);
+  }
+  goal.u_h = Vec4(0.0, 0.0, 0.0, gravity);
+  return goal;
+}
+
+template <class L>
+Impc<L>::Impc(const ImpcSettings& settings, const HoverGoal<L>& goal)
+    : settings_(settings), goal_(goal), qp_(kM * std::max(settings.horizon, 1)) {
+  const std::string error = settings_.validate();
+  if (!error.empty()) throw std::invalid_argument("iMPC settings: " + error);
+  const int N = settings_.horizon;
+  q_diag_ = stage_weights(settings_.Q);
+  p_diag_ = stage_weights(settings_.P_N);
+  u_.assign(N, goal_.u_h);
+  x_bar_.resize(N + 1);
+  A_.resize(N);
+  B_.resize(N);
+  Lambda_.resize(N + 1);
+  M_.resize(N + 1);
+  m_.resize(N + 1);
+  c_.resize(N + 1);
+  lambda_.resize(N + 1);
+  BtLambda_.resize(N);
+  H_.setZero(kM * N, kM * N);
+  h_.setZero(kM * N);
+  lower_.setZero(kM * N);
+  upper_.setZero(kM * N);
+  du_.setZero(kM * N);
+}
+
+template <class L>
+typename Impc<L>::Tangent Impc<L>::stage_weights(const TaskWeights& w) const {
+  Tangent d = Tangent::Zero();
+  for (Part p : L::kOrder) {
+    const int t = L::tangent(p);
+    switch (p) {
+      case Part::kP: d.template segment<3>(t) = w.p; break;
+      case Part::kV: d.template segment<3>(t) = w.v; break;
+      case Part::kG: d.template segment<2>(t) = w.g; break;
+      case Part::kR: d.template segment<2>(t) = w.r; break;
+      default: break;  // obstacle parts: no state weight (Sec. III-E)
+    }
+  }
+  return d;
+}
+
+template <class L>
+void Impc<L>::roll_out(const State& x0) {
+  x_bar_[0] = x0;
+  for (int k = 0; k < settings_.horizon; ++k) {
+    x_bar_[k + 1] = Model::step(x_bar_[k], body_input_from_command(u_[k]), settings_.dt);
+  }
+}
+
+template <class L>
+double Impc<L>::nonlinear_cost() const {
+  const int N = settings_.horizon;
+  double cost = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    const Tangent e = x_bar_[k].boxminus(goal_.x_h);
+    cost += e.dot((k == N ? p_diag_ : q_diag_).cwiseProduct(e));
+    if (k < N) {
+      const Vec4 du = u_[k] - goal_.u_h;
+      cost += du.dot(settings_.R.cwiseProduct(du));
+    }
+    if constexpr (L::has(Part::kPObs)) {
+      const double d = settings_.safe_distance;
+      const double violation = std::max(d * d - x_bar_[k][Part::kPObs].squaredNorm(), 0.0);
+      cost += settings_.obstacle_weight * violation * violation;  // (23)
+    }
+  }
+  return cost;
+}
+
+template <class L>
+void Impc<L>::linearise_and_condense(const Tangent& dx0) {
+  const int N = settings_.horizon;
+  for (int k = 0; k < N; ++k) {
+    typename Model::MatIn F_in;
+    Model::step_jacobians(x_bar_[k], body_input_from_command(u_[k]), settings_.dt, &A_[k], &F_in);
+    B_[k] = Model::command_jacobian(F_in);
+  }
+  // Gauss–Newton stage costs on δx_k (Eq. (18)): e ≈ e0 + E δx.
+  for (int k = 1; k <= N; ++k) {
+    const Tangent& w = (k == N) ? p_diag_ : q_diag_;
+    const Tangent e0 = x_bar_[k].boxminus(goal_.x_h);
+    const MatX E = x_bar_[k].boxminus_jacobian(goal_.x_h);
+    M_[k].noalias() = E.transpose() * w.asDiagonal() * E;
+    m_[k].noalias() = E.transpose() * w.cwiseProduct(e0);
+    if constexpr (L::has(Part::kPObs)) {
+      // (23): r = d² - ‖p_obs‖², active when positive; ∂r/∂δp_obs = -2 p̄_obsᵀ.
+      const int t = L::tangent(Part::kPObs);
+      const Vec3 p_obs = x_bar_[k][Part::kPObs];
+      const double d = settings_.safe_distance;
+      const double violation = d * d - p_obs.squaredNorm();
+      if (violation > 0.0) {
+        const Vec3 j = -2.0 * p_obs;
+        M_[k].template block<3, 3>(t, t).noalias() += settings_.obstacle_weight * j * j.transpose();
+        m_[k].template segment<3>(t) += settings_.obstacle_weight * violation * j;
+      }
+    }
+  }
+  c_[0] = dx0;
+  for (int k = 0; k < N; ++k) c_[k + 1].noalias() = A_[k] * c_[k];
+  Lambda_[N] = M_[N];
+  lambda_[N].noalias() = M_[N] * c_[N];
+  lambda_[N] += m_[N];
+  for (int k = N - 1; k >= 1; --k) {
+    MatX LA;
+    LA.noalias() = Lambda_[k + 1] * A_[k];
+    Lambda_[k] = M_[k];
+    Lambda_[k].noalias() += A_[k].transpose() * LA;
+    lambda_[k] = m_[k];
+    lambda_[k].noalias() += M_[k] * c_[k];
+    lambda_[k].noalias() += A_[k].transpose() * lambda_[k + 1];
+  }
+  for (int j = 0; j < N; ++j) {
+    BtLambda_[j].noalias() = B_[j].transpose() * Lambda_[j + 1];
+    h_.template segment<kM>(kM * j).noalias() = B_[j].transpose() * lambda_[j + 1];
+    h_.template segment<kM>(kM * j) += settings_.R.cwiseProduct(u_[j] - goal_.u_h);
+  }
+  for (int j = 0; j < N; ++j) {
+    MatU G = B_[j];  // Φ(i+1, j+1) B_j, starting at i = j
+    for (int i = j; i < N; ++i) {
+      H_.template block<kM, kM>(kM * i, kM * j).noalias() = BtLambda_[i] * G;
+      if (i + 1 < N) G = (A_[i + 1] * G).eval();
+    }
+    H_.template block<kM, kM>(kM * j, kM * j).diagonal() += settings_.R;
+  }
+}
+
+template <class L>
+ImpcResult Impc<L>::solve(const State& x_init) {
+  ImpcResult result;
+  const int N = settings_.horizon;
+  auto clamp = [&](const Vec4& u) { return Vec4(u.cwiseMax(settings_.u_min).cwiseMin(settings_.u_max)); };
+  if (!x_init.all_finite()) {
+    result.status = ImpcStatus::kRejectedNonFinite;
+    result.command = clamp(goal_.u_h);
+    return result;
+  }
+
+  // Warm start: the previous plan shifted by one step (the last input repeated).
+  if (has_warm_start_) {
+    for (int k = 0; k + 1 < N; ++k) u_[k] = u_[k + 1];
+  } else {
+    for (auto& u : u_) u = goal_.u_h;
+  }
+  for (auto& u : u_) u = clamp(u);
+
+  Tangent dx0 = Tangent::Zero();
+  if (settings_.reference == ImpcSettings::Reference::kHoverPoint) {
+    // Sec. III-D: linearise around (x_h, u_h); the warm start only seeds the QP.
+    for (int k = 0; k < N; ++k) du_.template segment<kM>(kM * k) = u_[k] - goal_.u_h;
+    for (auto& u : u_) u = goal_.u_h;
+    for (auto& x : x_bar_) x = goal_.x_h;
+    dx0 = x_init.boxminus(goal_.x_h);
+  } else {
+    du_.setZero();
+    roll_out(x_init);
+  }
+
+  result.status = ImpcStatus::kNotConverged;
+  for (int it = 0; it < settings_.max_iterations; ++it) {
+    linearise_and_condense(dx0);
+    for (int k = 0; k < N; ++k) {
+      lower_.template segment<kM>(kM * k) = settings_.u_min - u_[k];
+      upper_.template segment<kM>(kM * k) = settings_.u_max - u_[k];
+    }
+    const BoxQpResult qp = qp_.solve(H_, h_, lower_, upper_, du_, settings_.qp);
+    result.qp_iterations += qp.iterations;
+    result.iterations = it + 1;
+    if (qp.status != BoxQpStatus::kConverged && qp.status != BoxQpStatus::kMaxIterations) {
+      result.status = ImpcStatus::kQpFailed;
+      break;
+    }
+    result.active_bounds = qp.active_bounds;
+    double step = 0.0;
+    for (int k = 0; k < N; ++k) {
+      const Vec4 duk = du_.template segment<kM>(kM * k);
+      u_[k] = clamp(u_[k] + duk);
+      step = std::max(step, duk.norm());
+    }
+    result.last_step_norm = step;
+    roll_out(x_init);
+    dx0.setZero();
+    du_.setZero();
+    if (step < settings_.tolerance) {
+      result.status = ImpcStatus::kOk;
+      break;
+    }
+  }
+  if (result.status == ImpcStatus::kQpFailed) roll_out(x_init);
+  if (settings_.max_iterations == 1 && result.status == ImpcStatus::kNotConverged) {
+    result.status = ImpcStatus::kOk;  // N_iter = 1 is a real-time iteration by design, not a failure
+  }
+  has_warm_start_ = true;
+  result.command = u_[0];
+  result.cost = nonlinear_cost();
+  return result;
+}
+
+template class Impc<HoverOneTargetLayout>;
+template class Impc<HoverTwoTargetsLayout>;
+template class Impc<AvoidLayout>;
+template HoverGoal<HoverOneTargetLayout> make_hover_goal(const Vec3&, const Vec3&, const Vec3&, double, double);
+template HoverGoal<HoverTwoTargetsLayout> make_hover_goal(const Vec3&, const Vec3&, const Vec3&, double, double);
+template HoverGoal<AvoidLayout> make_hover_goal(const Vec3&, const Vec3&, const Vec3&, double, double);
+
+}  // namespace rvs

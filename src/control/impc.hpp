@@ -1,0 +1,140 @@
+// On-manifold iterative MPC (paper Sec. III-C–E, Eqs. (13)–(24)). Each solve linearises the
+// robocentric model and the cost around a reference trajectory, condenses the box-constrained QP
+// (20) in δu, solves it with BoxQpSolver, rolls the new inputs out through the nonlinear model and
+// repeats until ‖δu‖ < tol or N_iter. Warm-started from the previous solution shifted by one step.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "control/box_qp.hpp"
+#include "manifold/state.hpp"
+#include "model/robocentric_model.hpp"
+
+namespace rvs {
+
+/// Diagonal state weights by part, in tangent coordinates (m, m/s, rad). Obstacle parts carry no
+/// weight (Sec. III-E): only the obstacle cost (23) looks at them.
+struct TaskWeights {
+  Vec3 p = Vec3::Zero();
+  Vec3 v = Vec3::Zero();
+  Vec2 g = Vec2::Zero();
+  Vec2 r = Vec2::Zero();
+};
+
+struct ImpcSettings {
+  double dt = 0.02;          ///< s, sampling interval of the model (50 Hz)
+  int horizon = 12;          ///< N
+  int max_iterations = 1;    ///< N_iter
+  double tolerance = 1e-3;   ///< stop when max_k ‖δu_k‖ is below this
+  TaskWeights Q;             ///< stage weights
+  TaskWeights P_N;           ///< terminal weights (the paper uses P_N = Q)
+  Vec4 R = Vec4::Ones();     ///< input weights (ω_x, ω_y, ω_z, a_T)
+  Vec4 u_min = Vec4::Zero(); ///< (rad/s, rad/s, rad/s, m/s²)
+  Vec4 u_max = Vec4::Zero();
+  double safe_distance = 2.0;     ///< d (m), Eq. (23)
+  double obstacle_weight = 600.0; ///< Q_obs, Eq. (23)
+  /// The first linearisation: around the hover point (x_h, u_h), as the paper does for hover
+  /// (Sec. III-D), or around the roll-out of the warm start from the current state.
+  enum class Reference { kHoverPoint, kRollout } reference = Reference::kRollout;
+  BoxQpSettings qp;
+
+  /// Sec. IV-E: N = 12, N_iter = 1, linearised around the hover point.
+  static ImpcSettings paper_hover();
+  /// Sec. IV-F: N = 4, N_iter = 3, d = 2 m, Q_obs = 600.
+  static ImpcSettings paper_avoid();
+
+  /// Empty when usable; otherwise a message naming the parameter and what would be right.
+  std::string validate() const;
+};
+
+/// The hover goal (x_h, u_h) of Theorem 1.
+template <class L>
+struct HoverGoal {
+  ManifoldState<L> x_h;
+  Vec4 u_h = Vec4(0.0, 0.0, 0.0, 9.81);
+};
+
+/// x_h = (p_h, 0, g e3, r_h) with r_h from Eq. (21): c = g0ᵀ r0, heading angle θ (0 in the paper).
+/// Targets stacked vertically (|c| → g) leave the heading free; r_h then keeps r0's value.
+template <class L>
+HoverGoal<L> make_hover_goal(const Vec3& p_h, const Vec3& g0, const Vec3& r0, double gravity = 9.81,
+                             double heading = 0.0);
+
+enum class ImpcStatus {
+  kOk,
+  kNotConverged,        ///< N_iter reached with ‖δu‖ above tolerance (the command is still usable)
+  kQpFailed,            ///< the QP failed; the command is the warm start's first input, clamped
+  kRejectedNonFinite,   ///< x_init was not finite; the command is the hover input u_h
+};
+const char* to_string(ImpcStatus status);
+
+struct ImpcResult {
+  ImpcStatus status = ImpcStatus::kOk;
+  Vec4 command = Vec4::Zero();  ///< u_0 = (ω, a_T), inside [u_min, u_max]
+  int iterations = 0;
+  int qp_iterations = 0;
+  int active_bounds = 0;        ///< bounds active in the last QP
+  double cost = 0.0;            ///< nonlinear cost (13) of the final roll-out
+  double last_step_norm = 0.0;  ///< max_k ‖δu_k‖ of the last iteration
+};
+
+template <class L>
+class Impc {
+ public:
+  using Model = RobocentricModel<L>;
+  using State = ManifoldState<L>;
+  static constexpr int kN = L::kTangentDim;
+  static constexpr int kM = 4;
+
+  /// Throws std::invalid_argument naming the parameter when the settings are impossible.
+  Impc(const ImpcSettings& settings, const HoverGoal<L>& goal);
+
+  void set_goal(const HoverGoal<L>& goal) { goal_ = goal; }
+  const HoverGoal<L>& goal() const { return goal_; }
+  const ImpcSettings& settings() const { return settings_; }
+
+  /// One solve from x_init (the filter's estimate). Never allocates.
+  ImpcResult solve(const State& x_init);
+
+  /// Forget the warm start (e.g. after the filter re-initialised).
+  void reset() { has_warm_start_ = false; }
+
+  /// The planned inputs and the predicted states of the last solve (k = 0..N-1 and 0..N).
+  const std::vector<Vec4>& planned_inputs() const { return u_; }
+  const std::vector<State>& predicted_states() const { return x_bar_; }
+
+ private:
+  using MatX = typename Model::MatX;
+  using MatU = typename Model::MatU;
+  using Tangent = typename State::Tangent;
+
+  void roll_out(const State& x0);
+  double nonlinear_cost() const;
+  void linearise_and_condense(const Tangent& dx0);
+  Tangent stage_weights(const TaskWeights& w) const;
+
+  ImpcSettings settings_;
+  HoverGoal<L> goal_;
+  Tangent q_diag_, p_diag_;
+  BoxQpSolver qp_;
+  bool has_warm_start_ = false;
+
+  // Trajectory (x̄_k, ū_k) and per-stage linearisation, sized once.
+  std::vector<Vec4> u_;
+  std::vector<State> x_bar_;
+  std::vector<MatX> A_, Lambda_;
+  std::vector<MatU> B_;
+  std::vector<MatX> M_;              // cost Hessian of state k (k = 1..N)
+  std::vector<Tangent> m_, c_, lambda_;
+  std::vector<Eigen::Matrix<double, kM, kN>> BtLambda_;
+  Eigen::MatrixXd H_;
+  Eigen::VectorXd h_, lower_, upper_, du_;
+};
+
+extern template class Impc<HoverOneTargetLayout>;
+extern template class Impc<HoverTwoTargetsLayout>;
+extern template class Impc<AvoidLayout>;
+
+}  // namespace rvs

@@ -1,0 +1,146 @@
+// Iterated on-manifold EKF for the robocentric states (paper Sec. III-A, Eqs. (6), (7)), in the
+// IKFoM error-state form: the mean lives on the manifold, the covariance on its tangent space.
+// The filter state is the task state plus IMU biases (b_g, b_a). IMU samples drive the prediction;
+// target, direction and obstacle measurements, stamped with their capture time, drive iterated
+// updates — a measurement older than the newest IMU sample is applied at its own time and the
+// stored IMU samples are replayed on top (camera latency).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "interface/flight_computer.hpp"
+#include "manifold/state.hpp"
+#include "model/robocentric_model.hpp"
+
+namespace rvs {
+
+/// IMU noise in Kalibr units (continuous-time densities).
+struct ImuNoise {
+  double gyro_noise_density = 2e-3;        ///< rad/s/√Hz
+  double accel_noise_density = 2e-2;       ///< m/s²/√Hz
+  double gyro_random_walk = 4e-5;          ///< rad/s²/√Hz
+  double accel_random_walk = 6e-4;         ///< m/s³/√Hz
+};
+
+struct EkfSettings {
+  ImuNoise imu;
+  double target_sigma = 0.02;      ///< m, per axis, target position p_m (7)
+  double direction_sigma = 0.02;   ///< rad, per tangent axis, direction r_m (7)
+  double obstacle_sigma = 0.05;    ///< m, per axis, obstacle position
+  int max_iterations = 3;          ///< iterated update: at most this many relinearisations
+  double iteration_tolerance = 1e-6;  ///< stop iterating when ‖δ‖ is below this
+  double gravity = 9.81;           ///< m/s², radius of the gravity sphere
+
+  // Initial standard deviations (DESIGN §4: p = p_m, r = r_m, v = 0, g = -a_m, biases 0).
+  double initial_velocity_sigma = 1.0;       ///< m/s
+  double initial_gravity_sigma = 0.05;       ///< rad
+  double initial_gyro_bias_sigma = 0.02;     ///< rad/s
+  double initial_accel_bias_sigma = 0.2;     ///< m/s²
+  double initial_obstacle_velocity_sigma = 10.0;  ///< m/s, a new obstacle's speed is unknown
+  /// Initialise only when ‖a_m‖ is within this of g (the drone must be near rest).
+  double rest_accel_tolerance = 1.0;         ///< m/s²
+
+  /// Innovation gate: a measurement whose normalised innovation squared exceeds this is rejected.
+  double innovation_gate = 50.0;
+  /// An obstacle not measured for this long is dropped.
+  double obstacle_timeout = 0.5;  ///< s
+  /// How many IMU samples are kept for replay after a late measurement (0.32 s at 400 Hz).
+  int history_length = 128;
+};
+
+/// Measurements of one camera frame in the body frame, as the filter consumes them.
+struct TaskMeasurement {
+  double t_capture = 0.0;  ///< s
+  bool has_target = false;
+  Vec3 body_p = Vec3::Zero();       ///< target i (m)
+  bool has_direction = false;
+  Vec3 body_r = Vec3::UnitY();      ///< unit direction from target i to target j
+  bool has_obstacle = false;
+  Vec3 body_p_obs = Vec3::Zero();   ///< obstacle centre (m)
+};
+
+enum class EkfStatus {
+  kOk,
+  kNotInitialised,       ///< nothing to do until the first measurement (and IMU near rest)
+  kRejectedNonFinite,    ///< input contained NaN or Inf; the filter is unchanged
+  kRejectedOutOfOrder,   ///< IMU sample older than the filter time
+  kRejectedTooOld,       ///< measurement older than the replay history
+  kRejectedByGate,       ///< innovation test failed (outlier or diverged filter)
+  kNoMeasurement,        ///< the measurement held nothing this filter uses
+};
+const char* to_string(EkfStatus status);
+
+template <class TaskLayout>
+class IteratedEkf {
+ public:
+  using Layout = typename Append<TaskLayout, Part::kBg, Part::kBa>::type;
+  using State = ManifoldState<Layout>;
+  using TaskState = ManifoldState<TaskLayout>;
+  static constexpr int kN = Layout::kTangentDim;
+  using Tangent = typename State::Tangent;
+  using Covariance = Eigen::Matrix<double, kN, kN>;
+  static constexpr bool kHasDirection = TaskLayout::has(Part::kR);
+  static constexpr bool kHasObstacle = TaskLayout::has(Part::kPObs);
+
+  explicit IteratedEkf(const EkfSettings& settings = {});
+
+  /// Feeds one IMU sample (propagates to its time with the previous sample, then holds it).
+  EkfStatus add_imu(const ImuSample& imu);
+  /// Applies one frame of measurements at its capture time (initialises the filter if needed).
+  EkfStatus add_measurement(const TaskMeasurement& z);
+
+  bool initialised() const { return initialised_; }
+  bool obstacle_tracked() const { return obstacle_tracked_; }
+  double time() const { return time_; }
+  const State& state() const { return state_; }
+  const Covariance& covariance() const { return cov_; }
+  /// The estimate without biases: the MPC's x_init.
+  TaskState task_state() const;
+  /// Bias-corrected body rate ω = ω_m - b_g and thrust a_T = ‖a_m - b_a‖ (Sec. III-B).
+  Vec3 corrected_body_rate() const;
+  double corrected_thrust() const;
+  /// Normalised innovation squared of the last update (for consistency checks and telemetry).
+  double last_nis() const { return last_nis_; }
+  int last_iterations() const { return last_iterations_; }
+  const EkfSettings& settings() const { return settings_; }
+
+ private:
+  using Model = RobocentricModel<Layout>;
+  static constexpr int kMaxMeas = 3 + (kHasDirection ? 2 : 0) + (kHasObstacle ? 3 : 0);
+
+  struct Snapshot {
+    double t = 0.0;
+    State state;
+    Covariance cov;
+    ImuSample held;  // the sample in force from t on
+  };
+
+  bool try_initialise(const TaskMeasurement& z);
+  void propagate_to(double t);
+  EkfStatus update(const TaskMeasurement& z);
+  void init_obstacle(const Vec3& body_p_obs);
+  void push_history();
+
+  EkfSettings settings_;
+  bool initialised_ = false;
+  bool has_imu_ = false;
+  bool obstacle_tracked_ = false;
+  double last_obstacle_t_ = 0.0;
+  double time_ = 0.0;
+  State state_;
+  Covariance cov_ = Covariance::Identity();
+  ImuSample held_;
+  double last_nis_ = 0.0;
+  int last_iterations_ = 0;
+
+  std::vector<Snapshot> history_;  // ring buffer, allocated once
+  int history_head_ = 0;           // index of the newest entry
+  int history_size_ = 0;
+};
+
+extern template class IteratedEkf<HoverOneTargetLayout>;
+extern template class IteratedEkf<HoverTwoTargetsLayout>;
+extern template class IteratedEkf<AvoidLayout>;
+
+}  // namespace rvs

@@ -1,0 +1,275 @@
+// The iterated on-manifold EKF on synthetic flights with known noise: convergence, consistency
+// (NEES inside the χ² band over 50 Monte-Carlo runs), a 2 s data loss, late measurements, and
+// rejection of bad input.
+#include "estimation/iterated_ekf.hpp"
+
+#include <gtest/gtest.h>
+
+#include "support/allocation_counter.hpp"
+#include "support/synthetic_flight.hpp"
+
+namespace rvs {
+namespace {
+
+using Filter = IteratedEkf<HoverTwoTargetsLayout>;
+
+EkfSettings settings_for(const testing::SyntheticFlightSpec& spec) {
+  EkfSettings s;
+  s.imu = spec.imu;
+  s.target_sigma = spec.target_sigma;
+  s.direction_sigma = spec.direction_sigma;
+  s.obstacle_sigma = spec.obstacle_sigma;
+  return s;
+}
+
+template <class F>
+typename F::Tangent error_of(const F& filter, const testing::SyntheticSample& smp) {
+  const auto truth = testing::truth_as<typename F::State>(smp.truth);
+  return truth.boxminus(filter.state());
+}
+
+// Runs the filter over the flight, calling `at(k, filter)` after each sample.
+template <class F, class Visit>
+void fly(F& filter, const std::vector<testing::SyntheticSample>& flight, Visit at,
+         double gap_from = 1e9, double gap_to = -1e9) {
+  for (std::size_t k = 0; k < flight.size(); ++k) {
+    const auto& smp = flight[k];
+    filter.add_imu(smp.imu);
+    if (smp.has_measurement && !(smp.t >= gap_from && smp.t < gap_to)) filter.add_measurement(smp.measurement);
+    at(k, filter);
+  }
+}
+
+TEST(IteratedEkf, ConvergesFromWrongVelocityAndZeroBiases) {
+  testing::SyntheticFlightSpec spec;
+  spec.duration = 5.0;
+  spec.initial_velocity = Vec3(0.6, -0.8, 0.0);  // 1 m/s; the filter starts at v = 0
+  spec.gyro_bias = Vec3(0.010, -0.015, 0.008);
+  spec.accel_bias = Vec3(0.12, -0.10, 0.15);
+  const auto flight = testing::synthetic_flight(spec, 100);
+  Filter filter(settings_for(spec));
+  fly(filter, flight, [](std::size_t, const Filter&) {});
+  ASSERT_TRUE(filter.initialised());
+  const auto& last = flight.back();
+  const auto e = error_of(filter, last);
+  EXPECT_LT(e.segment<3>(Filter::Layout::tangent(Part::kV)).norm(), 0.05);
+  EXPECT_LT(e.segment<3>(Filter::Layout::tangent(Part::kP)).norm(), 0.03);
+  const Vec3 eg = e.segment<3>(Filter::Layout::tangent(Part::kBg));
+  const Vec3 ea = e.segment<3>(Filter::Layout::tangent(Part::kBa));
+  // The biases start at zero, i.e. ~1 cm/s² and 0.01 rad/s off; they must end in the truth's
+  // neighbourhood: within a fifth of their initial error and within 3σ of the filter's own belief.
+  EXPECT_LT(eg.norm(), 0.2 * spec.gyro_bias.norm());
+  EXPECT_LT(ea.norm(), 0.2 * spec.accel_bias.norm());
+  const auto& P = filter.covariance();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(eg[i]), 3.0 * std::sqrt(P(Filter::Layout::tangent(Part::kBg) + i, Filter::Layout::tangent(Part::kBg) + i)));
+    EXPECT_LT(std::abs(ea[i]), 3.0 * std::sqrt(P(Filter::Layout::tangent(Part::kBa) + i, Filter::Layout::tangent(Part::kBa) + i)));
+  }
+}
+
+// Wilson–Hilferty approximation of the χ² quantile with k degrees of freedom at standard normal z.
+double chi2_quantile(double k, double z) {
+  const double c = 2.0 / (9.0 * k);
+  return k * std::pow(1.0 - c + z * std::sqrt(c), 3.0);
+}
+
+TEST(IteratedEkf, NeesAveragedOverMonteCarloRunsIsInsideTheChiSquareBand) {
+  constexpr int kRuns = 50;
+  constexpr int n = Filter::kN;
+  testing::SyntheticFlightSpec spec;
+  spec.duration = 8.0;
+  const EkfSettings settings = settings_for(spec);
+  testing::Samples prior(7);
+  double sum = 0.0;
+  int evaluations_per_run = 0;
+  for (int run = 0; run < kRuns; ++run) {
+    // The truth is drawn from the filter's own prior, as consistency requires.
+    spec.initial_velocity = prior.normal_vector<3>(settings.initial_velocity_sigma);
+    spec.gyro_bias = prior.normal_vector<3>(settings.initial_gyro_bias_sigma);
+    spec.accel_bias = prior.normal_vector<3>(settings.initial_accel_bias_sigma);
+    const auto flight = testing::synthetic_flight(spec, 1000 + run);
+    Filter filter(settings);
+    double run_sum = 0.0;
+    int count = 0;
+    fly(filter, flight, [&](std::size_t k, const Filter& f) {
+      if (k % 400 != 0 || flight[k].t < 2.0) return;  // once a second from t = 2 s
+      const auto e = error_of(f, flight[k]);
+      run_sum += e.dot(f.covariance().ldlt().solve(e));
+      ++count;
+    });
+    sum += run_sum / count;
+    evaluations_per_run = count;
+  }
+  const double mean_nees = sum / kRuns;
+  // Each run contributes its time-averaged NEES (mean n). Treating the times of one run as fully
+  // correlated gives the widest honest band: the run average ~ χ²(kRuns·n)/kRuns.
+  const double lo = chi2_quantile(kRuns * n, -1.959964) / kRuns;
+  const double hi = chi2_quantile(kRuns * n, 1.959964) / kRuns;
+  RecordProperty("mean_nees", std::to_string(mean_nees));
+  EXPECT_GT(mean_nees, lo) << "filter is over-cautious: mean NEES " << mean_nees << " (dim " << n << ")";
+  EXPECT_LT(mean_nees, hi) << "filter is over-confident: mean NEES " << mean_nees << " (dim " << n << ")";
+  EXPECT_GE(evaluations_per_run, 6);
+  std::printf("mean NEES %.2f over %d runs (dim %d, band %.2f..%.2f)\n", mean_nees, kRuns, n, lo, hi);
+}
+
+TEST(IteratedEkf, BridgesATwoSecondDataLossAndReconverges) {
+  testing::SyntheticFlightSpec spec;
+  spec.duration = 9.0;
+  spec.excitation = 0.5;
+  spec.gyro_bias = Vec3(0.01, 0.0, -0.01);
+  spec.accel_bias = Vec3(0.1, 0.05, -0.1);
+  const auto flight = testing::synthetic_flight(spec, 200);
+  Filter filter(settings_for(spec));
+  double worst_in_gap = 0.0, trace_before = 0.0, trace_end_gap = 0.0, error_after = 0.0;
+  constexpr int tp = Filter::Layout::tangent(Part::kP);
+  fly(filter, flight, [&](std::size_t k, const Filter& f) {
+    const double t = flight[k].t;
+    ASSERT_TRUE(f.state().all_finite());
+    const double ep = error_of(f, flight[k]).segment<3>(tp).norm();
+    if (std::abs(t - 4.0) < 1e-9) trace_before = f.covariance().block<3, 3>(tp, tp).trace();
+    if (t >= 4.0 && t < 6.0) worst_in_gap = std::max(worst_in_gap, ep);
+    if (std::abs(t - 5.995) < 1e-6) trace_end_gap = f.covariance().block<3, 3>(tp, tp).trace();
+    if (t >= 7.0) error_after = std::max(error_after, ep);
+  }, 4.0, 6.0);
+  EXPECT_GT(trace_end_gap, 10.0 * trace_before) << "the filter must know it is dead-reckoning";
+  EXPECT_LT(worst_in_gap, 0.5) << "2 s of IMU-only prediction drifted too far";
+  EXPECT_LT(error_after, 0.05) << "no re-convergence within 1 s after the gap";
+}
+
+TEST(IteratedEkf, LateMeasurementsGiveTheSameEstimateAsTimelyOnes) {
+  testing::SyntheticFlightSpec spec;
+  spec.duration = 3.0;
+  const auto flight = testing::synthetic_flight(spec, 300);
+  Filter timely(settings_for(spec)), late(settings_for(spec));
+  constexpr std::size_t kLatency = 10;  // 25 ms at 400 Hz
+  std::vector<TaskMeasurement> pending;
+  for (std::size_t k = 0; k < flight.size(); ++k) {
+    timely.add_imu(flight[k].imu);
+    if (flight[k].has_measurement) timely.add_measurement(flight[k].measurement);
+    late.add_imu(flight[k].imu);
+    if (k >= kLatency && flight[k - kLatency].has_measurement) {
+      // Initialisation must happen near the measurement too; from then on every update is late.
+      const EkfStatus s = late.add_measurement(flight[k - kLatency].measurement);
+      ASSERT_TRUE(s == EkfStatus::kOk) << to_string(s);
+    }
+  }
+  // The late filter lags by one 25 ms frame's information at the end; compare before that frame.
+  EXPECT_LT((timely.state().x - late.state().x).norm(), 0.02);
+  const auto e_timely = error_of(timely, flight.back());
+  const auto e_late = error_of(late, flight.back());
+  EXPECT_LT(e_late.norm(), 3.0 * std::max(e_timely.norm(), 0.01));
+}
+
+TEST(IteratedEkf, ReplayOfALateMeasurementEqualsProcessingItInOrder) {
+  // Exactness check of the replay: the same measurement applied late equals applying it in time.
+  testing::SyntheticFlightSpec spec;
+  spec.duration = 1.0;
+  const auto flight = testing::synthetic_flight(spec, 301);
+  Filter a(settings_for(spec)), b(settings_for(spec));
+  const std::size_t late_k = 200;  // a measurement index (multiple of 10)
+  for (std::size_t k = 0; k <= late_k + 7; ++k) {
+    a.add_imu(flight[k].imu);
+    b.add_imu(flight[k].imu);
+    if (flight[k].has_measurement) {
+      a.add_measurement(flight[k].measurement);
+      if (k != late_k) b.add_measurement(flight[k].measurement);
+    }
+  }
+  ASSERT_EQ(b.add_measurement(flight[late_k].measurement), EkfStatus::kOk);
+  EXPECT_LT((a.state().x - b.state().x).norm(), 1e-9);
+  EXPECT_LT((a.covariance() - b.covariance()).norm(), 1e-9);
+}
+
+TEST(IteratedEkf, RejectsNonFiniteInputAndLeavesTheStateUntouched) {
+  testing::SyntheticFlightSpec spec;
+  spec.duration = 1.0;
+  const auto flight = testing::synthetic_flight(spec, 400);
+  Filter filter(settings_for(spec));
+  fly(filter, flight, [](std::size_t, const Filter&) {});
+  const auto before = filter.state();
+  const auto cov_before = filter.covariance();
+  ImuSample bad = flight.back().imu;
+  bad.t += 0.0025;
+  bad.gyro.x() = std::nan("");
+  EXPECT_EQ(filter.add_imu(bad), EkfStatus::kRejectedNonFinite);
+  TaskMeasurement z = flight.back().measurement;
+  z.t_capture = filter.time();
+  z.body_p.y() = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(filter.add_measurement(z), EkfStatus::kRejectedNonFinite);
+  EXPECT_EQ(filter.state().x, before.x);
+  EXPECT_EQ(filter.covariance(), cov_before);
+  ImuSample old = flight.front().imu;
+  EXPECT_EQ(filter.add_imu(old), EkfStatus::kRejectedOutOfOrder);
+}
+
+TEST(IteratedEkf, GateRejectsAnOutlier) {
+  testing::SyntheticFlightSpec spec;
+  spec.duration = 2.0;
+  const auto flight = testing::synthetic_flight(spec, 500);
+  Filter filter(settings_for(spec));
+  fly(filter, flight, [](std::size_t, const Filter&) {});
+  const auto before = filter.state();
+  TaskMeasurement z = flight.back().measurement;
+  z.t_capture = filter.time();
+  z.body_p += Vec3(1.0, 0.0, 0.0);  // a 1 m jump: 50σ
+  EXPECT_EQ(filter.add_measurement(z), EkfStatus::kRejectedByGate);
+  EXPECT_GT(filter.last_nis(), filter.settings().innovation_gate);
+  EXPECT_LT((filter.state().x - before.x).norm(), 1e-12);
+}
+
+TEST(IteratedEkf, TracksAThrownBall) {
+  testing::SyntheticFlightSpec spec;
+  spec.duration = 0.6;
+  spec.excitation = 0.3;
+  spec.throw_ball = true;
+  const auto flight = testing::synthetic_flight(spec, 600);
+  IteratedEkf<AvoidLayout> filter(settings_for(spec));
+  fly(filter, flight, [](std::size_t, const IteratedEkf<AvoidLayout>&) {});
+  ASSERT_TRUE(filter.obstacle_tracked());
+  const auto& truth = flight.back().truth;
+  EXPECT_LT((filter.state()[Part::kPObs] - truth[Part::kPObs]).norm(), 0.1);
+  EXPECT_LT((filter.state()[Part::kVObs] - truth[Part::kVObs]).norm(), 0.5);
+}
+
+TEST(IteratedEkf, InitialisesOnlyNearRestFromTheFirstMeasurement) {
+  Filter filter;
+  ImuSample imu;
+  imu.t = 0.0;
+  imu.accel = Vec3(0, 0, -9.81);
+  TaskMeasurement z;
+  z.has_target = true;
+  z.body_p = Vec3(2.5, 0, 0);
+  z.has_direction = true;
+  z.body_r = Vec3(0, 1, 0);
+  EXPECT_EQ(filter.add_measurement(z), EkfStatus::kNotInitialised) << "no IMU yet";
+  imu.accel = Vec3(0, 0, -14.0);  // accelerating hard
+  filter.add_imu(imu);
+  EXPECT_EQ(filter.add_measurement(z), EkfStatus::kNotInitialised);
+  imu.t = 0.0025;
+  imu.accel = Vec3(0.0, 0.0, -9.81);
+  filter.add_imu(imu);
+  EXPECT_EQ(filter.add_measurement(z), EkfStatus::kOk);
+  EXPECT_TRUE(filter.initialised());
+  EXPECT_LT((filter.state()[Part::kG] - Vec3(0, 0, 9.81)).norm(), 1e-12);
+  EXPECT_EQ(filter.state()[Part::kV], Vec3::Zero());
+}
+
+TEST(IteratedEkf, SteadyStateStepsDoNotAllocate) {
+  testing::SyntheticFlightSpec spec;
+  spec.duration = 1.0;
+  const auto flight = testing::synthetic_flight(spec, 700);
+  Filter filter(settings_for(spec));
+  for (std::size_t k = 0; k < 200; ++k) {
+    filter.add_imu(flight[k].imu);
+    if (flight[k].has_measurement) filter.add_measurement(flight[k].measurement);
+  }
+  testing::AllocationScope scope;
+  for (std::size_t k = 200; k < flight.size(); ++k) {
+    filter.add_imu(flight[k].imu);
+    if (k >= 210 && flight[k - 10].has_measurement) filter.add_measurement(flight[k - 10].measurement);
+  }
+  EXPECT_EQ(scope.allocations(), 0u);
+}
+
+}  // namespace
+}  // namespace rvs
