@@ -7,11 +7,15 @@ find_package(assimp REQUIRED)
 find_package(fcl REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
-add_library(rvs_engine STATIC
-  core/random.cpp
-)
+# Engine foundations with no third-party dependency (the run's random generator); the tests'
+# sample generators use it too.
+add_library(rvs_engine_core STATIC core/random.cpp)
+target_include_directories(rvs_engine_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+rvs_target_defaults(rvs_engine_core)
+
+add_library(rvs_engine STATIC)
 target_include_directories(rvs_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(rvs_engine PUBLIC rvs_onboard PkgConfig::BULLET assimp::assimp fcl
+target_link_libraries(rvs_engine PUBLIC rvs_engine_core rvs_onboard PkgConfig::BULLET assimp::assimp fcl
   nlohmann_json::nlohmann_json)
 target_compile_definitions(rvs_engine PUBLIC RVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rvs_target_defaults(rvs_engine)

@@ -3,6 +3,8 @@
 add_library(rvs_onboard
   manifold/so3.cpp
   manifold/s2.cpp
+  estimation/iterated_ekf.cpp
+  control/impc.cpp
 )
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/control/box_qp.cpp)  # TEMPORARY guard
   target_sources(rvs_onboard PRIVATE control/box_qp.cpp)

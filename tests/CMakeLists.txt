@@ -1,7 +1,7 @@
 # Unit tests mirror src/ and engine/ by folder; scenario tests carry the `scenario` label.
 add_library(rvs_test_support STATIC support/allocation_counter.cpp)
 target_include_directories(rvs_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
-target_link_libraries(rvs_test_support PUBLIC rvs_engine)
+target_link_libraries(rvs_test_support PUBLIC rvs_engine_core rvs_onboard)
 rvs_target_defaults(rvs_test_support)
 
 rvs_add_test(NAME manifold_test
@@ -16,3 +16,5 @@ foreach(sub assets collision world vehicle sensors)
     add_subdirectory(engine/${sub})
   endif()
 endforeach()
+rvs_add_test(NAME estimation_test SOURCES estimation/iterated_ekf_test.cpp LIBS rvs_onboard rvs_test_support)
+rvs_add_test(NAME impc_test SOURCES control/impc_test.cpp LIBS rvs_model_sim rvs_test_support)

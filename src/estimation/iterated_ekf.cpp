@@ -96,11 +96,14 @@ void IteratedEkf<TL>::propagate_to(double t) {
     const BodyInput in{held_.gyro - state_[Part::kBg], held_.accel - state_[Part::kBa]};
     typename Model::MatX F;
     typename Model::MatIn F_in;
-    Model::step_jacobians(state_, in, dt, &F, &F_in);
+    Model::step_second_order_jacobians(state_, in, dt, &F, &F_in);
     // ω = ω_m - b_g and a = a_m - b_a: the biases enter exactly as minus the inputs do (Eq. (6)).
-    F.template block<kN, 3>(0, tg) = -F_in.template leftCols<3>();
-    F.template block<kN, 3>(0, ta) = -F_in.template rightCols<3>();
-    state_ = Model::step(state_, in, dt);
+    // (Only the task rows: the bias rows keep their identity blocks.)
+    constexpr int kTask = TL::kTangentDim;
+    static_assert(Layout::tangent(Part::kBg) == kTask, "biases follow the task parts");
+    F.template block<kTask, 3>(0, tg) = -F_in.template topLeftCorner<kTask, 3>();
+    F.template block<kTask, 3>(0, ta) = -F_in.template topRightCorner<kTask, 3>();
+    state_ = Model::step_second_order(state_, in, dt);
 
     // Discrete white noise on the held sample has variance σ²/dt; the bias walks σ_b² dt.
     Covariance next;

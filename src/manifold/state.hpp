@@ -55,19 +55,20 @@ struct StateLayout {
     for (Part q : kOrder) if (q == p) return true;
     return false;
   }
-  /// Offset of part p in the ambient vector (every part is stored as a 3-vector).
+  /// Offset of part p in the ambient vector (every part is stored as a 3-vector). Only for parts
+  /// the layout has (check has()); others map to 0 so that no offset can ever index out of range.
   static constexpr int ambient(Part p) {
     for (int i = 0; i < kParts; ++i) if (kOrder[i] == p) return 3 * i;
-    return -1;
+    return 0;
   }
-  /// Offset of part p in the tangent space (3 for vectors, 2 for spheres).
+  /// Offset of part p in the tangent space (3 for vectors, 2 for spheres); same rule as ambient().
   static constexpr int tangent(Part p) {
     int offset = 0;
     for (Part q : kOrder) {
       if (q == p) return offset;
       offset += tangent_size(q);
     }
-    return -1;
+    return 0;
   }
 };
 

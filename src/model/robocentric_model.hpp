@@ -46,7 +46,7 @@ struct RobocentricModel {
       switch (p) {
         case Part::kP: out = -w.cross(xp) - v; break;
         case Part::kV: out = -w.cross(xp) + in.specific_force + g; break;
-        case Part::kPObs: out = -w.cross(xp) - (v - s[Part::kVObs]); break;
+        case Part::kPObs: out = -w.cross(xp) - (v - part<Part::kVObs>(s)); break;
         case Part::kVObs: out = -w.cross(xp) + g; break;
         case Part::kG:
         case Part::kR: out = -w.cross(xp); break;
@@ -115,7 +115,7 @@ struct RobocentricModel {
         case Part::kPObs:
           row(Part::kPObs) = rot_part;
           row(Part::kV) = -dt * I;
-          row(Part::kVObs) = dt * I;
+          if constexpr (L::has(Part::kVObs)) row(Part::kVObs) = dt * I;
           F_in->template block<3, 3>(t, 0) = dt * so3::hat(xp);
           break;
         case Part::kVObs:
@@ -134,12 +134,116 @@ struct RobocentricModel {
     }
   }
 
+  /// A second-order step for the filter's 400 Hz propagation. For ω and f held over the step the
+  /// body-frame solution is x₊ = Exp(-Δt ω) y, with y the motion in the frame of t_k, where g is
+  /// fixed and f turns with the body: ∫ Exp(ωτ) f dτ = Δt J_l(Δt ω) f ≈ Δt (f + ½Δt ω × f).
+  /// Euler (8) drops ½Δt²(ω × f + 2 ω × g) per step, which at 400 Hz over seconds exceeds a good
+  /// accelerometer's noise and made the filter overconfident (see tests/estimation). The MPC keeps
+  /// the paper's Euler model at 50 Hz.
+  static State step_second_order(const State& s, const BodyInput& in, double dt) {
+    const Mat3 R = so3::Exp(-dt * in.body_rate);
+    State out;
+    for (Part p : L::kOrder) {
+      const int a = L::ambient(p);
+      if (geometry_of(p) == Geometry::kSphere) {
+        out.x.template segment<3>(a) = R * s.x.template segment<3>(a);
+      } else if (p == Part::kBg || p == Part::kBa) {
+        out.x.template segment<3>(a) = s.x.template segment<3>(a);
+      } else {
+        out.x.template segment<3>(a) = R * pre_rotation(s, in, dt, p);
+      }
+    }
+    return out;
+  }
+
+  /// Jacobians of step_second_order, as step_jacobians does for (8).
+  static void step_second_order_jacobians(const State& s, const BodyInput& in, double dt, MatX* F_x,
+                                          MatIn* F_in) {
+    const Mat3 I = Mat3::Identity();
+    const Mat3 R = so3::Exp(-dt * in.body_rate);
+    const Mat3 Jr = so3::right_jacobian(-dt * in.body_rate);
+    const int tg = L::tangent(Part::kG);
+    const Mat32 dg = s2::boxplus_jacobian(s[Part::kG]);
+    const double h2 = 0.5 * dt * dt;
+    F_x->setZero();
+    F_in->setZero();
+    for (Part p : L::kOrder) {
+      const int t = L::tangent(p);
+      const Vec3 xp = s[p];
+      if (geometry_of(p) == Geometry::kSphere) {
+        const Eigen::Matrix<double, 2, 3> BnR = s2::basis(R * xp).transpose() * R;
+        F_x->template block<2, 2>(t, t) = BnR * s2::basis(xp);
+        F_in->template block<2, 3>(t, 0) = -dt * BnR * Jr;
+        continue;
+      }
+      if (p == Part::kBg || p == Part::kBa) {
+        F_x->template block<3, 3>(t, t) = I;
+        continue;
+      }
+      // x₊ = R y: ∂/∂(state) = R ∂y/∂(state); ∂/∂ω = Δt R [y]× J_r(-Δt ω) + R ∂y/∂ω; ∂/∂f = R ∂y/∂f.
+      const Vec3 y = pre_rotation(s, in, dt, p);
+      const Mat3 W = so3::hat(in.body_rate), Fh = so3::hat(in.specific_force);
+      const double h3 = dt * dt * dt / 6.0;
+      auto col = [&](Part q) { return F_x->template block<3, 3>(t, L::tangent(q)); };
+      F_in->template block<3, 3>(t, 0) = dt * R * so3::hat(y) * Jr;
+      col(p) = R;
+      switch (p) {
+        case Part::kP:
+        case Part::kPObs:
+          // y ∋ -½Δt² f - (Δt³/6) ω × f
+          col(Part::kV) = -dt * R;
+          if (p == Part::kP) F_x->template block<3, 2>(t, tg) = -h2 * R * dg;
+          else if constexpr (L::has(Part::kVObs)) col(Part::kVObs) = dt * R;
+          F_in->template block<3, 3>(t, 0) += h3 * R * Fh;
+          F_in->template block<3, 3>(t, 3) = -R * (h2 * I + h3 * W);
+          break;
+        case Part::kV:
+          // y ∋ Δt f + ½Δt² ω × f
+          F_x->template block<3, 2>(t, tg) = dt * R * dg;
+          F_in->template block<3, 3>(t, 0) -= h2 * R * Fh;
+          F_in->template block<3, 3>(t, 3) = R * (dt * I + h2 * W);
+          break;
+        case Part::kVObs:
+          F_x->template block<3, 2>(t, tg) = dt * R * dg;
+          break;
+        default:
+          break;
+      }
+    }
+  }
+
   /// Jacobian with respect to the MPC input u = (ω, a_T): a = -a_T e3.
   static MatU command_jacobian(const MatIn& F_in) {
     MatU F_u;
     F_u.template leftCols<3>() = F_in.template leftCols<3>();
     F_u.col(3) = -F_in.col(5);
     return F_u;
+  }
+
+ private:
+  // A part other parts' dynamics refer to, or zero where the layout lacks it (those branches are
+  // never taken; this keeps them well-formed for every layout).
+  template <Part Q>
+  static Vec3 part(const State& s) {
+    if constexpr (L::has(Q)) return s[Q];
+    else return Vec3::Zero();
+  }
+
+  // y of step_second_order, the motion over the step in the body frame of t_k: the drone
+  // accelerates with g (fixed there) plus f (turning with the body), the ball with g alone, so a
+  // static target moves by -(drone motion) and the ball relative to the drone by -(f part).
+  static Vec3 pre_rotation(const State& s, const BodyInput& in, double dt, Part p) {
+    const Vec3 f = in.specific_force;
+    const Vec3 wf = in.body_rate.cross(f);
+    const Vec3 g = s[Part::kG];
+    const double h2 = 0.5 * dt * dt, h3 = dt * dt * dt / 6.0;
+    switch (p) {
+      case Part::kP: return s[p] - dt * s[Part::kV] - h2 * (f + g) - h3 * wf;
+      case Part::kV: return s[p] + dt * (f + g) + h2 * wf;
+      case Part::kPObs: return s[p] + dt * (part<Part::kVObs>(s) - s[Part::kV]) - h2 * f - h3 * wf;
+      case Part::kVObs: return s[p] + dt * g;
+      default: return s[p];
+    }
   }
 };
 

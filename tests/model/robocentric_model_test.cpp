@@ -15,8 +15,10 @@ BodyInput random_input(testing::Samples& s) {
   return {s.uniform_vector<3>(-4.0, 4.0), s.uniform_vector<3>(-15.0, 5.0)};
 }
 
+enum class Scheme { kEuler, kSecondOrder };
+
 template <class L>
-void check_jacobians(std::uint64_t seed) {
+void check_jacobians(std::uint64_t seed, Scheme scheme = Scheme::kEuler) {
   using M = RobocentricModel<L>;
   using State = ManifoldState<L>;
   constexpr int n = L::kTangentDim;
@@ -27,20 +29,24 @@ void check_jacobians(std::uint64_t seed) {
     const BodyInput in = random_input(s);
     typename M::MatX F_x;
     typename M::MatIn F_in;
-    M::step_jacobians(x, in, dt, &F_x, &F_in);
-    const State next = M::step(x, in, dt);
+    auto step = [&](const State& s0, const BodyInput& u) {
+      return scheme == Scheme::kEuler ? M::step(s0, u, dt) : M::step_second_order(s0, u, dt);
+    };
+    if (scheme == Scheme::kEuler) M::step_jacobians(x, in, dt, &F_x, &F_in);
+    else M::step_second_order_jacobians(x, in, dt, &F_x, &F_in);
+    const State next = step(x, in);
 
     typename M::MatX Nx;
     for (int j = 0; j < n; ++j) {
       const auto e = (h * M::State::Tangent::Unit(j)).eval();
-      Nx.col(j) = (M::step(x.boxplus(e), in, dt).boxminus(next) - M::step(x.boxplus(-e), in, dt).boxminus(next)) / (2 * h);
+      Nx.col(j) = (step(x.boxplus(e), in).boxminus(next) - step(x.boxplus(-e), in).boxminus(next)) / (2 * h);
     }
     typename M::MatIn Nin;
     for (int j = 0; j < 6; ++j) {
       BodyInput plus = in, minus = in;
       if (j < 3) { plus.body_rate[j] += h; minus.body_rate[j] -= h; }
       else { plus.specific_force[j - 3] += h; minus.specific_force[j - 3] -= h; }
-      Nin.col(j) = (M::step(x, plus, dt).boxminus(next) - M::step(x, minus, dt).boxminus(next)) / (2 * h);
+      Nin.col(j) = (step(x, plus).boxminus(next) - step(x, minus).boxminus(next)) / (2 * h);
     }
     EXPECT_LE((F_x - Nx).norm() / Nx.norm(), 1e-6) << "trial " << trial << "\nanalytic\n" << F_x << "\nnumeric\n" << Nx;
     EXPECT_LE((F_in - Nin).norm() / Nin.norm(), 1e-6) << "trial " << trial << "\nanalytic\n" << F_in << "\nnumeric\n" << Nin;
@@ -55,6 +61,34 @@ TEST(RobocentricModel, JacobiansMatchCentralDifferencesHoverTwoTargets) { check_
 TEST(RobocentricModel, JacobiansMatchCentralDifferencesAvoid) { check_jacobians<AvoidLayout>(32); }
 TEST(RobocentricModel, JacobiansMatchCentralDifferencesFilterState) {
   check_jacobians<Append<AvoidLayout, Part::kBg, Part::kBa>::type>(33);
+}
+
+TEST(RobocentricModel, SecondOrderStepJacobiansMatchCentralDifferences) {
+  check_jacobians<Append<HoverTwoTargetsLayout, Part::kBg, Part::kBa>::type>(35, Scheme::kSecondOrder);
+  check_jacobians<Append<AvoidLayout, Part::kBg, Part::kBa>::type>(36, Scheme::kSecondOrder);
+}
+
+// The filter's step is second-order accurate: against the exact solution for held ω and f (a
+// fine integration), its one-step error shrinks ~1000× for 10× smaller steps (local error
+// O(Δt³)); Euler's only ~100× (O(Δt²)).
+TEST(RobocentricModel, SecondOrderStepIsSecondOrderAccurate) {
+  using L = AvoidLayout;
+  using M = RobocentricModel<L>;
+  testing::Samples s(37);
+  const auto x = testing::random_state<L>(s);
+  const BodyInput in = random_input(s);
+  auto exact = [&](double dt) {
+    auto xe = x;
+    for (int i = 0; i < 2000; ++i) xe = M::step_second_order(xe, in, dt / 2000);
+    return xe;
+  };
+  auto error = [&](double dt, bool second) {
+    const auto approx = second ? M::step_second_order(x, in, dt) : M::step(x, in, dt);
+    return approx.boxminus(exact(dt)).norm();
+  };
+  EXPECT_GT(error(0.01, true) / error(0.001, true), 500.0);
+  EXPECT_LT(error(0.01, false) / error(0.001, false), 150.0);
+  EXPECT_LT(error(0.0025, true), 0.1 * error(0.0025, false));
 }
 
 TEST(RobocentricModel, JacobiansAreFiniteAtTheSphereChartSingularity) {

@@ -56,7 +56,8 @@ inline std::vector<SyntheticSample> synthetic_flight(const SyntheticFlightSpec& 
     const double t = i * dt;
     // Smooth excitation: body rates and world accelerations as sums of sines (rad/s, m/s²).
     const Vec3 w = k * Vec3(0.6 * std::sin(1.1 * t), 0.5 * std::sin(0.7 * t + 1.0), 0.4 * std::sin(0.5 * t + 2.0));
-    const Vec3 a_W = k * Vec3(1.2 * std::sin(0.9 * t), 1.0 * std::sin(1.3 * t + 0.5), 0.8 * std::sin(0.8 * t + 1.5));
+    // Zero at t = 0: the filter initialises gravity from the accelerometer near rest.
+    const Vec3 a_W = k * Vec3(1.2 * std::sin(0.9 * t), 1.0 * std::sin(1.3 * t), 0.8 * std::sin(0.8 * t));
     const Vec3 f = R.transpose() * (a_W - g_W);  // specific force, held over the interval
 
     SyntheticSample smp;

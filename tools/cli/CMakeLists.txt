@@ -1,5 +1,12 @@
 # The rvs command line (tools/rvs runs it, building first when needed).
 find_package(CLI11 REQUIRED)
-add_executable(rvs rvs_main.cpp model_sim.cpp)
-target_link_libraries(rvs PRIVATE rvs_onboard CLI11::CLI11)
+
+# Closed loops of the controller on the model alone; also used by the controller tests.
+add_library(rvs_model_sim STATIC model_sim.cpp)
+target_include_directories(rvs_model_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rvs_model_sim PUBLIC rvs_onboard)
+rvs_target_defaults(rvs_model_sim)
+
+add_executable(rvs rvs_main.cpp)
+target_link_libraries(rvs PRIVATE rvs_model_sim CLI11::CLI11)
 rvs_target_defaults(rvs)

@@ -1,0 +1,214 @@
+// The on-manifold iterative MPC: parameter validation, the hover goal (21), optimality of one
+// solve, and closed loops on the robocentric model (displacement, 30° roll, a 7.4 m/s throw).
+#include "control/impc.hpp"
+
+#include <gtest/gtest.h>
+
+#include "model_sim.hpp"
+#include "support/allocation_counter.hpp"
+#include "support/random_samples.hpp"
+
+namespace rvs {
+namespace {
+
+using tools::ModelSimCase;
+using tools::ModelSimSpec;
+
+bool inputs_within_bounds(const tools::ModelSimResult& r) {
+  for (const auto& s : r.samples) {
+    if ((s.u.array() < r.settings.u_min.array()).any() || (s.u.array() > r.settings.u_max.array()).any()) return false;
+  }
+  return true;
+}
+
+void expect_invalid(ImpcSettings s, const std::string& names) {
+  const auto goal = make_hover_goal<HoverTwoTargetsLayout>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  try {
+    Impc<HoverTwoTargetsLayout> impc(s, goal);
+    ADD_FAILURE() << "accepted impossible settings (" << names << ")";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(names), std::string::npos) << e.what();
+  }
+}
+
+TEST(ImpcSettings, ImpossibleParametersAreNamed) {
+  EXPECT_TRUE(ImpcSettings::paper_hover().validate().empty());
+  EXPECT_TRUE(ImpcSettings::paper_avoid().validate().empty());
+  ImpcSettings s = ImpcSettings::paper_hover();
+  s.horizon = 0;
+  expect_invalid(s, "horizon");
+  s = ImpcSettings::paper_hover();
+  s.u_min[1] = 4.0;
+  expect_invalid(s, "u_min");
+  s = ImpcSettings::paper_hover();
+  s.R[3] = 0.0;
+  expect_invalid(s, "R");
+  s = ImpcSettings::paper_hover();
+  s.Q.v[2] = -1.0;
+  expect_invalid(s, "Q");
+  s = ImpcSettings::paper_hover();
+  s.dt = std::nan("");
+  expect_invalid(s, "dt");
+  s = ImpcSettings::paper_hover();
+  s.max_iterations = 0;
+  expect_invalid(s, "N_iter");
+}
+
+TEST(HoverGoal, ReferenceDirectionRespectsTheGravityConstraint) {
+  testing::Samples s(40);
+  for (int i = 0; i < 1000; ++i) {
+    const Vec3 g0 = s.on_sphere(9.81), r0 = s.on_sphere(1.0);
+    const auto goal = make_hover_goal<HoverTwoTargetsLayout>(Vec3(2, 0, 0), g0, r0);
+    const Vec3 r_h = goal.x_h[Part::kR];
+    ASSERT_TRUE(r_h.allFinite());
+    EXPECT_NEAR(r_h.norm(), 1.0, 1e-12);
+    EXPECT_NEAR(9.81 * r_h.z(), g0.dot(r0), 1e-9);  // (3): r_hᵀ g_h = c
+  }
+  // Vertically stacked targets: c/g rounds past ±1; the goal stays finite.
+  const auto stacked = make_hover_goal<HoverTwoTargetsLayout>(Vec3(2, 0, 0), Vec3(0, 0, 9.81),
+                                                              Vec3(0, 0, 1.0 + 1e-16));
+  EXPECT_TRUE(stacked.x_h.all_finite());
+}
+
+TEST(Impc, RejectsNonFiniteStatesWithAFiniteCommand) {
+  const auto goal = make_hover_goal<HoverTwoTargetsLayout>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  Impc<HoverTwoTargetsLayout> impc(ImpcSettings::paper_hover(), goal);
+  ManifoldState<HoverTwoTargetsLayout> x = goal.x_h;
+  x[Part::kV].x() = std::nan("");
+  const ImpcResult r = impc.solve(x);
+  EXPECT_EQ(r.status, ImpcStatus::kRejectedNonFinite);
+  EXPECT_TRUE(r.command.allFinite());
+  EXPECT_EQ(r.command, goal.u_h);
+}
+
+TEST(Impc, AtTheHoverPointCommandsHover) {
+  const auto goal = make_hover_goal<HoverTwoTargetsLayout>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  for (auto reference : {ImpcSettings::Reference::kHoverPoint, ImpcSettings::Reference::kRollout}) {
+    ImpcSettings s = ImpcSettings::paper_hover();
+    s.reference = reference;
+    Impc<HoverTwoTargetsLayout> impc(s, goal);
+    const ImpcResult r = impc.solve(goal.x_h);
+    EXPECT_LT((r.command - goal.u_h).norm(), 1e-9);
+  }
+}
+
+// With enough iterations the roll-out of the solution is a local optimum of the nonlinear
+// problem (13): no feasible single-input perturbation lowers the cost.
+TEST(Impc, IteratedSolutionIsALocalOptimumOfTheNonlinearCost) {
+  ModelSimSpec spec;
+  spec.scenario = ModelSimCase::kHoverRoll;
+  spec.duration = 0.001;
+  const auto run = tools::run_model_sim(spec);
+  ImpcSettings s = ImpcSettings::paper_hover();
+  s.reference = ImpcSettings::Reference::kRollout;
+  s.max_iterations = 30;
+  s.tolerance = 1e-9;
+  const auto x0 = run.samples.front().x;
+  ManifoldState<HoverTwoTargetsLayout> x;
+  for (Part p : HoverTwoTargetsLayout::kOrder) x[p] = x0[p];
+  Impc<HoverTwoTargetsLayout> impc(s, run.goal);
+  const ImpcResult r = impc.solve(x);
+  ASSERT_EQ(r.status, ImpcStatus::kOk) << to_string(r.status);
+  EXPECT_GT(r.active_bounds, 0) << "this start should saturate some inputs";
+  // Re-evaluate the cost with each input nudged inside the box.
+  const auto& plan = impc.planned_inputs();
+  auto cost_of = [&](const std::vector<Vec4>& u) {
+    using M = RobocentricModel<HoverTwoTargetsLayout>;
+    auto xk = x;
+    double c = 0.0;
+    const auto& g = impc.goal();
+    for (int k = 0; k <= s.horizon; ++k) {
+      const auto e = xk.boxminus(g.x_h);
+      Eigen::Matrix<double, 10, 1> w;
+      w << s.Q.p, s.Q.v, s.Q.g, s.Q.r;
+      c += e.dot(w.cwiseProduct(e));
+      if (k < s.horizon) {
+        const Vec4 du = u[k] - g.u_h;
+        c += du.dot(s.R.cwiseProduct(du));
+        xk = M::step(xk, body_input_from_command(u[k]), s.dt);
+      }
+    }
+    return c;
+  };
+  const double best = cost_of(plan);
+  EXPECT_NEAR(best, r.cost, 1e-9 * best);
+  for (int k = 0; k < s.horizon; ++k) {
+    for (int i = 0; i < 4; ++i) {
+      for (double h : {-1e-4, 1e-4}) {
+        auto u = plan;
+        u[k][i] = std::clamp(u[k][i] + h, s.u_min[i], s.u_max[i]);
+        EXPECT_GE(cost_of(u), best - 1e-9 * best) << "k " << k << " input " << i;
+      }
+    }
+  }
+}
+
+TEST(ImpcClosedLoop, HoverConvergesFromThePapersDisplacement) {
+  ModelSimSpec spec;
+  spec.scenario = ModelSimCase::kHoverDisplacement;
+  spec.duration = 5.0;
+  const auto r = tools::run_model_sim(spec);
+  EXPECT_TRUE(inputs_within_bounds(r));
+  double t_within = -1.0;
+  for (const auto& s : r.samples) {
+    if (s.position_error >= 0.07) t_within = -1.0;
+    else if (t_within < 0.0) t_within = s.t;
+  }
+  EXPECT_GE(t_within, 0.0);
+  EXPECT_LT(t_within, 2.5) << "paper: error below 0.07 m after 2.5 s";
+  EXPECT_LT(r.samples.back().position_error, 0.01);
+  EXPECT_LT(r.samples.back().x[Part::kV].norm(), 0.01);
+  std::printf("hover from -0.5 e1: below 0.07 m from t = %.2f s\n", t_within);
+}
+
+TEST(ImpcClosedLoop, HoverRecoversFromA30DegreeRoll) {
+  ModelSimSpec spec;
+  spec.scenario = ModelSimCase::kHoverRoll;
+  spec.duration = 6.0;
+  const auto r = tools::run_model_sim(spec);
+  EXPECT_TRUE(inputs_within_bounds(r));
+  const auto& last = r.samples.back();
+  EXPECT_LT(last.position_error, 0.02);
+  EXPECT_LT(s2::boxminus(last.x[Part::kG], Vec3(0, 0, 9.81)).norm(), 0.01);
+  EXPECT_LT(s2::boxminus(last.x[Part::kR], r.goal.x_h[Part::kR]).norm(), 0.01);
+}
+
+constexpr double kBallRadius = 0.0335;
+constexpr double kDroneRadius = 0.19;  // Q250: arm 0.125 m + 5" propeller 0.064 m
+
+TEST(ImpcClosedLoop, AvoidanceDodgesABallThrownAt7_4MetresPerSecond) {
+  ModelSimSpec spec;
+  spec.scenario = ModelSimCase::kAvoidThrow;
+  spec.duration = 1.5;
+  const auto r = tools::run_model_sim(spec);
+  EXPECT_TRUE(inputs_within_bounds(r));
+  EXPECT_GT(r.min_obstacle_distance, kBallRadius + kDroneRadius);
+  std::printf("avoid at 7.4 m/s: closest approach %.3f m\n", r.min_obstacle_distance);
+}
+
+TEST(ImpcClosedLoop, HoverControllerAloneIsHitByTheSameThrow) {
+  ModelSimSpec spec;
+  spec.scenario = ModelSimCase::kHoverThrow;
+  spec.duration = 1.5;
+  const auto r = tools::run_model_sim(spec);
+  EXPECT_LT(r.min_obstacle_distance, kBallRadius + kDroneRadius);
+}
+
+TEST(Impc, SolveDoesNotAllocate) {
+  ModelSimSpec spec;
+  spec.scenario = ModelSimCase::kAvoidThrow;
+  spec.duration = 0.2;
+  const auto run = tools::run_model_sim(spec);
+  HoverGoal<AvoidLayout> goal;
+  goal.x_h[Part::kP] = run.goal.x_h[Part::kP];
+  goal.x_h[Part::kG] = run.goal.x_h[Part::kG];
+  goal.x_h[Part::kR] = run.goal.x_h[Part::kR];
+  Impc<AvoidLayout> impc(ImpcSettings::paper_avoid(), goal);
+  impc.solve(run.samples.front().x);
+  testing::AllocationScope scope;
+  for (const auto& s : run.samples) impc.solve(s.x);
+  EXPECT_EQ(scope.allocations(), 0u);
+}
+
+}  // namespace
+}  // namespace rvs
