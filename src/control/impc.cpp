@@ -102,6 +102,7 @@ Impc<L>::Impc(const ImpcSettings& settings, const HoverGoal<L>& goal)
   const int N = settings_.horizon;
   q_diag_ = stage_weights(settings_.Q);
   p_diag_ = stage_weights(settings_.P_N);
+  terminal_ = settings_.terminal == ImpcSettings::Terminal::kLqr ? lqr_cost_to_go() : MatX(p_diag_.asDiagonal());
   u_.assign(N, goal_.u_h);
   x_bar_.resize(N + 1);
   A_.resize(N);
@@ -136,6 +137,28 @@ typename Impc<L>::Tangent Impc<L>::stage_weights(const TaskWeights& w) const {
 }
 
 template <class L>
+typename Impc<L>::MatX Impc<L>::lqr_cost_to_go() const {
+  // Value iteration on the discrete Riccati equation of the model linearised at (x_h, u_h):
+  // P ← Q + Aᵀ P A − Aᵀ P B (R + Bᵀ P B)⁻¹ Bᵀ P A. Done once, at construction.
+  MatX A;
+  typename Model::MatIn F_in;
+  Model::step_jacobians(goal_.x_h, body_input_from_command(goal_.u_h), settings_.dt, &A, &F_in);
+  const MatU B = Model::command_jacobian(F_in);
+  const MatX Q = q_diag_.asDiagonal();
+  const Eigen::Matrix4d R = settings_.R.asDiagonal();
+  MatX P = Q;
+  for (int i = 0; i < 5000; ++i) {
+    const Eigen::Matrix<double, kM, kN> BtPA = B.transpose() * P * A;
+    const Eigen::Matrix4d S = R + B.transpose() * P * B;
+    const MatX next = Q + A.transpose() * P * A - BtPA.transpose() * S.ldlt().solve(BtPA);
+    const double change = (next - P).norm();
+    P = 0.5 * (next + next.transpose());
+    if (change < 1e-10 * P.norm()) break;
+  }
+  return P;
+}
+
+template <class L>
 void Impc<L>::roll_out(const State& x0) {
   x_bar_[0] = x0;
   for (int k = 0; k < settings_.horizon; ++k) {
@@ -149,7 +172,7 @@ double Impc<L>::nonlinear_cost() const {
   double cost = 0.0;
   for (int k = 0; k <= N; ++k) {
     const Tangent e = x_bar_[k].boxminus(goal_.x_h);
-    cost += e.dot((k == N ? p_diag_ : q_diag_).cwiseProduct(e));
+    cost += k == N ? e.dot(terminal_ * e) : e.dot(q_diag_.cwiseProduct(e));
     if (k < N) {
       const Vec4 du = u_[k] - goal_.u_h;
       cost += du.dot(settings_.R.cwiseProduct(du));
@@ -173,11 +196,16 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
   }
   // Gauss–Newton stage costs on δx_k (Eq. (18)): e ≈ e0 + E δx.
   for (int k = 1; k <= N; ++k) {
-    const Tangent& w = (k == N) ? p_diag_ : q_diag_;
     const Tangent e0 = x_bar_[k].boxminus(goal_.x_h);
     const MatX E = x_bar_[k].boxminus_jacobian(goal_.x_h);
-    M_[k].noalias() = E.transpose() * w.asDiagonal() * E;
-    m_[k].noalias() = E.transpose() * w.cwiseProduct(e0);
+    if (k == N) {
+      const MatX PE = terminal_ * E;
+      M_[k].noalias() = E.transpose() * PE;
+      m_[k].noalias() = E.transpose() * (terminal_ * e0);
+    } else {
+      M_[k].noalias() = E.transpose() * q_diag_.asDiagonal() * E;
+      m_[k].noalias() = E.transpose() * q_diag_.cwiseProduct(e0);
+    }
     if constexpr (L::has(Part::kPObs)) {
       // (23): r = d² - ‖p_obs‖², active when positive; ∂r/∂δp_obs = -2 p̄_obsᵀ.
       const int t = L::tangent(Part::kPObs);

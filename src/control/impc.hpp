@@ -29,7 +29,12 @@ struct ImpcSettings {
   int max_iterations = 1;    ///< N_iter
   double tolerance = 1e-3;   ///< stop when max_k ‖δu_k‖ is below this
   TaskWeights Q;             ///< stage weights
-  TaskWeights P_N;           ///< terminal weights (the paper uses P_N = Q)
+  TaskWeights P_N;           ///< terminal weights when terminal = kWeights (the paper: P_N = Q)
+  /// Terminal cost: the paper's diagonal P_N, or the infinite-horizon LQR cost-to-go of the model
+  /// linearised at hover (the discrete Riccati solution for Q, R). With P_N = Q a 0.24 s horizon
+  /// sees too little of the future: the paper's weights then give a ~5 s time constant for the
+  /// 0.5 m displacement (Σ-of-stages estimate v ≈ 0.2 e) instead of the reported 2.5 s.
+  enum class Terminal { kWeights, kLqr } terminal = Terminal::kLqr;
   Vec4 R = Vec4::Ones();     ///< input weights (ω_x, ω_y, ω_z, a_T)
   Vec4 u_min = Vec4::Zero(); ///< (rad/s, rad/s, rad/s, m/s²)
   Vec4 u_max = Vec4::Zero();
@@ -114,10 +119,12 @@ class Impc {
   double nonlinear_cost() const;
   void linearise_and_condense(const Tangent& dx0);
   Tangent stage_weights(const TaskWeights& w) const;
+  MatX lqr_cost_to_go() const;
 
   ImpcSettings settings_;
   HoverGoal<L> goal_;
   Tangent q_diag_, p_diag_;
+  MatX terminal_;  // P_N in the chart at x_h (diagonal or the Riccati solution)
   BoxQpSolver qp_;
   bool has_warm_start_ = false;
 

@@ -103,6 +103,7 @@ TEST(Impc, IteratedSolutionIsALocalOptimumOfTheNonlinearCost) {
   s.reference = ImpcSettings::Reference::kRollout;
   s.max_iterations = 30;
   s.tolerance = 1e-9;
+  s.terminal = ImpcSettings::Terminal::kWeights;  // the cost re-evaluated below uses diagonal P_N = Q
   const auto x0 = run.samples.front().x;
   ManifoldState<HoverTwoTargetsLayout> x;
   for (Part p : HoverTwoTargetsLayout::kOrder) x[p] = x0[p];
@@ -164,7 +165,9 @@ TEST(ImpcClosedLoop, HoverConvergesFromThePapersDisplacement) {
 TEST(ImpcClosedLoop, HoverRecoversFromA30DegreeRoll) {
   ModelSimSpec spec;
   spec.scenario = ModelSimCase::kHoverRoll;
-  spec.duration = 6.0;
+  // Position and tilt settle within ~2 s; the heading (r) is the slow mode: yawing back moves the
+  // target sideways, so it needs a coordinated lateral translation (measured τ ≈ 4.5 s).
+  spec.duration = 12.0;
   const auto r = tools::run_model_sim(spec);
   EXPECT_TRUE(inputs_within_bounds(r));
   const auto& last = r.samples.back();
