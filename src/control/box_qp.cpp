@@ -1,8 +1,7 @@
 // Projected-Newton active-set solver for the MPC's box-constrained QP (see box_qp.hpp).
-// Bertsekas' projected Newton in the form of Tassa's iLQG boxQP, on Eigen's in-place Cholesky.
+// A primal-dual active-set phase finds the active set fast; Bertsekas' projected Newton (as in
+// Tassa's iLQG boxQP) finishes with guaranteed convergence. One Cholesky factor, updated in place.
 #include "control/box_qp.hpp"
-
-#include <Eigen/Cholesky>
 
 #include <algorithm>
 #include <cmath>
@@ -18,7 +17,37 @@ constexpr double kBacktrack = 0.5;
 // 0.5^60 ≈ 1e-18: a step that still fails to decrease is below roundoff, so searching on is futile.
 constexpr int kMaxLineSearchSteps = 60;
 
+// Changing more than 1/kRefactorRatio of the free set at once costs more in O(n²) updates than one
+// O(n³/3) factorization (measured at n = 48).
+constexpr int kRefactorRatio = 6;
+
+// bound_state_ values.
+constexpr int kAtLower = -1;
+constexpr int kFree = 0;
+constexpr int kAtUpper = 1;
+constexpr int kUnassigned = 2;
+
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// In-place lower Cholesky factor of the block's lower triangle; false unless positive definite.
+// This is Eigen's unblocked LLT (llt_inplace::unblocked, one matrix-vector product per column).
+// Eigen::LLT switches to its blocked variant from 32 columns on, which at the MPC's 30–50 free
+// variables is 1.6–1.9× slower than this loop (measured on the target's 2-core machine).
+bool cholesky_in_place(Eigen::Ref<Eigen::MatrixXd> L) {
+  const Eigen::Index m = L.rows();
+  for (Eigen::Index k = 0; k < m; ++k) {
+    const Eigen::Index below = m - k - 1;
+    const double pivot = L(k, k) - L.row(k).head(k).squaredNorm();
+    if (!(pivot > 0.0)) return false;
+    const double diagonal = std::sqrt(pivot);
+    L(k, k) = diagonal;
+    if (below > 0) {
+      L.col(k).tail(below).noalias() -= L.block(k + 1, 0, below, k) * L.row(k).head(k).transpose();
+      L.col(k).tail(below) /= diagonal;
+    }
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -34,30 +63,130 @@ const char* to_string(BoxQpStatus status) {
 
 BoxQpSolver::BoxQpSolver(int capacity)
     : capacity_(std::max(capacity, 0)),
-      factor_(capacity_, capacity_),
-      gradient_(capacity_),
-      trial_gradient_(capacity_),
-      step_(capacity_),
-      candidate_(capacity_),
-      free_index_(capacity_) {
-  factor_.setZero();
-  gradient_.setZero();
-  trial_gradient_.setZero();
-  step_.setZero();
-  candidate_.setZero();
-  free_index_.setZero();
+      factor_(Eigen::MatrixXd::Zero(capacity_, capacity_)),
+      gradient_(Eigen::VectorXd::Zero(capacity_)),
+      clipped_excess_(Eigen::VectorXd::Zero(capacity_)),
+      step_(Eigen::VectorXd::Zero(capacity_)),
+      candidate_(Eigen::VectorXd::Zero(capacity_)),
+      work_(Eigen::VectorXd::Zero(capacity_)),
+      order_(Eigen::VectorXi::Zero(capacity_)),
+      position_(Eigen::VectorXi::Constant(capacity_, -1)),
+      free_flag_(Eigen::VectorXi::Zero(capacity_)),
+      clipped_index_(Eigen::VectorXi::Zero(capacity_)),
+      bound_state_(Eigen::VectorXi::Zero(capacity_)) {}
+
+bool BoxQpSolver::refactor(const Eigen::Ref<const Eigen::MatrixXd>& H, int n) {
+  int m = 0;
+  for (int i = 0; i < n; ++i) {
+    if (free_flag_[i]) {
+      order_[m] = i;
+      position_[i] = m++;
+    } else {
+      position_[i] = -1;
+    }
+  }
+  // Ascending order makes row ≥ column in H as in H_ff: only H's lower triangle is read.
+  for (int c = 0; c < m; ++c) {
+    const int j = order_[c];
+    for (int r = c; r < m; ++r) factor_(r, c) = H(order_[r], j);
+  }
+  factored_count_ = m;
+  return cholesky_in_place(factor_.topLeftCorner(m, m));
 }
 
-bool BoxQpSolver::factor_free_block(const Eigen::Ref<const Eigen::MatrixXd>& H, int free_count) {
-  // Gather H_ff's lower triangle. free_index_ is ascending, so row index ≥ column index in H too:
-  // only H's lower triangle is read.
-  for (int c = 0; c < free_count; ++c) {
-    const int j = free_index_[c];
-    for (int r = c; r < free_count; ++r) factor_(r, c) = H(free_index_[r], j);
+void BoxQpSolver::remove_from_factor(int k) {
+  // With L = [L11 0 0; l21ᵀ λ 0; L31 w L33], deleting row and column k leaves [L11 0; L31 L33'] where
+  // L33' L33'ᵀ = L33 L33ᵀ + w wᵀ: an update, never a downdate, so it is as stable as a fresh factor.
+  const int m = factored_count_;
+  const int t = m - k - 1;
+  auto w = work_.head(t);
+  w = factor_.col(k).segment(k + 1, t);
+  for (int j = 0; j < k; ++j) {
+    double* column = factor_.col(j).data();
+    std::copy(column + k + 1, column + m, column + k);
   }
-  Eigen::Ref<Eigen::MatrixXd> block = factor_.topLeftCorner(free_count, free_count);
-  const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(block);  // factors in place, no allocation
-  return llt.info() == Eigen::Success;
+  for (int j = k + 1; j < m; ++j) {
+    const double* from = factor_.col(j).data();
+    std::copy(from + j, from + m, factor_.col(j - 1).data() + j - 1);
+  }
+  for (int j = 0; j < t; ++j) {
+    const int c = k + j;
+    const double diagonal = factor_(c, c);
+    const double updated = std::sqrt(diagonal * diagonal + w[j] * w[j]);
+    const double cosine = updated / diagonal;
+    const double sine = w[j] / diagonal;
+    factor_(c, c) = updated;
+    auto column = factor_.col(c).segment(c + 1, t - j - 1);
+    auto rest = w.segment(j + 1, t - j - 1);
+    column = (column + sine * rest) / cosine;
+    rest = cosine * rest - sine * column;
+  }
+  position_[order_[k]] = -1;
+  for (int p = k; p + 1 < m; ++p) {
+    order_[p] = order_[p + 1];
+    position_[order_[p]] = p;
+  }
+  --factored_count_;
+}
+
+bool BoxQpSolver::append_to_factor(const Eigen::Ref<const Eigen::MatrixXd>& H, int variable) {
+  // The new last row l of L solves L11 l = H_f,v; the new pivot H_vv − |l|² is positive iff the
+  // enlarged block stays positive definite.
+  const int m = factored_count_;
+  auto row = work_.head(m);
+  for (int k = 0; k < m; ++k) {
+    const int other = order_[k];
+    row[k] = other > variable ? H(other, variable) : H(variable, other);
+  }
+  factor_.topLeftCorner(m, m).triangularView<Eigen::Lower>().solveInPlace(row);
+  const double pivot = H(variable, variable) - row.squaredNorm();
+  if (!(pivot > 0.0)) return false;
+  factor_.row(m).head(m) = row.transpose();
+  factor_(m, m) = std::sqrt(pivot);
+  order_[m] = variable;
+  position_[variable] = m;
+  ++factored_count_;
+  return true;
+}
+
+bool BoxQpSolver::update_factor(const Eigen::Ref<const Eigen::MatrixXd>& H, int n, int free_count,
+                                int additions, int removals, BoxQpResult& result) {
+  if (factored_count_ < 0 || (additions + removals) * kRefactorRatio > free_count) {
+    ++result.factorizations;
+    return refactor(H, n);
+  }
+  result.factor_updates += additions + removals;
+  // Remove from the back so that the positions still to visit do not move.
+  for (int k = factored_count_ - 1; k >= 0 && removals > 0; --k) {
+    if (!free_flag_[order_[k]]) {
+      remove_from_factor(k);
+      --removals;
+    }
+  }
+  for (int i = 0; i < n && additions > 0; ++i) {
+    if (free_flag_[i] && position_[i] < 0) {
+      if (!append_to_factor(H, i)) return false;
+      --additions;
+    }
+  }
+  return true;
+}
+
+bool BoxQpSolver::newton_step(const Eigen::Ref<const Eigen::VectorXd>& g, int free_count) {
+  auto d = step_.head(free_count);
+  for (int k = 0; k < free_count; ++k) d[k] = -g[order_[k]];
+  const auto L = factor_.topLeftCorner(free_count, free_count).triangularView<Eigen::Lower>();
+  L.solveInPlace(d);
+  L.adjoint().solveInPlace(d);
+  return d.allFinite();  // fails only for a numerically singular H_ff
+}
+
+BoxQpResult BoxQpSolver::finish(Eigen::Ref<Eigen::VectorXd> x, const Eigen::Ref<const Eigen::VectorXd>& lower,
+                                const Eigen::Ref<const Eigen::VectorXd>& upper, BoxQpResult& result) {
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    if (x[i] == lower[i] || x[i] == upper[i]) ++result.active_bounds;
+  }
+  return result;
 }
 
 BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
@@ -117,26 +246,99 @@ BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   g.noalias() = H.selfadjointView<Eigen::Lower>() * x;
   g += h;
 
-  int factored_count = -1;         // size of the free set whose factor sits in factor_; -1: none
-  bool last_step_exact = false;    // x minimises the objective on the face of the last free set
-  for (;;) {
-    // Free set at x: everything except variables at a bound whose gradient pushes outward. Compare
-    // it with the factored set while overwriting free_index_ in the same ascending order.
-    bool changed = factored_count < 0;
+  factored_count_ = -1;
+  position_.head(n).setConstant(-1);
+  bool last_step_exact = false;  // x minimises the objective on the face of the factored free set
+
+  // Phase 1, primal-dual active set (Hintermüller, Ito & Kunisch 2002): guess the bound of each
+  // variable from a diagonal Newton step y = x − g / H_ii, pin the guessed ones, minimise over the
+  // rest exactly, repeat until the guess repeats (then KKT holds exactly). x_f may leave the box in
+  // between, which is what lets it find an MPC's active set in 2–4 solves where the monotone
+  // projected Newton needs about twice as many; it is not globally convergent, so phase 2 finishes.
+  const int guesses = std::min(settings.primal_dual_iterations, settings.max_iterations);
+  if (guesses > 0) bound_state_.head(n).setConstant(kUnassigned);
+  while (result.iterations < guesses) {
     int free_count = 0;
+    int additions = 0;
+    int removals = 0;
+    int changes = 0;
+    bool pinned = false;
+    for (int i = 0; i < n; ++i) {
+      const double y = x[i] - g[i] / H(i, i);
+      const int state = y < lower[i] ? kAtLower : (y > upper[i] ? kAtUpper : kFree);
+      changes += state != bound_state_[i];
+      bound_state_[i] = state;
+      free_flag_[i] = state == kFree;
+      if (state == kFree) {
+        ++free_count;
+        additions += position_[i] < 0;
+      } else {
+        removals += position_[i] >= 0;
+        const double bound = state == kAtLower ? lower[i] : upper[i];
+        pinned |= bound != x[i];
+        x[i] = bound;
+      }
+    }
+    if (changes == 0) {
+      last_step_exact = true;
+      break;
+    }
+    if (pinned) {
+      g.noalias() = H.selfadjointView<Eigen::Lower>() * x;
+      g += h;
+    }
+    if (!update_factor(H, n, free_count, additions, removals, result)) {
+      result.status = BoxQpStatus::kNotPositiveDefinite;
+      break;
+    }
+    if (!newton_step(g, free_count)) {
+      result.status = BoxQpStatus::kNotPositiveDefinite;
+      break;
+    }
+    for (int k = 0; k < free_count; ++k) x[order_[k]] += step_[k];
+    g.noalias() = H.selfadjointView<Eigen::Lower>() * x;
+    g += h;
+    ++result.iterations;
+  }
+  if (guesses > 0) {
+    // Back into the box for phase 2 (a no-op once the guess has settled, up to rounding).
+    bool moved = false;
+    for (int i = 0; i < n; ++i) {
+      const double inside = std::clamp(x[i], lower[i], upper[i]);
+      moved |= inside != x[i];
+      x[i] = inside;
+    }
+    if (moved) {
+      g.noalias() = H.selfadjointView<Eigen::Lower>() * x;
+      g += h;
+      last_step_exact = false;
+    }
+    if (result.status == BoxQpStatus::kNotPositiveDefinite) return finish(x, lower, upper, result);
+  }
+
+  // Phase 2, projected Newton (Bertsekas 1982; Tassa's boxQP): monotone and globally convergent.
+  for (;;) {
+    // Free set at x: everything except variables at a bound whose gradient pushes outward.
+    int free_count = 0;
+    int additions = 0;
+    int removals = 0;
     double projected_gradient = 0.0;
     double x_inf = 0.0;
     for (int i = 0; i < n; ++i) {
       const double gi = g[i];
       const double xi = x[i];
       x_inf = std::max(x_inf, std::abs(xi));
-      const bool clamped = (xi <= lower[i] && gi > 0.0) || (xi >= upper[i] && gi < 0.0);
-      if (clamped) continue;
-      projected_gradient = std::max(projected_gradient, std::abs(gi));
-      if (!changed && (free_count >= factored_count || free_index_[free_count] != i)) changed = true;
-      free_index_[free_count++] = i;
+      const bool is_free = !((xi <= lower[i] && gi > 0.0) || (xi >= upper[i] && gi < 0.0));
+      free_flag_[i] = is_free;
+      if (is_free) {
+        projected_gradient = std::max(projected_gradient, std::abs(gi));
+        ++free_count;
+        additions += position_[i] < 0;
+      } else {
+        removals += position_[i] >= 0;
+      }
     }
-    if (free_count != factored_count) changed = true;
+    const bool changed = factored_count_ < 0 || additions + removals > 0;
 
     // Relative tolerance: the gradient cannot be computed more accurately than its scale allows,
     // and scaling H and h together must not change when the solver stops.
@@ -156,58 +358,60 @@ BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       result.status = BoxQpStatus::kMaxIterations;
       break;
     }
-    if (changed) {
-      ++result.factorizations;
-      if (!factor_free_block(H, free_count)) {
-        result.status = BoxQpStatus::kNotPositiveDefinite;
-        break;
-      }
-      factored_count = free_count;
-    }
-
-    // Newton step on the free variables: H_ff d_f = −g_f.
-    auto d = step_.head(free_count);
-    for (int k = 0; k < free_count; ++k) d[k] = -g[free_index_[k]];
-    const auto L = factor_.topLeftCorner(free_count, free_count).triangularView<Eigen::Lower>();
-    L.solveInPlace(d);
-    L.adjoint().solveInPlace(d);
-    if (!d.allFinite()) {  // only a numerically singular H_ff gets here
+    if (changed && !update_factor(H, n, free_count, additions, removals, result)) {
       result.status = BoxQpStatus::kNotPositiveDefinite;
       break;
     }
+    if (!newton_step(g, free_count)) {
+      result.status = BoxQpStatus::kNotPositiveDefinite;
+      break;
+    }
+    const auto d = step_.head(free_count);
 
-    // Projected Armijo search along x(α) = P(x + α d).
+    // Projected Armijo search along x(α) = P(x + α d). Write x(α) − x = α d + e, e nonzero only
+    // where the bounds clip; since H_ff d = −g_f the objective change needs no product with H:
+    //   q(x(α)) − q(x) = α(1 − α/2) gᵀd + (1 − α) gᵀe + ½ eᵀH e,   O(free + clipped²).
+    double g_dot_d = 0.0;
+    for (int k = 0; k < free_count; ++k) g_dot_d += g[order_[k]] * d[k];
     auto trial = candidate_.head(n);
-    auto trial_g = trial_gradient_.head(n);
     trial = x;
     bool accepted = false;
-    bool clipped = false;
+    int clipped_count = 0;
     double alpha = 1.0;
     for (int attempt = 0; attempt < kMaxLineSearchSteps; ++attempt, alpha *= kBacktrack) {
-      clipped = false;
-      double predicted = 0.0;  // gᵀ(x(α) − x) < 0
+      clipped_count = 0;
+      double g_dot_e = 0.0;
+      double predicted = alpha * g_dot_d;  // gᵀ(x(α) − x) < 0
       for (int k = 0; k < free_count; ++k) {
-        const int i = free_index_[k];
+        const int i = order_[k];
         const double unclipped = x[i] + alpha * d[k];
         const double value = std::clamp(unclipped, lower[i], upper[i]);
-        clipped |= value != unclipped;
         trial[i] = value;
-        predicted += g[i] * (value - x[i]);
+        if (value != unclipped) {
+          const double e = value - unclipped;
+          clipped_index_[clipped_count] = i;
+          clipped_excess_[clipped_count++] = e;
+          g_dot_e += g[i] * e;
+        }
       }
-      trial_g.noalias() = H.selfadjointView<Eigen::Lower>() * trial;
-      trial_g += h;
-      if (attempt == 0 && !clipped) {
+      if (clipped_count == 0 && attempt == 0) {
         // The full, unclipped Newton step lands on the face minimiser, which cannot be worse than x.
         accepted = true;
         break;
       }
-      // q(x + s) − q(x) = gᵀs + ½ sᵀHs = ½ sᵀ(g + g(x + s)): exact, without subtracting objectives.
-      double decrease = 0.0;
-      for (int k = 0; k < free_count; ++k) {
-        const int i = free_index_[k];
-        decrease += (trial[i] - x[i]) * (g[i] + trial_g[i]);
+      double e_H_e = 0.0;
+      for (int a = 0; a < clipped_count; ++a) {
+        const int i = clipped_index_[a];
+        double row = 0.5 * H(i, i) * clipped_excess_[a];
+        for (int b = 0; b < a; ++b) {
+          const int j = clipped_index_[b];
+          row += (i > j ? H(i, j) : H(j, i)) * clipped_excess_[b];
+        }
+        e_H_e += 2.0 * row * clipped_excess_[a];
       }
-      accepted = 0.5 * decrease <= kArmijo * predicted;
+      predicted += g_dot_e;
+      const double change = alpha * (1.0 - 0.5 * alpha) * g_dot_d + (1.0 - alpha) * g_dot_e + 0.5 * e_H_e;
+      accepted = change <= kArmijo * predicted;
       if (accepted) break;
     }
     if (!accepted) {
@@ -217,15 +421,14 @@ BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       break;
     }
     x = trial;
-    g = trial_g;
-    last_step_exact = alpha == 1.0 && !clipped;
+    // Recomputed, not updated: no drift, so the final KKT check sees the true gradient.
+    g.noalias() = H.selfadjointView<Eigen::Lower>() * x;
+    g += h;
+    last_step_exact = alpha == 1.0 && clipped_count == 0;
     ++result.iterations;
   }
 
-  for (int i = 0; i < n; ++i) {
-    if (x[i] == lower[i] || x[i] == upper[i]) ++result.active_bounds;
-  }
-  return result;
+  return finish(x, lower, upper, result);
 }
 
 }  // namespace rvs

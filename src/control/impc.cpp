@@ -49,6 +49,10 @@ ImpcSettings ImpcSettings::paper_avoid() {
   s.safe_distance = 2.0;
   s.obstacle_weight = 600.0;
   s.reference = Reference::kRollout;
+  // The paper's P_N = Q here: a hover cost-to-go over a 4-step (80 ms) horizon pulls back toward
+  // hover harder than the obstacle cost can push; in the 7.4 m/s model test the closest approach
+  // fell from 0.47 m to 0.28 m with the LQR terminal.
+  s.terminal = Terminal::kWeights;
   return s;
 }
 

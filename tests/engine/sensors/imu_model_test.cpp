@@ -166,7 +166,7 @@ TEST(ImuModel, BiasRandomWalkGrowsLikeSqrtTime) {
   spec.gyro_noise_density = 0.0;
   spec.accel_noise_density = 0.0;
   const int kRuns = 300;
-  const double kTimes[] = {4.0, 16.0, 64.0};
+  const double kTimes[] = {1.0, 4.0, 16.0};
   // Std over runs and axes of b(t) − b(0).
   double sum_g[3] = {0, 0, 0}, sum_a[3] = {0, 0, 0};
   Random seeds(77);

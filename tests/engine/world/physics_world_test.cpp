@@ -9,6 +9,11 @@
 #include <cstdio>
 #include <cstring>
 
+#include <LinearMath/btAlignedAllocator.h>
+
+#include <atomic>
+#include <cstdlib>
+
 #include "engine/core/random.hpp"
 #include "engine/vehicle/airframe_hull.hpp"
 #include "support/allocation_counter.hpp"
@@ -17,6 +22,13 @@ namespace rvs::engine {
 namespace {
 
 constexpr double kG = 9.81;
+
+// Bullet allocates through btAlignedAlloc (malloc), which the operator-new counter cannot see.
+std::atomic<long> g_bullet_allocations{0};
+void* counting_bullet_alloc(size_t size) {
+  ++g_bullet_allocations;
+  return std::malloc(size);
+}
 
 QuadrotorBodySpec drone_spec(const Eigen::Vector3d& world_p) {
   QuadrotorBodySpec spec;
@@ -354,6 +366,7 @@ TEST(PhysicsWorld, IdenticalRunsAreBitIdentical) {
 }
 
 TEST(PhysicsWorld, SteppingAllocatesNothing) {
+  btAlignedAllocSetCustom(counting_bullet_alloc, std::free);  // same free as Bullet's default
   PhysicsWorld world;
   world.add_quadrotor(drone_spec(Eigen::Vector3d(0, 0, -1.0)));
   BallSpec ball;
@@ -367,12 +380,15 @@ TEST(PhysicsWorld, SteppingAllocatesNothing) {
   for (int n = 0; n < 500; ++n) world.step();  // let the contacts settle (ball on the ground)
   world.snapshot(&snap);
   rvs::testing::AllocationScope scope;
+  const long bullet_before = g_bullet_allocations;
   for (int n = 0; n < 1000; ++n) {
     world.add_quadrotor_force(Eigen::Vector3d(0, 0, -8.8), Eigen::Vector3d::Zero());
     world.step();
     world.snapshot(&snap);
   }
   EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_EQ(g_bullet_allocations - bullet_before, 0);
+  EXPECT_GT(bullet_before, 0);  // the hook was live while the world was built
 }
 
 }  // namespace
