@@ -369,15 +369,19 @@ TEST(PhysicsWorld, SteppingAllocatesNothing) {
   btAlignedAllocSetCustom(counting_bullet_alloc, std::free);  // same free as Bullet's default
   PhysicsWorld world;
   world.add_quadrotor(drone_spec(Eigen::Vector3d(0, 0, -1.0)));
-  BallSpec ball;
-  ball.world_p = Eigen::Vector3d(0.5, 0.0, -0.5);
-  world.spawn_ball(ball);
-  ForceDisturbance push;
-  push.force = Eigen::Vector3d(1, 0, 0);
+  BallSpec resting;  // bounces, then rolls on the ground: contacts come and go
+  resting.world_p = Eigen::Vector3d(2.0, 0.0, -0.5);
+  world.spawn_ball(resting);
+  BallSpec flying;  // high above everything, with drag
+  flying.world_p = Eigen::Vector3d(0.0, 3.0, -60.0);
+  flying.world_v = Eigen::Vector3d(5.0, 0.0, -10.0);
+  world.spawn_ball(flying);
+  ForceDisturbance push;  // away from the resting ball
+  push.force = Eigen::Vector3d(-1, 0, 0);
   push.duration = 10.0;
   world.apply_force(push);
   WorldSnapshot snap;
-  for (int n = 0; n < 500; ++n) world.step();  // let the contacts settle (ball on the ground)
+  for (int n = 0; n < 500; ++n) world.step();  // first contacts size Bullet's solver pools
   world.snapshot(&snap);
   rvs::testing::AllocationScope scope;
   const long bullet_before = g_bullet_allocations;
