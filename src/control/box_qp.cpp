@@ -1,6 +1,5 @@
-// Projected-Newton active-set solver for the MPC's box-constrained QP (see box_qp.hpp).
-// A primal-dual active-set phase finds the active set fast; Bertsekas' projected Newton (as in
-// Tassa's iLQG boxQP) finishes with guaranteed convergence. One Cholesky factor, updated in place.
+// Projected-Newton active-set solver for the MPC's box-constrained QP (see box_qp.hpp): Bertsekas'
+// method as in Tassa's iLQG boxQP, on one Cholesky factor of the free block that is updated in place.
 #include "control/box_qp.hpp"
 
 #include <algorithm>
@@ -21,11 +20,9 @@ constexpr int kMaxLineSearchSteps = 60;
 // O(n³/3) factorization (measured at n = 48).
 constexpr int kRefactorRatio = 6;
 
-// bound_state_ values.
-constexpr int kAtLower = -1;
-constexpr int kFree = 0;
-constexpr int kAtUpper = 1;
-constexpr int kUnassigned = 2;
+// Below this accepted step length the projected arc has jammed against the bounds; the straight
+// step to the first blocking bound is then tried as well and the better of the two taken.
+constexpr double kShortArc = 0.5;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
@@ -65,17 +62,17 @@ BoxQpSolver::BoxQpSolver(int capacity)
     : capacity_(std::max(capacity, 0)),
       factor_(Eigen::MatrixXd::Zero(capacity_, capacity_)),
       gradient_(Eigen::VectorXd::Zero(capacity_)),
-      clipped_excess_(Eigen::VectorXd::Zero(capacity_)),
       step_(Eigen::VectorXd::Zero(capacity_)),
       candidate_(Eigen::VectorXd::Zero(capacity_)),
       work_(Eigen::VectorXd::Zero(capacity_)),
+      clipped_excess_(Eigen::VectorXd::Zero(capacity_)),
       order_(Eigen::VectorXi::Zero(capacity_)),
       position_(Eigen::VectorXi::Constant(capacity_, -1)),
       free_flag_(Eigen::VectorXi::Zero(capacity_)),
       clipped_index_(Eigen::VectorXi::Zero(capacity_)),
-      bound_state_(Eigen::VectorXi::Zero(capacity_)) {}
+      held_index_(Eigen::VectorXi::Zero(capacity_)) {}
 
-bool BoxQpSolver::refactor(const Eigen::Ref<const Eigen::MatrixXd>& H, int n) {
+bool BoxQpSolver::refactor(const ConstMatrixRef& H, int n) {
   int m = 0;
   for (int i = 0; i < n; ++i) {
     if (free_flag_[i]) {
@@ -129,7 +126,7 @@ void BoxQpSolver::remove_from_factor(int k) {
   --factored_count_;
 }
 
-bool BoxQpSolver::append_to_factor(const Eigen::Ref<const Eigen::MatrixXd>& H, int variable) {
+bool BoxQpSolver::append_to_factor(const ConstMatrixRef& H, int variable) {
   // The new last row l of L solves L11 l = H_f,v; the new pivot H_vv − |l|² is positive iff the
   // enlarged block stays positive definite.
   const int m = factored_count_;
@@ -149,8 +146,8 @@ bool BoxQpSolver::append_to_factor(const Eigen::Ref<const Eigen::MatrixXd>& H, i
   return true;
 }
 
-bool BoxQpSolver::update_factor(const Eigen::Ref<const Eigen::MatrixXd>& H, int n, int free_count,
-                                int additions, int removals, BoxQpResult& result) {
+bool BoxQpSolver::update_factor(const ConstMatrixRef& H, int n, int free_count, int additions, int removals,
+                                BoxQpResult& result) {
   if (factored_count_ < 0 || (additions + removals) * kRefactorRatio > free_count) {
     ++result.factorizations;
     return refactor(H, n);
@@ -172,7 +169,7 @@ bool BoxQpSolver::update_factor(const Eigen::Ref<const Eigen::MatrixXd>& H, int 
   return true;
 }
 
-bool BoxQpSolver::newton_step(const Eigen::Ref<const Eigen::VectorXd>& g, int free_count) {
+bool BoxQpSolver::newton_step(const ConstVectorRef& g, int free_count) {
   auto d = step_.head(free_count);
   for (int k = 0; k < free_count; ++k) d[k] = -g[order_[k]];
   const auto L = factor_.topLeftCorner(free_count, free_count).triangularView<Eigen::Lower>();
@@ -181,12 +178,41 @@ bool BoxQpSolver::newton_step(const Eigen::Ref<const Eigen::VectorXd>& g, int fr
   return d.allFinite();  // fails only for a numerically singular H_ff
 }
 
-BoxQpResult BoxQpSolver::finish(Eigen::Ref<Eigen::VectorXd> x, const Eigen::Ref<const Eigen::VectorXd>& lower,
-                                const Eigen::Ref<const Eigen::VectorXd>& upper, BoxQpResult& result) {
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    if (x[i] == lower[i] || x[i] == upper[i]) ++result.active_bounds;
+bool BoxQpSolver::make_step_consistent(const ConstMatrixRef& H, const ConstVectorRef& g, const ConstVectorRef& lower,
+                                       const ConstVectorRef& upper, const ConstVectorRef& x, int n, double tolerance,
+                                       int& free_count, BoxQpResult& result) {
+  // A variable at a bound with an inward gradient is free, yet the Newton step of the whole free
+  // block may push it outward. The projection then pins it while its coupling still bends the other
+  // components, the arc search collapses to α → 0, and plain projected Newton crawls (hundreds of
+  // iterations at condition 1e8). Hold such variables at their bound and step again without them.
+  int held = 0;
+  for (;;) {
+    int pushed_out = 0;
+    for (int k = 0; k < free_count; ++k) {
+      const int i = order_[k];
+      if ((x[i] <= lower[i] && step_[k] < 0.0) || (x[i] >= upper[i] && step_[k] > 0.0)) {
+        free_flag_[i] = 0;
+        held_index_[held++] = i;
+        ++pushed_out;
+      }
+    }
+    if (pushed_out == 0) break;
+    free_count -= pushed_out;
+    if (!update_factor(H, n, free_count, 0, pushed_out, result) || !newton_step(g, free_count)) return false;
   }
-  return result;
+  if (held == 0) return true;
+  double free_gradient = 0.0;
+  for (int k = 0; k < free_count; ++k) free_gradient = std::max(free_gradient, std::abs(g[order_[k]]));
+  if (free_gradient > tolerance) return true;
+  // x already minimises the remaining face, so holding them all leaves no descent. Free only the one
+  // with the largest gradient: with g_f = 0 its step is −(H_ff⁻¹)_jj g_j, which points inward.
+  int released = held_index_[0];
+  for (int a = 1; a < held; ++a) {
+    if (std::abs(g[held_index_[a]]) > std::abs(g[released])) released = held_index_[a];
+  }
+  free_flag_[released] = 1;
+  ++free_count;
+  return update_factor(H, n, free_count, 1, 0, result) && newton_step(g, free_count);
 }
 
 BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
@@ -199,23 +225,22 @@ BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
 
   // Invalid input leaves x as it was, except that a non-finite warm start is zeroed: callers in the
   // control loop may feed x straight to the actuators, and NaN must never leave this function.
-  auto reject = [&](BoxQpStatus status) {
+  auto reject = [&]() {
     for (Eigen::Index i = 0; i < x.size(); ++i) {
       if (!std::isfinite(x[i])) x[i] = 0.0;
     }
-    result.status = status;
+    result.status = BoxQpStatus::kInvalidInput;
     return result;
   };
-
   if (H.rows() != n || H.cols() != n || lower.size() != n || upper.size() != n || x.size() != n ||
       n > capacity_ || settings.max_iterations < 0 || !(settings.tolerance >= 0.0)) {
-    return reject(BoxQpStatus::kInvalidInput);
+    return reject();
   }
   double h_inf = 0.0;
   for (int i = 0; i < n; ++i) {
     // `!(l <= u)` also catches NaN bounds; a bound at the wrong infinity leaves no finite x.
     if (!std::isfinite(h[i]) || !(lower[i] <= upper[i]) || lower[i] == kInfinity || upper[i] == -kInfinity) {
-      return reject(BoxQpStatus::kInvalidInput);
+      return reject();
     }
     h_inf = std::max(h_inf, std::abs(h[i]));
   }
@@ -223,7 +248,7 @@ BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   for (int j = 0; j < n; ++j) {
     for (int i = j; i < n; ++i) {
       const double v = H(i, j);
-      if (!std::isfinite(v)) return reject(BoxQpStatus::kInvalidInput);
+      if (!std::isfinite(v)) return reject();
       H_max = std::max(H_max, std::abs(v));
     }
   }
@@ -245,78 +270,10 @@ BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   auto g = gradient_.head(n);
   g.noalias() = H.selfadjointView<Eigen::Lower>() * x;
   g += h;
-
   factored_count_ = -1;
   position_.head(n).setConstant(-1);
   bool last_step_exact = false;  // x minimises the objective on the face of the factored free set
 
-  // Phase 1, primal-dual active set (Hintermüller, Ito & Kunisch 2002): guess the bound of each
-  // variable from a diagonal Newton step y = x − g / H_ii, pin the guessed ones, minimise over the
-  // rest exactly, repeat until the guess repeats (then KKT holds exactly). x_f may leave the box in
-  // between, which is what lets it find an MPC's active set in 2–4 solves where the monotone
-  // projected Newton needs about twice as many; it is not globally convergent, so phase 2 finishes.
-  const int guesses = std::min(settings.primal_dual_iterations, settings.max_iterations);
-  if (guesses > 0) bound_state_.head(n).setConstant(kUnassigned);
-  while (result.iterations < guesses) {
-    int free_count = 0;
-    int additions = 0;
-    int removals = 0;
-    int changes = 0;
-    bool pinned = false;
-    for (int i = 0; i < n; ++i) {
-      const double y = x[i] - g[i] / H(i, i);
-      const int state = y < lower[i] ? kAtLower : (y > upper[i] ? kAtUpper : kFree);
-      changes += state != bound_state_[i];
-      bound_state_[i] = state;
-      free_flag_[i] = state == kFree;
-      if (state == kFree) {
-        ++free_count;
-        additions += position_[i] < 0;
-      } else {
-        removals += position_[i] >= 0;
-        const double bound = state == kAtLower ? lower[i] : upper[i];
-        pinned |= bound != x[i];
-        x[i] = bound;
-      }
-    }
-    if (changes == 0) {
-      last_step_exact = true;
-      break;
-    }
-    if (pinned) {
-      g.noalias() = H.selfadjointView<Eigen::Lower>() * x;
-      g += h;
-    }
-    if (!update_factor(H, n, free_count, additions, removals, result)) {
-      result.status = BoxQpStatus::kNotPositiveDefinite;
-      break;
-    }
-    if (!newton_step(g, free_count)) {
-      result.status = BoxQpStatus::kNotPositiveDefinite;
-      break;
-    }
-    for (int k = 0; k < free_count; ++k) x[order_[k]] += step_[k];
-    g.noalias() = H.selfadjointView<Eigen::Lower>() * x;
-    g += h;
-    ++result.iterations;
-  }
-  if (guesses > 0) {
-    // Back into the box for phase 2 (a no-op once the guess has settled, up to rounding).
-    bool moved = false;
-    for (int i = 0; i < n; ++i) {
-      const double inside = std::clamp(x[i], lower[i], upper[i]);
-      moved |= inside != x[i];
-      x[i] = inside;
-    }
-    if (moved) {
-      g.noalias() = H.selfadjointView<Eigen::Lower>() * x;
-      g += h;
-      last_step_exact = false;
-    }
-    if (result.status == BoxQpStatus::kNotPositiveDefinite) return finish(x, lower, upper, result);
-  }
-
-  // Phase 2, projected Newton (Bertsekas 1982; Tassa's boxQP): monotone and globally convergent.
   for (;;) {
     // Free set at x: everything except variables at a bound whose gradient pushes outward.
     int free_count = 0;
@@ -358,30 +315,27 @@ BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       result.status = BoxQpStatus::kMaxIterations;
       break;
     }
-    if (changed && !update_factor(H, n, free_count, additions, removals, result)) {
-      result.status = BoxQpStatus::kNotPositiveDefinite;
-      break;
-    }
-    if (!newton_step(g, free_count)) {
+    if ((changed && !update_factor(H, n, free_count, additions, removals, result)) || !newton_step(g, free_count) ||
+        !make_step_consistent(H, g, lower, upper, x, n, tolerance, free_count, result)) {
       result.status = BoxQpStatus::kNotPositiveDefinite;
       break;
     }
     const auto d = step_.head(free_count);
+    double g_dot_d = 0.0;
+    for (int k = 0; k < free_count; ++k) g_dot_d += g[order_[k]] * d[k];
 
     // Projected Armijo search along x(α) = P(x + α d). Write x(α) − x = α d + e, e nonzero only
     // where the bounds clip; since H_ff d = −g_f the objective change needs no product with H:
     //   q(x(α)) − q(x) = α(1 − α/2) gᵀd + (1 − α) gᵀe + ½ eᵀH e,   O(free + clipped²).
-    double g_dot_d = 0.0;
-    for (int k = 0; k < free_count; ++k) g_dot_d += g[order_[k]] * d[k];
     auto trial = candidate_.head(n);
     trial = x;
     bool accepted = false;
-    int clipped_count = 0;
+    bool exact = false;
+    double accepted_change = 0.0;
     double alpha = 1.0;
     for (int attempt = 0; attempt < kMaxLineSearchSteps; ++attempt, alpha *= kBacktrack) {
-      clipped_count = 0;
+      int clipped_count = 0;
       double g_dot_e = 0.0;
-      double predicted = alpha * g_dot_d;  // gᵀ(x(α) − x) < 0
       for (int k = 0; k < free_count; ++k) {
         const int i = order_[k];
         const double unclipped = x[i] + alpha * d[k];
@@ -396,7 +350,8 @@ BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       }
       if (clipped_count == 0 && attempt == 0) {
         // The full, unclipped Newton step lands on the face minimiser, which cannot be worse than x.
-        accepted = true;
+        accepted = exact = true;
+        accepted_change = 0.5 * g_dot_d;
         break;
       }
       double e_H_e = 0.0;
@@ -409,10 +364,40 @@ BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
         }
         e_H_e += 2.0 * row * clipped_excess_[a];
       }
-      predicted += g_dot_e;
+      const double predicted = alpha * g_dot_d + g_dot_e;  // gᵀ(x(α) − x) < 0
       const double change = alpha * (1.0 - 0.5 * alpha) * g_dot_d + (1.0 - alpha) * g_dot_e + 0.5 * e_H_e;
-      accepted = change <= kArmijo * predicted;
-      if (accepted) break;
+      if (change <= kArmijo * predicted) {
+        accepted = true;
+        accepted_change = change;
+        break;
+      }
+    }
+    if (!accepted || alpha < kShortArc) {
+      // Straight along d to the first bound in the way (the primal active-set step): no variable is
+      // pushed out any more, so this is feasible, decreases q by reach(1 − reach/2) gᵀd, and adds
+      // the blocking variable to the active set exactly.
+      double reach = 1.0;
+      int blocking = -1;
+      for (int k = 0; k < free_count; ++k) {
+        const int i = order_[k];
+        const double room = d[k] > 0.0 ? upper[i] - x[i] : (d[k] < 0.0 ? lower[i] - x[i] : kInfinity);
+        const double t = room / d[k];
+        if (t < reach) {
+          reach = t;
+          blocking = k;
+        }
+      }
+      const double change = reach * (1.0 - 0.5 * reach) * g_dot_d;
+      if (blocking >= 0 && reach > 0.0 && (!accepted || change < accepted_change)) {
+        for (int k = 0; k < free_count; ++k) {
+          const int i = order_[k];
+          trial[i] = std::clamp(x[i] + reach * d[k], lower[i], upper[i]);
+        }
+        const int i = order_[blocking];
+        trial[i] = d[blocking] > 0.0 ? upper[i] : lower[i];
+        accepted = true;
+        exact = false;
+      }
     }
     if (!accepted) {
       // No descent left above roundoff: x is as good as this arithmetic allows if its projected
@@ -424,11 +409,14 @@ BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     // Recomputed, not updated: no drift, so the final KKT check sees the true gradient.
     g.noalias() = H.selfadjointView<Eigen::Lower>() * x;
     g += h;
-    last_step_exact = alpha == 1.0 && clipped_count == 0;
+    last_step_exact = exact;
     ++result.iterations;
   }
 
-  return finish(x, lower, upper, result);
+  for (int i = 0; i < n; ++i) {
+    if (x[i] == lower[i] || x[i] == upper[i]) ++result.active_bounds;
+  }
+  return result;
 }
 
 }  // namespace rvs

@@ -12,9 +12,6 @@ struct BoxQpSettings {
   /// Converged when the projected gradient's infinity norm is below this times the gradient's scale
   /// max(|h|∞, max|H_ij|·|x|∞) (relative, so that rounding cannot stall it and scaling H, h is moot).
   double tolerance = 1e-10;
-  /// Primal-dual active-set iterations tried before the projected Newton method takes over (0: only
-  /// projected Newton). They find a typical MPC active set in about half the iterations.
-  int primal_dual_iterations = 10;
 };
 
 enum class BoxQpStatus {
@@ -49,34 +46,38 @@ class BoxQpSolver {
   int capacity() const { return capacity_; }
 
  private:
-  /// Factors H_ff afresh for the free variables flagged in free_flag_, in ascending order.
-  bool refactor(const Eigen::Ref<const Eigen::MatrixXd>& H, int n);
+  using ConstMatrixRef = Eigen::Ref<const Eigen::MatrixXd>;
+  using ConstVectorRef = Eigen::Ref<const Eigen::VectorXd>;
+
+  /// Factors H_ff afresh for the variables flagged in free_flag_, in ascending order.
+  bool refactor(const ConstMatrixRef& H, int n);
   /// Deletes factor position k: a rank-1 update of the trailing block, O((free − k)²).
   void remove_from_factor(int k);
   /// Appends `variable` as the last factor position: one forward substitution, O(free²).
-  bool append_to_factor(const Eigen::Ref<const Eigen::MatrixXd>& H, int variable);
+  bool append_to_factor(const ConstMatrixRef& H, int variable);
   /// Brings the factor to the free set in free_flag_: updates for a few changes, else refactor().
-  bool update_factor(const Eigen::Ref<const Eigen::MatrixXd>& H, int n, int free_count, int additions,
-                     int removals, BoxQpResult& result);
+  bool update_factor(const ConstMatrixRef& H, int n, int free_count, int additions, int removals,
+                     BoxQpResult& result);
   /// step_ = −H_ff⁻¹ g_f in factor order; false if it is not finite.
-  bool newton_step(const Eigen::Ref<const Eigen::VectorXd>& g, int free_count);
-  /// Counts the active bounds into result and returns it.
-  static BoxQpResult finish(Eigen::Ref<Eigen::VectorXd> x, const Eigen::Ref<const Eigen::VectorXd>& lower,
-                            const Eigen::Ref<const Eigen::VectorXd>& upper, BoxQpResult& result);
+  bool newton_step(const ConstVectorRef& g, int free_count);
+  /// Frees no variable that the Newton step would push out through its bound (see solve()).
+  bool make_step_consistent(const ConstMatrixRef& H, const ConstVectorRef& g, const ConstVectorRef& lower,
+                            const ConstVectorRef& upper, const ConstVectorRef& x, int n, double tolerance,
+                            int& free_count, BoxQpResult& result);
 
   int capacity_;
-  int factored_count_ = 0;           // variables in the factor
+  int factored_count_ = -1;          // variables in the factor; −1: no factor yet
   Eigen::MatrixXd factor_;           // lower Cholesky factor of H_ff in factor order (top-left)
   Eigen::VectorXd gradient_;         // Hx + h at the iterate
-  Eigen::VectorXd clipped_excess_;   // e: how far the bounds moved the clipped components
   Eigen::VectorXd step_;             // Newton step on the free variables, in factor order
-  Eigen::VectorXd candidate_;        // line-search candidate P(x + α d)
+  Eigen::VectorXd candidate_;        // line-search candidate
   Eigen::VectorXd work_;             // scratch column for factor updates
+  Eigen::VectorXd clipped_excess_;   // e: how far the bounds moved the clipped components
   Eigen::VectorXi order_;            // variable at each factor position
   Eigen::VectorXi position_;         // factor position of each variable, −1 if not in the factor
   Eigen::VectorXi free_flag_;        // 1 where the variable is free at the iterate
   Eigen::VectorXi clipped_index_;    // variables the bounds clipped in the line search
-  Eigen::VectorXi bound_state_;      // primal-dual phase: the bound each variable is pinned to
+  Eigen::VectorXi held_index_;       // variables held at their bound against the gradient
 };
 
 }  // namespace rvs

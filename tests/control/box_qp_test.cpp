@@ -104,23 +104,7 @@ double kkt_violation(const Problem& p, const Eigen::VectorXd& x) {
   return worst;
 }
 
-BoxQpSettings projected_newton_only() {
-  BoxQpSettings settings;
-  settings.primal_dual_iterations = 0;
-  return settings;
-}
-
-// Both the default (primal-dual phase, then projected Newton) and projected Newton alone.
-class BoxQpModes : public ::testing::TestWithParam<bool> {
- protected:
-  BoxQpSettings settings() const { return GetParam() ? BoxQpSettings{} : projected_newton_only(); }
-};
-INSTANTIATE_TEST_SUITE_P(Modes, BoxQpModes, ::testing::Values(true, false),
-                         [](const ::testing::TestParamInfo<bool>& info) {
-                           return info.param ? std::string("PrimalDualThenNewton") : std::string("NewtonOnly");
-                         });
-
-TEST_P(BoxQpModes, RandomProblemsMeetKkt) {
+TEST(BoxQp, RandomProblemsMeetKkt) {
   Rng rng(20240611);
   BoxQpSolver solver(100);
   int total_updates = 0;
@@ -131,7 +115,7 @@ TEST_P(BoxQpModes, RandomProblemsMeetKkt) {
     const Problem p = random_problem(rng, n, trial % 2 == 1);
     Eigen::VectorXd x(n);
     for (int i = 0; i < n; ++i) x[i] = trial % 3 == 0 ? 0.0 : rng.uniform(-2.0, 2.0);
-    const BoxQpResult result = solver.solve(p.H, p.h, p.lower, p.upper, x, settings());
+    const BoxQpResult result = solver.solve(p.H, p.h, p.lower, p.upper, x);
     ASSERT_EQ(result.status, BoxQpStatus::kConverged) << "trial " << trial << " n " << n;
     const double violation = kkt_violation(p, x);
     EXPECT_LE(violation, 1e-8) << "trial " << trial << " n " << n;
@@ -196,7 +180,7 @@ Eigen::VectorXd brute_force(const Problem& p) {
   return best;
 }
 
-TEST_P(BoxQpModes, MatchesBruteForceOnSmallProblems) {
+TEST(BoxQp, MatchesBruteForceOnSmallProblems) {
   Rng rng(7);
   BoxQpSolver solver(7);
   for (int trial = 0; trial < 150; ++trial) {
@@ -204,7 +188,7 @@ TEST_P(BoxQpModes, MatchesBruteForceOnSmallProblems) {
     const Problem p = random_problem(rng, n, trial % 2 == 1);
     const Eigen::VectorXd expected = brute_force(p);
     Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
-    const BoxQpResult result = solver.solve(p.H, p.h, p.lower, p.upper, x, settings());
+    const BoxQpResult result = solver.solve(p.H, p.h, p.lower, p.upper, x);
     ASSERT_EQ(result.status, BoxQpStatus::kConverged) << "trial " << trial;
     const double value_scale = std::max(1.0, std::abs(objective(p, expected)));
     EXPECT_NEAR(objective(p, x), objective(p, expected), 1e-9 * value_scale) << "trial " << trial;
@@ -212,16 +196,16 @@ TEST_P(BoxQpModes, MatchesBruteForceOnSmallProblems) {
   }
 }
 
-TEST_P(BoxQpModes, WarmStartFromSolutionTakesOneIteration) {
+TEST(BoxQp, WarmStartFromSolutionTakesOneIteration) {
   Rng rng(99);
   BoxQpSolver solver(60);
   for (int trial = 0; trial < 20; ++trial) {
     const int n = rng.integer(10, 60);
     const Problem p = random_problem(rng, n, trial % 2 == 1);
     Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
-    ASSERT_EQ(solver.solve(p.H, p.h, p.lower, p.upper, x, settings()).status, BoxQpStatus::kConverged);
+    ASSERT_EQ(solver.solve(p.H, p.h, p.lower, p.upper, x).status, BoxQpStatus::kConverged);
     const Eigen::VectorXd solution = x;
-    const BoxQpResult again = solver.solve(p.H, p.h, p.lower, p.upper, x, settings());
+    const BoxQpResult again = solver.solve(p.H, p.h, p.lower, p.upper, x);
     EXPECT_EQ(again.status, BoxQpStatus::kConverged);
     EXPECT_EQ(again.iterations, 1) << "trial " << trial;
     EXPECT_LE(again.factorizations, 1);
@@ -229,7 +213,7 @@ TEST_P(BoxQpModes, WarmStartFromSolutionTakesOneIteration) {
   }
 }
 
-TEST_P(BoxQpModes, IllConditionedHessianConverges) {
+TEST(BoxQp, IllConditionedHessianConverges) {
   Rng rng(1e8);
   const int n = 30;
   BoxQpSolver solver(n);
@@ -246,13 +230,13 @@ TEST_P(BoxQpModes, IllConditionedHessianConverges) {
     p.H = 0.5 * (p.H + p.H.transpose()).eval();
     p.h *= 1e4;
     Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
-    const BoxQpResult result = solver.solve(p.H, p.h, p.lower, p.upper, x, settings());
+    const BoxQpResult result = solver.solve(p.H, p.h, p.lower, p.upper, x);
     ASSERT_EQ(result.status, BoxQpStatus::kConverged) << "trial " << trial;
     EXPECT_LE(kkt_violation(p, x), 1e-8) << "trial " << trial;
   }
 }
 
-TEST_P(BoxQpModes, IndefiniteHessianIsReported) {
+TEST(BoxQp, IndefiniteHessianIsReported) {
   BoxQpSolver solver(3);
   Problem p;
   p.H.resize(3, 3);
@@ -262,14 +246,16 @@ TEST_P(BoxQpModes, IndefiniteHessianIsReported) {
   p.h = Eigen::Vector3d(0.1, -0.2, 0.3);
   p.lower = Eigen::Vector3d::Constant(-10.0);
   p.upper = Eigen::Vector3d::Constant(10.0);
-  Eigen::VectorXd x = Eigen::Vector3d(0.5, 20.0, kNaN);
-  EXPECT_EQ(solver.solve(p.H, p.h, p.lower, p.upper, x, settings()).status, BoxQpStatus::kNotPositiveDefinite);
+  // From the centre every variable is free, so the indefinite block reaches the Cholesky. (Where the
+  // box keeps the indefinite directions clamped, a KKT point is found and reported as converged.)
+  Eigen::VectorXd x = Eigen::Vector3d(0.0, 0.0, kNaN);
+  EXPECT_EQ(solver.solve(p.H, p.h, p.lower, p.upper, x).status, BoxQpStatus::kNotPositiveDefinite);
   EXPECT_TRUE(x.allFinite());
   EXPECT_TRUE((x.array() >= p.lower.array()).all() && (x.array() <= p.upper.array()).all());
 
   p.H(0, 0) = -1.0;  // caught even though the box might have kept that variable clamped
   x.setZero();
-  EXPECT_EQ(solver.solve(p.H, p.h, p.lower, p.upper, x, settings()).status, BoxQpStatus::kNotPositiveDefinite);
+  EXPECT_EQ(solver.solve(p.H, p.h, p.lower, p.upper, x).status, BoxQpStatus::kNotPositiveDefinite);
   EXPECT_TRUE(x.allFinite());
 }
 
@@ -338,9 +324,6 @@ TEST(BoxQp, ReadsOnlyTheLowerTriangle) {
   ASSERT_EQ(solver.solve(p.H, p.h, p.lower, p.upper, x).status, BoxQpStatus::kConverged);
   ASSERT_EQ(solver.solve(garbage.H, garbage.h, garbage.lower, garbage.upper, y).status, BoxQpStatus::kConverged);
   EXPECT_EQ(x, y);
-  ASSERT_EQ(solver.solve(garbage.H, garbage.h, garbage.lower, garbage.upper, y, projected_newton_only()).status,
-            BoxQpStatus::kConverged);
-  EXPECT_LE((x - y).lpNorm<Eigen::Infinity>(), 1e-12);
 }
 
 TEST(BoxQp, EdgeCases) {
@@ -370,15 +353,13 @@ TEST(BoxQp, MaxIterationsLeavesAFeasibleIterate) {
   Rng rng(17);
   const Problem p = random_problem(rng, 60, true);
   BoxQpSolver solver(60);
-  for (const BoxQpSettings& base : {BoxQpSettings{}, projected_newton_only()}) {
-    BoxQpSettings settings = base;
-    settings.max_iterations = 1;
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(60);
-    const BoxQpResult result = solver.solve(p.H, p.h, p.lower, p.upper, x, settings);
-    EXPECT_EQ(result.status, BoxQpStatus::kMaxIterations);
-    EXPECT_EQ(result.iterations, 1);
-    EXPECT_TRUE((x.array() >= p.lower.array()).all() && (x.array() <= p.upper.array()).all());
-  }
+  BoxQpSettings settings;
+  settings.max_iterations = 1;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(60);
+  const BoxQpResult result = solver.solve(p.H, p.h, p.lower, p.upper, x, settings);
+  EXPECT_EQ(result.status, BoxQpStatus::kMaxIterations);
+  EXPECT_EQ(result.iterations, 1);
+  EXPECT_TRUE((x.array() >= p.lower.array()).all() && (x.array() <= p.upper.array()).all());
 }
 
 TEST(BoxQp, ScalingTheProblemDoesNotChangeTheAnswer) {
@@ -424,8 +405,6 @@ TEST(BoxQp, SolveDoesNotAllocate) {
   testing::AllocationScope scope;
   x.setZero();
   EXPECT_EQ(solver.solve(p.H, p.h, p.lower, p.upper, x).status, BoxQpStatus::kConverged);
-  x.setZero();
-  EXPECT_EQ(solver.solve(p.H, p.h, p.lower, p.upper, x, projected_newton_only()).status, BoxQpStatus::kConverged);
   y.setZero();
   EXPECT_EQ(solver.solve(big.H, big.h, big.lower, big.upper, y).status, BoxQpStatus::kConverged);
   z.setZero();
