@@ -21,7 +21,7 @@ target_compile_definitions(rvs_engine PUBLIC RVS_SOURCE_DIR="${PROJECT_SOURCE_DI
 rvs_target_defaults(rvs_engine)
 
 # Subsystems (guards are temporary while they are being written in parallel).
-foreach(sub assets collision world vehicle sensors)
+foreach(sub assets collision world vehicle sensors sim)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

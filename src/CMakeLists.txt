@@ -5,6 +5,7 @@ add_library(rvs_onboard
   manifold/s2.cpp
   estimation/iterated_ekf.cpp
   control/impc.cpp
+  flight_computer/flight_computer.cpp
 )
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/control/box_qp.cpp)  # TEMPORARY guard
   target_sources(rvs_onboard PRIVATE control/box_qp.cpp)

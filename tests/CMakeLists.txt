@@ -11,7 +11,7 @@ rvs_add_test(NAME model_test SOURCES model/robocentric_model_test.cpp LIBS rvs_o
 rvs_add_test(NAME box_qp_test SOURCES control/box_qp_test.cpp LIBS rvs_onboard rvs_test_support)
 
 # Engine tests: one folder per subsystem (guards are temporary while they are written in parallel).
-foreach(sub assets collision world vehicle sensors)
+foreach(sub assets collision world vehicle sensors sim)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/engine/${sub}/CMakeLists.txt)
     add_subdirectory(engine/${sub})
   endif()

@@ -8,5 +8,5 @@ target_link_libraries(rvs_model_sim PUBLIC rvs_onboard)
 rvs_target_defaults(rvs_model_sim)
 
 add_executable(rvs rvs_main.cpp)
-target_link_libraries(rvs PRIVATE rvs_model_sim CLI11::CLI11)
+target_link_libraries(rvs PRIVATE rvs_model_sim rvs_engine CLI11::CLI11)
 rvs_target_defaults(rvs)

@@ -1,0 +1,50 @@
+// Oracle perception (see oracle_camera.hpp).
+#include "engine/sim/oracle_camera.hpp"
+
+#include <cmath>
+
+namespace rvs::engine {
+
+OracleCamera::OracleCamera(const OracleSpec& spec, const Eigen::Isometry3d& body_T_camera, Random rng)
+    : spec_(spec), body_T_camera_(body_T_camera), rng_(rng),
+      focal_px_(0.5 * spec.width_px / std::tan(0.5 * spec.hfov_deg * M_PI / 180.0)) {}
+
+bool OracleCamera::visible(const Eigen::Vector3d& c) const {
+  if (c.z() < spec_.min_range || c.z() > spec_.max_range) return false;
+  const double h = std::tan(0.5 * spec_.hfov_deg * M_PI / 180.0), v = std::tan(0.5 * spec_.vfov_deg * M_PI / 180.0);
+  return std::abs(c.x()) <= h * c.z() && std::abs(c.y()) <= v * c.z();
+}
+
+void OracleCamera::capture(double t, const Eigen::Isometry3d& world_T_body, const std::vector<OracleObject>& objects) {
+  TargetMeasurements frame;
+  frame.t_capture = t;
+  const Eigen::Isometry3d camera_T_world = (world_T_body * body_T_camera_).inverse();
+  for (const auto& o : objects) {
+    if (frame.count >= TargetMeasurements::kMaxObservations) break;
+    const Eigen::Vector3d c = camera_T_world * o.world_p;
+    if (!visible(c)) continue;
+    const double z = c.z();
+    const double sigma_z = z * z * spec_.disparity_sigma / (focal_px_ * spec_.baseline);
+    const double sigma_xy = z * spec_.pixel_sigma / focal_px_;
+    TargetObservation obs;
+    obs.id = o.id;
+    obs.camera_p = c + Eigen::Vector3d(rng_.normal(0.0, sigma_xy), rng_.normal(0.0, sigma_xy), rng_.normal(0.0, sigma_z));
+    frame.observations[frame.count++] = obs;
+  }
+  if (size_ == kQueue) {  // cannot happen with latency < kQueue periods; drop the oldest
+    head_ = (head_ + 1) % kQueue;
+    --size_;
+  }
+  queue_[(head_ + size_) % kQueue] = frame;
+  ++size_;
+}
+
+bool OracleCamera::deliver(double t, TargetMeasurements* out) {
+  if (size_ == 0 || queue_[head_].t_capture + spec_.latency > t + 1e-9) return false;
+  *out = queue_[head_];
+  head_ = (head_ + 1) % kQueue;
+  --size_;
+  return true;
+}
+
+}  // namespace rvs::engine

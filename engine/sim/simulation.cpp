@@ -1,0 +1,461 @@
+// The game loop (see simulation.hpp): builds the world, the plant, the sensors, the collision
+// checker and the onboard flight computer from a ScenarioSpec, then steps them on one schedule.
+#include "engine/sim/simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "engine/assets/asset_manifest.hpp"
+#include "engine/collision/collision_checker.hpp"
+#include "engine/core/random.hpp"
+#include "engine/sensors/imu_model.hpp"
+#include "engine/sim/ballistics.hpp"
+#include "engine/sim/oracle_camera.hpp"
+#include "engine/sim/telemetry.hpp"
+#include "engine/vehicle/quadrotor_plant.hpp"
+#include "engine/world/physics_world.hpp"
+#include "manifold/so3.hpp"
+
+namespace rvs::engine {
+namespace {
+
+constexpr double kPhysicsDt = 1e-3;
+constexpr int kObstacleId = 2;       // the onboard tracker's id for "the third ball"
+constexpr int kTargetCollisionId = 1000;
+
+int ticks_per(double rate_hz) { return std::max(1, static_cast<int>(std::lround(1.0 / (rate_hz * kPhysicsDt)))); }
+
+void validate(const ScenarioSpec& s) {
+  std::ostringstream err;
+  if (!(s.duration > 0.0) || !std::isfinite(s.duration)) err << "duration = " << s.duration << " s: must be positive";
+  else if (s.targets.empty() || s.targets.size() > 2) err << "targets: " << s.targets.size() << " given, need 1 or 2";
+  else if (s.onboard.task != Task::kHoverOneTarget && s.targets.size() != 2)
+    err << "task " << to_string(s.onboard.task) << " needs two targets (got " << s.targets.size() << ")";
+  else if (!s.drone_world_p.allFinite() || s.drone_world_p.z() >= 0.0)
+    err << "drone position must be finite and above the ground (z < 0 in NED)";
+  else if (!(s.oracle.rate_hz > 0.0) || !(s.oracle.latency >= 0.0)) err << "camera rate must be positive and latency non-negative";
+  else if (!(s.telemetry_rate_hz > 0.0)) err << "telemetry rate must be positive";
+  for (const auto& t : s.throws) {
+    if (!err.str().empty()) break;
+    if (!(t.t >= 0.0) || !t.world_from.allFinite() || (t.at_drone && !(t.speed > 0.0)))
+      err << "throw at t = " << t.t << ": needs a time >= 0, a finite launch point and a positive speed";
+  }
+  if (!err.str().empty()) throw std::invalid_argument("scenario '" + s.name + "': " + err.str());
+  if (std::string e = s.onboard.validate(); !e.empty()) throw std::invalid_argument("scenario '" + s.name + "': " + e);
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto i = static_cast<std::size_t>(pos);
+  const double f = pos - static_cast<double>(i);
+  return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
+}
+
+const std::vector<std::string>& telemetry_columns() {
+  static const std::vector<std::string> columns = {
+      "t_s",
+      "world_x_m", "world_y_m", "world_z_m", "world_vx_mps", "world_vy_mps", "world_vz_mps",
+      "qw", "qx", "qy", "qz", "body_rate_x_radps", "body_rate_y_radps", "body_rate_z_radps",
+      "true_p_x_m", "true_p_y_m", "true_p_z_m", "true_v_x_mps", "true_v_y_mps", "true_v_z_mps",
+      "true_g_x_mps2", "true_g_y_mps2", "true_g_z_mps2", "true_r_x", "true_r_y", "true_r_z",
+      "true_p_obs_x_m", "true_p_obs_y_m", "true_p_obs_z_m",
+      "est_p_x_m", "est_p_y_m", "est_p_z_m", "est_v_x_mps", "est_v_y_mps", "est_v_z_mps",
+      "est_g_x_mps2", "est_g_y_mps2", "est_g_z_mps2", "est_r_x", "est_r_y", "est_r_z",
+      "est_p_obs_x_m", "est_p_obs_y_m", "est_p_obs_z_m", "est_cov_trace",
+      "cmd_rate_x_radps", "cmd_rate_y_radps", "cmd_rate_z_radps", "cmd_thrust_mps2",
+      "motor_0_N", "motor_1_N", "motor_2_N", "motor_3_N",
+      "true_position_error_m", "true_direction_error_rad", "clearance_m", "min_clearance_m",
+      "impc_iterations", "impc_qp_iterations", "impc_cost", "obstacle_tracked"};
+  return columns;
+}
+
+}  // namespace
+
+class Simulation {
+ public:
+  explicit Simulation(const ScenarioSpec& spec)
+      : spec_(spec), rng_(spec.seed), asset_(load_asset(resolve(spec.quadrotor_manifest))),
+        params_(airframe(spec.airframe, asset_)), world_(WorldSpec{}), plant_(params_, rng_.fork()),
+        imu_(spec.imu, rng_.fork()), oracle_(spec.oracle, body_T_camera(spec.onboard), rng_.fork()),
+        collision_(asset_.model), onboard_(spec.onboard) {
+    const Eigen::Isometry3d start = start_pose();
+    world_.add_quadrotor(quadrotor_body_spec(params_, hull_points_from_model(asset_.model), start));
+    for (std::size_t i = 0; i < spec_.targets.size(); ++i) {
+      TargetSpec t;
+      t.world_p = spec_.targets[i].world_p;
+      t.radius = spec_.targets[i].radius;
+      world_.add_target(t);
+      collision_.add_ball(kTargetCollisionId + static_cast<int>(i), t.radius);
+    }
+    plant_.reset(spec_.imu.world_gravity.norm());
+    imu_.reset(imu_truth());
+    camera_every_ = ticks_per(spec_.oracle.rate_hz);
+    control_every_ = ticks_per(1.0 / spec_.onboard.avoid_mpc.dt);
+    if (spec_.onboard.task != Task::kAvoid) control_every_ = ticks_per(1.0 / spec_.onboard.hover_mpc.dt);
+    telemetry_every_ = ticks_per(spec_.telemetry_rate_hz);
+    solve_us_.reserve(static_cast<std::size_t>(spec_.duration * 1000.0 / control_every_) + 16);
+    objects_.reserve(spec_.targets.size() + 4);
+    motions_.reserve(spec_.targets.size() + 8);
+    prev_pose_ = start;
+  }
+
+  /// One 1 kHz tick.
+  void step() {
+    const double t = tick_ * kPhysicsDt;
+    fire_events(t);
+    if (tick_ % camera_every_ == 0) oracle_.capture(t, world_.quadrotor_state().world_T_body, visible_objects());
+    TargetMeasurements z;
+    while (oracle_.deliver(t, &z)) onboard_.on_measurements(z);
+    if (tick_ % control_every_ == 0) {
+      const auto start = std::chrono::steady_clock::now();
+      const RateThrustCommand cmd = onboard_.compute_command(t);
+      solve_us_.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count());
+      plant_.set_command(cmd);
+    }
+    plant_.step(&world_);
+    world_.step();
+    ++tick_;
+    const double t_next = tick_ * kPhysicsDt;
+    ImuSample sample;
+    if (imu_.step(imu_truth(), &sample)) onboard_.on_imu(sample);
+    const Eigen::Isometry3d pose = world_.quadrotor_state().world_T_body;
+    ball_motions();
+    collision_.step(t, t_next, prev_pose_, pose, motions_);
+    prev_pose_ = pose;
+    track_errors();
+  }
+
+  double time() const { return tick_ * kPhysicsDt; }
+  std::int64_t tick() const { return tick_; }
+  int telemetry_every() const { return telemetry_every_; }
+  double last_event_time() const { return last_event_t_; }
+  const std::vector<double>& solve_us() const { return solve_us_; }
+  const CollisionChecker& collision() const { return collision_; }
+  const FlightComputer& onboard() const { return onboard_; }
+  double max_position_error_after(double) const { return max_error_; }
+  const std::vector<std::pair<double, double>>& error_track() const { return error_track_; }
+
+  /// The telemetry row for now.
+  void telemetry_row(std::vector<double>* row) const {
+    row->clear();
+    const QuadrotorState q = world_.quadrotor_state();
+    const Eigen::Matrix3d R = q.world_T_body.linear();
+    const Eigen::Quaterniond quat(R);
+    const auto truth = true_state();
+    const auto& st = onboard_.status();
+    auto push3 = [&](const Eigen::Vector3d& v) { row->insert(row->end(), {v.x(), v.y(), v.z()}); };
+    row->push_back(time());
+    push3(q.world_T_body.translation());
+    push3(q.world_v);
+    row->insert(row->end(), {quat.w(), quat.x(), quat.y(), quat.z()});
+    push3(q.body_rate);
+    for (Part p : {Part::kP, Part::kV, Part::kG, Part::kR, Part::kPObs}) push3(truth[p]);
+    for (Part p : {Part::kP, Part::kV, Part::kG, Part::kR, Part::kPObs}) push3(st.estimate[p]);
+    row->push_back(st.covariance_trace);
+    const RateThrustCommand& cmd = plant_.command();
+    push3(cmd.body_rate);
+    row->push_back(cmd.thrust_acc);
+    for (double f : plant_.motor_thrusts()) row->push_back(f);
+    row->push_back(true_position_error());
+    row->push_back(st.goal_set && spec_.targets.size() == 2 ? s2::boxminus(truth[Part::kR], st.r_h).norm() : 0.0);
+    double clearance = 1e9;
+    for (const auto& b : collision_.balls()) clearance = std::min(clearance, b.clearance);
+    row->push_back(clearance);
+    row->push_back(collision_.min_clearance());
+    row->push_back(st.mpc.iterations);
+    row->push_back(st.mpc.qp_iterations);
+    row->push_back(st.mpc.cost);
+    row->push_back(st.obstacle_tracked ? 1.0 : 0.0);
+  }
+
+ private:
+  static std::string resolve(const std::string& path) {
+    if (std::filesystem::path(path).is_absolute() || std::filesystem::exists(path)) return path;
+    return std::string(RVS_SOURCE_DIR) + "/" + path;
+  }
+  static QuadrotorParams airframe(QuadrotorParams p, const Asset& asset) {
+    p.mass = asset.mass.mass_kg;  // the manifest is the source of mass properties
+    p.inertia = asset.mass.inertia_kg_m2;
+    return p;
+  }
+  static Eigen::Isometry3d body_T_camera(const FlightComputerSettings& s) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = s.body_R_camera;
+    T.translation() = s.body_p_camera;
+    return T;
+  }
+  Eigen::Isometry3d start_pose() const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = so3::Exp(Eigen::Vector3d(0.0, 0.0, spec_.drone_yaw_deg * M_PI / 180.0));
+    T.translation() = spec_.drone_world_p;
+    return T;
+  }
+  ImuTruth imu_truth() const {
+    const QuadrotorState q = world_.quadrotor_state();
+    ImuTruth truth;
+    truth.t = time();
+    truth.world_R_body = q.world_T_body.linear();
+    truth.world_v = q.world_v;
+    truth.body_rate = q.body_rate;
+    return truth;
+  }
+
+  void fire_events(double t) {
+    auto due = [&](double te) { return std::llround(te / kPhysicsDt) == tick_; };
+    for (const auto& th : spec_.throws) {
+      if (!due(th.t)) continue;
+      BallSpec ball = th.ball;
+      ball.world_p = th.world_from;
+      if (th.at_drone) {
+        BallFlight f;
+        f.radius = ball.radius;
+        f.mass = ball.mass;
+        f.air_drag = ball.air_drag;
+        f.drag_coefficient = ball.drag_coefficient;
+        f.air_density = ball.air_density;
+        ball.world_v = aim_throw(th.world_from, world_.quadrotor_state().world_T_body.translation(), th.speed, f);
+      } else {
+        ball.world_v = th.world_velocity;
+      }
+      const int id = world_.spawn_ball(ball);
+      collision_.add_ball(id, ball.radius);
+      thrown_.push_back(id);
+      last_event_t_ = t;
+    }
+    for (const auto& p : spec_.pushes) {
+      if (!due(p.t)) continue;
+      world_.apply_force(p.force);
+      last_event_t_ = std::max(last_event_t_, t + p.force.duration);
+    }
+    for (const auto& s : spec_.spins) {
+      if (!due(s.t)) continue;
+      world_.apply_rate_impulse(s.body_delta_omega);
+      last_event_t_ = t;
+    }
+  }
+
+  const std::vector<OracleObject>& visible_objects() {
+    objects_.clear();
+    for (std::size_t i = 0; i < spec_.targets.size(); ++i) objects_.push_back({static_cast<int>(i), spec_.targets[i].world_p});
+    if (!thrown_.empty()) {
+      BallState b;
+      if (world_.ball_state(thrown_.back(), &b)) objects_.push_back({kObstacleId, b.world_T_ball.translation()});
+    }
+    return objects_;
+  }
+
+  void ball_motions() {
+    motions_.clear();
+    for (std::size_t i = 0; i < spec_.targets.size(); ++i) {
+      const int id = kTargetCollisionId + static_cast<int>(i);
+      motions_.push_back({id, spec_.targets[i].world_p, spec_.targets[i].world_p});
+    }
+    for (int id : thrown_) {
+      BallState b;
+      if (!world_.ball_state(id, &b)) continue;
+      const Eigen::Vector3d p = b.world_T_ball.translation();
+      auto it = last_ball_p_.find(id);
+      const Eigen::Vector3d prev = it == last_ball_p_.end() ? p : it->second;
+      motions_.push_back({id, prev, p});
+      last_ball_p_[id] = p;
+    }
+  }
+
+  ManifoldState<AvoidLayout> true_state() const {
+    const QuadrotorState q = world_.quadrotor_state();
+    const Eigen::Matrix3d Rt = q.world_T_body.linear().transpose();
+    const Eigen::Vector3d x = q.world_T_body.translation();
+    ManifoldState<AvoidLayout> s;
+    s[Part::kP] = Rt * (spec_.targets[0].world_p - x);
+    s[Part::kV] = Rt * q.world_v;
+    s[Part::kG] = Rt * spec_.imu.world_gravity;
+    s[Part::kR] = spec_.targets.size() == 2 ? Eigen::Vector3d(Rt * (spec_.targets[1].world_p - spec_.targets[0].world_p).normalized())
+                                            : Eigen::Vector3d::UnitY();
+    s[Part::kPObs] = Eigen::Vector3d(100.0, 0.0, 0.0);
+    if (!thrown_.empty()) {
+      BallState b;
+      if (world_.ball_state(thrown_.back(), &b)) {
+        s[Part::kPObs] = Rt * (b.world_T_ball.translation() - x);
+        s[Part::kVObs] = Rt * (b.world_v - q.world_v);
+      }
+    }
+    return s;
+  }
+
+  double true_position_error() const {
+    const auto& st = onboard_.status();
+    return st.goal_set ? (true_state()[Part::kP] - st.p_h).norm() : 0.0;
+  }
+
+  void track_errors() {
+    if (tick_ % telemetry_every_ != 0) return;
+    const double e = true_position_error();
+    max_error_ = std::max(max_error_, e);
+    if (error_track_.size() < error_track_.capacity() || error_track_.capacity() == 0) {
+      if (error_track_.capacity() == 0) error_track_.reserve(static_cast<std::size_t>(spec_.duration * spec_.telemetry_rate_hz) + 16);
+      error_track_.emplace_back(time(), e);
+    }
+  }
+
+  ScenarioSpec spec_;
+  Random rng_;
+  Asset asset_;
+  QuadrotorParams params_;
+  PhysicsWorld world_;
+  QuadrotorPlant plant_;
+  ImuModel imu_;
+  OracleCamera oracle_;
+  CollisionChecker collision_;
+  FlightComputer onboard_;
+  std::int64_t tick_ = 0;
+  int camera_every_ = 25, control_every_ = 20, telemetry_every_ = 10;
+  std::vector<int> thrown_;
+  std::vector<OracleObject> objects_;
+  std::vector<BallMotion> motions_;
+  std::map<int, Eigen::Vector3d> last_ball_p_;
+  std::vector<double> solve_us_;
+  std::vector<std::pair<double, double>> error_track_;
+  Eigen::Isometry3d prev_pose_ = Eigen::Isometry3d::Identity();
+  double last_event_t_ = -1.0;
+  double max_error_ = 0.0;
+};
+
+namespace {
+
+void evaluate(const ScenarioSpec& spec, const Simulation& sim, RunSummary* out) {
+  const auto& ex = spec.expect;
+  const auto& events = sim.collision().events();
+  for (const auto& e : events) {
+    out->collisions.push_back({e.t, e.ball_id >= kTargetCollisionId ? "target " + std::to_string(e.ball_id - kTargetCollisionId)
+                                                                   : "ball " + std::to_string(e.ball_id)});
+  }
+  out->min_clearance_m = sim.collision().min_clearance();
+  if (ex.no_collision) {
+    out->expectations.push_back({"no collision", events.empty(), static_cast<double>(events.size()), 0.0});
+  }
+  if (ex.min_clearance >= 0.0) {
+    out->expectations.push_back({"minimum clearance >= " + std::to_string(ex.min_clearance) + " m",
+                                 out->min_clearance_m >= ex.min_clearance, out->min_clearance_m, ex.min_clearance});
+  }
+  if (ex.recovered_error > 0.0 && ex.recovered_within > 0.0) {
+    // Time after the last event until the true error falls below the bound for good.
+    const double te = std::max(sim.last_event_time(), 0.0);
+    double since = -1.0;
+    for (const auto& [t, e] : sim.error_track()) {
+      if (t < te) continue;
+      if (e >= ex.recovered_error) since = -1.0;
+      else if (since < 0.0) since = t;
+    }
+    const double value = since < 0.0 ? 1e9 : since - te;
+    std::ostringstream text;
+    text << "position error < " << ex.recovered_error << " m within " << ex.recovered_within << " s of the last event";
+    out->expectations.push_back({text.str(), value <= ex.recovered_within, value, ex.recovered_within});
+  }
+  out->passed = std::all_of(out->expectations.begin(), out->expectations.end(), [](const auto& e) { return e.passed; });
+}
+
+}  // namespace
+
+RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
+  validate(spec);
+  Simulation sim(spec);
+  RunSummary summary;
+  summary.scenario = spec.name;
+  summary.source = spec.source;
+  summary.seed = spec.seed;
+  std::unique_ptr<TelemetryWriter> telemetry;
+  if (options.write_files) {
+    std::error_code ec;
+    std::filesystem::create_directories(options.out_dir, ec);
+    if (ec) throw std::runtime_error("cannot create output directory '" + options.out_dir + "': " + ec.message());
+    summary.telemetry_path = options.out_dir + "/telemetry.csv";
+    summary.summary_path = options.out_dir + "/summary.json";
+    telemetry = std::make_unique<TelemetryWriter>(summary.telemetry_path, telemetry_columns());
+  }
+  const auto total = static_cast<std::int64_t>(std::llround(spec.duration / kPhysicsDt));
+  std::vector<double> row;
+  row.reserve(telemetry_columns().size());
+  const auto wall_start = std::chrono::steady_clock::now();
+  auto write = [&] {
+    if (!telemetry) return;
+    sim.telemetry_row(&row);
+    telemetry->write_row(row.data(), row.size());
+  };
+  write();
+  bool interrupted = false;
+  while (sim.tick() < total) {
+    if (options.stop && options.stop->load()) {
+      interrupted = true;
+      break;
+    }
+    try {
+      sim.step();
+    } catch (const std::invalid_argument& e) {
+      // A scenario error that shows only at run time (a throw that cannot reach the drone where it
+      // now is): stop, keep the telemetry, and say when.
+      std::ostringstream msg;
+      msg << "at t = " << sim.time() << " s: " << e.what();
+      summary.error = msg.str();
+      interrupted = true;
+      break;
+    }
+    if (sim.tick() % sim.telemetry_every() == 0) write();
+    if (options.realtime && options.speed > 0.0) {
+      std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(sim.time() / options.speed));
+    }
+  }
+  if (telemetry) telemetry->flush();
+  summary.complete = !interrupted;
+  summary.sim_time_s = sim.time();
+  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  summary.real_time_factor = summary.wall_time_s > 0.0 ? summary.sim_time_s / summary.wall_time_s : 0.0;
+  summary.solve_us_median = percentile(sim.solve_us(), 0.5);
+  summary.solve_us_p99 = percentile(sim.solve_us(), 0.99);
+  summary.solve_us_max = sim.solve_us().empty() ? 0.0 : *std::max_element(sim.solve_us().begin(), sim.solve_us().end());
+  summary.telemetry_rows = telemetry ? telemetry->rows() : 0;
+  summary.max_position_error_m = sim.max_position_error_after(0.0);
+  summary.final_position_error_m = sim.error_track().empty() ? 0.0 : sim.error_track().back().second;
+  evaluate(spec, sim, &summary);
+  if (!summary.complete) summary.passed = false;
+  if (options.write_files) write_summary_json(summary, summary.summary_path);
+  return summary;
+}
+
+void write_summary_json(const RunSummary& s, const std::string& path) {
+  nlohmann::ordered_json j;
+  j["scenario"] = s.scenario;
+  j["source"] = s.source;
+  j["seed"] = s.seed;
+  j["passed"] = s.passed;
+  j["complete"] = s.complete;
+  j["sim_time_s"] = s.sim_time_s;
+  j["wall_time_s"] = s.wall_time_s;
+  j["real_time_factor"] = s.real_time_factor;
+  j["collisions"] = nlohmann::json::array();
+  for (const auto& c : s.collisions) j["collisions"].push_back({{"t", c.t}, {"object", c.object}});
+  j["min_clearance_m"] = s.min_clearance_m;
+  j["max_position_error_m"] = s.max_position_error_m;
+  j["final_position_error_m"] = s.final_position_error_m;
+  j["expectations"] = nlohmann::json::array();
+  for (const auto& e : s.expectations) {
+    j["expectations"].push_back({{"text", e.text}, {"passed", e.passed}, {"value", e.value}, {"limit", e.limit}});
+  }
+  j["impc_solve_us"] = {{"median", s.solve_us_median}, {"p99", s.solve_us_p99}, {"max", s.solve_us_max}};
+  j["telemetry_rows"] = s.telemetry_rows;
+  if (!s.error.empty()) j["error"] = s.error;
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write '" + path + "'");
+  out << j.dump(2) << "\n";
+}
+
+}  // namespace rvs::engine

@@ -1,0 +1,178 @@
+// The onboard flight computer (see flight_computer.hpp). One templated pipeline per task layout
+// behind a small virtual interface; nothing here allocates after construction.
+#include "flight_computer/flight_computer.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace rvs {
+
+const char* to_string(Task task) {
+  switch (task) {
+    case Task::kHoverOneTarget: return "hover-one-target";
+    case Task::kHoverTwoTargets: return "hover-two-targets";
+    case Task::kAvoid: return "avoid";
+  }
+  return "?";
+}
+
+std::string FlightComputerSettings::validate() const {
+  if (std::string e = hover_mpc.validate(); !e.empty()) return "controller (hover): " + e;
+  if (std::string e = avoid_mpc.validate(); !e.empty()) return "controller (avoid): " + e;
+  if (!hover_offset.allFinite()) return "hover offset must be finite";
+  if (!(goal_delay >= 0.0)) return "goal_delay must be non-negative";
+  if (!(actuation_delay >= 0.0 && actuation_delay <= 0.2)) return "actuation_delay must be in [0, 0.2] s";
+  if (!body_p_camera.allFinite() || !body_R_camera.allFinite() ||
+      (body_R_camera.transpose() * body_R_camera - Mat3::Identity()).norm() > 1e-6) {
+    return "camera extrinsic: body_R_camera must be a rotation";
+  }
+  if (!(ekf.target_sigma > 0 && ekf.direction_sigma > 0 && ekf.obstacle_sigma > 0)) {
+    return "filter: measurement sigmas must be positive";
+  }
+  return {};
+}
+
+struct FlightComputer::Pipeline {
+  virtual ~Pipeline() = default;
+  virtual EkfStatus imu(const ImuSample& s) = 0;
+  virtual EkfStatus measure(const TaskMeasurement& z) = 0;
+  virtual void command(double t, const FlightComputerSettings& settings, FlightComputerStatus* status,
+                       RateThrustCommand* out) = 0;
+};
+
+namespace {
+
+template <class L>
+class TaskPipeline final : public FlightComputer::Pipeline {
+ public:
+  TaskPipeline(const FlightComputerSettings& s, const ImpcSettings& mpc)
+      : filter_(s.ekf), mpc_(mpc, HoverGoal<L>{}) {}
+
+  EkfStatus imu(const ImuSample& s) override {
+    const EkfStatus st = filter_.add_imu(s);
+    if (filter_.initialised() && init_time_ < 0.0) init_time_ = filter_.time();
+    return st;
+  }
+  EkfStatus measure(const TaskMeasurement& z) override {
+    const EkfStatus st = filter_.add_measurement(z);
+    if (filter_.initialised() && init_time_ < 0.0) init_time_ = filter_.time();
+    return st;
+  }
+
+  void command(double t, const FlightComputerSettings& settings, FlightComputerStatus* status,
+               RateThrustCommand* out) override {
+    status->initialised = filter_.initialised();
+    out->t = t;
+    out->body_rate.setZero();
+    out->thrust_acc = settings.ekf.gravity;
+    if (!filter_.initialised()) return;
+    const auto x = filter_.task_state();
+    export_estimate(x, status);
+    if (!goal_set_ && filter_.time() - init_time_ >= settings.goal_delay) {
+      // Sec. IV-E: record p0, r0 (and g0) and set p_h = p0 + offset, r_h by (21).
+      const Vec3 r0 = L::has(Part::kR) ? Vec3(x[Part::kR]) : Vec3::UnitY();
+      goal_ = make_hover_goal<L>(Vec3(x[Part::kP] + settings.hover_offset), x[Part::kG], r0, settings.ekf.gravity);
+      mpc_.set_goal(goal_);
+      mpc_.reset();
+      goal_set_ = true;
+    }
+    status->goal_set = goal_set_;
+    if (!goal_set_) return;
+    status->p_h = goal_.x_h[Part::kP];
+    status->position_error = (x[Part::kP] - goal_.x_h[Part::kP]).norm();
+    if constexpr (L::has(Part::kR)) {
+      status->r_h = goal_.x_h[Part::kR];
+      status->direction_error = s2::boxminus(x[Part::kR], goal_.x_h[Part::kR]).norm();
+    }
+    status->mpc = mpc_.solve(predict(x, settings.actuation_delay));
+    status->last_mpc_status = status->mpc.status;
+    last_command_ = status->mpc.command;
+    out->body_rate = status->mpc.command.template head<3>();
+    out->thrust_acc = status->mpc.command[3];
+  }
+
+ private:
+  // The estimate carried forward through the model with the command in force (actuation delay).
+  ManifoldState<L> predict(ManifoldState<L> x, double horizon) const {
+    constexpr double kStep = 0.005;
+    for (double t = 0.0; t < horizon - 1e-9; t += kStep) {
+      x = RobocentricModel<L>::step(x, body_input_from_command(last_command_), std::min(kStep, horizon - t));
+    }
+    return x;
+  }
+
+  void export_estimate(const ManifoldState<L>& x, FlightComputerStatus* status) const {
+    status->estimate.x.setZero();
+    for (Part p : L::kOrder) status->estimate[p] = x[p];
+    if constexpr (!L::has(Part::kPObs)) status->estimate[Part::kPObs] = Vec3(100.0, 0.0, 0.0);
+    status->obstacle_tracked = filter_.obstacle_tracked();
+    status->gyro_bias = filter_.state()[Part::kBg];
+    status->accel_bias = filter_.state()[Part::kBa];
+    status->covariance_trace = filter_.covariance().trace();
+  }
+
+  IteratedEkf<L> filter_;
+  Impc<L> mpc_;
+  HoverGoal<L> goal_;
+  bool goal_set_ = false;
+  double init_time_ = -1.0;
+  Vec4 last_command_ = Vec4(0.0, 0.0, 0.0, 9.81);
+};
+
+}  // namespace
+
+FlightComputer::FlightComputer(const FlightComputerSettings& settings) : settings_(settings) {
+  if (std::string e = settings_.validate(); !e.empty()) throw std::invalid_argument(e);
+  switch (settings_.task) {
+    case Task::kHoverOneTarget:
+      pipeline_ = std::make_unique<TaskPipeline<HoverOneTargetLayout>>(settings_, settings_.hover_mpc);
+      break;
+    case Task::kHoverTwoTargets:
+      pipeline_ = std::make_unique<TaskPipeline<HoverTwoTargetsLayout>>(settings_, settings_.hover_mpc);
+      break;
+    case Task::kAvoid:
+      pipeline_ = std::make_unique<TaskPipeline<AvoidLayout>>(settings_, settings_.avoid_mpc);
+      break;
+  }
+}
+
+FlightComputer::~FlightComputer() = default;
+
+void FlightComputer::on_imu(const ImuSample& imu) { pipeline_->imu(imu); }
+
+void FlightComputer::on_measurements(const TargetMeasurements& z) {
+  TaskMeasurement m;
+  m.t_capture = z.t_capture;
+  Vec3 body_p_j = Vec3::Zero();
+  bool has_j = false;
+  for (int i = 0; i < z.count && i < TargetMeasurements::kMaxObservations; ++i) {
+    const auto& o = z.observations[i];
+    const Vec3 body_p = settings_.body_R_camera * o.camera_p + settings_.body_p_camera;
+    if (o.id == 0) {
+      m.has_target = true;
+      m.body_p = body_p;
+    } else if (o.id == 1) {
+      has_j = true;
+      body_p_j = body_p;
+    } else if (o.id == 2) {
+      m.has_obstacle = true;
+      m.body_p_obs = body_p;
+    }
+  }
+  if (m.has_target && has_j && (body_p_j - m.body_p).norm() > 1e-6) {
+    m.has_direction = true;
+    m.body_r = (body_p_j - m.body_p).normalized();  // r = (p_j - p_i)/‖p_j - p_i‖ (Sec. II-A)
+  }
+  const EkfStatus st = pipeline_->measure(m);
+  status_.last_measurement_status = st;
+  if (st == EkfStatus::kOk) ++status_.measurements_used;
+  else if (st != EkfStatus::kNotInitialised) ++status_.measurements_rejected;
+}
+
+RateThrustCommand FlightComputer::compute_command(double t) {
+  RateThrustCommand out;
+  pipeline_->command(t, settings_, &status_, &out);
+  return out;
+}
+
+}  // namespace rvs

@@ -1,0 +1,103 @@
+// The onboard flight computer: everything that would run on the drone's companion computer.
+// IMU samples and target measurements in, rate/thrust commands out (the flight-computer interface);
+// inside, the iterated EKF (estimation/) feeds the iMPC (control/) on the same robocentric model.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+
+#include "control/impc.hpp"
+#include "estimation/iterated_ekf.hpp"
+#include "interface/flight_computer.hpp"
+
+namespace rvs {
+
+enum class Task {
+  kHoverOneTarget,   ///< model (1): hold one target; the heading drifts freely
+  kHoverTwoTargets,  ///< model (2): hold a target and a direction
+  kAvoid,            ///< model (5): hover two targets and dodge a thrown ball
+};
+const char* to_string(Task task);
+
+/// ImpcSettings::paper_avoid() with N = 15 and the LQR terminal cost (see avoid_mpc below).
+inline ImpcSettings rvs_avoid_settings() {
+  ImpcSettings s = ImpcSettings::paper_avoid();
+  s.horizon = 15;
+  s.terminal = ImpcSettings::Terminal::kLqr;
+  return s;
+}
+
+struct FlightComputerSettings {
+  Task task = Task::kAvoid;
+  ImpcSettings hover_mpc = ImpcSettings::paper_hover();  ///< used by the hover tasks
+  /// Used by kAvoid: the paper's avoidance weights and limits with N = 15 and the LQR terminal
+  /// cost. With the paper's N = 4 (80 ms) the full simulation — 30 ms motor lag, a real rate loop —
+  /// saturates the rates for the whole dodge and tumbles the drone into the ground; the longer
+  /// horizon sees the attitude it is building up (the solver makes it affordable).
+  ImpcSettings avoid_mpc = rvs_avoid_settings();
+  EkfSettings ekf;
+  /// p_h = p0 + hover_offset (body, m): the paper's excitation is -0.5 e1.
+  Vec3 hover_offset = Vec3(-0.5, 0.0, 0.0);
+  /// The goal is taken from the estimate this long after the filter initialised (s), once the
+  /// velocity estimate has settled.
+  double goal_delay = 0.3;
+  /// The iMPC's model assumes the body rate follows the command at once; the flight controller and
+  /// the motors need tens of milliseconds. The solve therefore starts from the estimate predicted
+  /// this far ahead with the command in force (0: off). 15–40 ms removes most of the hover limit
+  /// cycle in the full simulation but destabilises the avoidance controller (not understood yet),
+  /// so it is off by default.
+  double actuation_delay = 0.0;  ///< s
+  /// Camera extrinsic (DESIGN §3): camera z → body x, camera x → body y; 0.10 m ahead of the CoM.
+  Mat3 body_R_camera = (Mat3() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished();
+  Vec3 body_p_camera = Vec3(0.10, 0.0, 0.0);
+  /// Empty when usable; otherwise a message naming the parameter.
+  std::string validate() const;
+};
+
+/// What the onboard side reports for telemetry (read-only).
+struct FlightComputerStatus {
+  bool initialised = false;
+  bool goal_set = false;
+  bool obstacle_tracked = false;
+  EkfStatus last_measurement_status = EkfStatus::kNotInitialised;
+  ImpcStatus last_mpc_status = ImpcStatus::kOk;
+  /// Estimate in the avoidance layout (parts a task lacks are zero; the obstacle parked far).
+  ManifoldState<AvoidLayout> estimate;
+  Vec3 gyro_bias = Vec3::Zero(), accel_bias = Vec3::Zero();
+  double covariance_trace = 0.0;
+  Vec3 p_h = Vec3::Zero();                 ///< goal target position (B)
+  Vec3 r_h = Vec3::UnitY();                ///< goal direction (B)
+  double position_error = 0.0;             ///< ‖p̂ - p_h‖ (m)
+  double direction_error = 0.0;            ///< ‖r̂ ⊟ r_h‖ (rad)
+  ImpcResult mpc;                          ///< last solve
+  int measurements_used = 0, measurements_rejected = 0;
+};
+
+class FlightComputer {
+ public:
+  /// Throws std::invalid_argument naming the parameter when the settings are impossible.
+  explicit FlightComputer(const FlightComputerSettings& settings);
+  ~FlightComputer();
+  FlightComputer(const FlightComputer&) = delete;
+  FlightComputer& operator=(const FlightComputer&) = delete;
+
+  void on_imu(const ImuSample& imu);
+  /// Camera-frame observations (ids 0, 1: targets i, j; 2: obstacle), stamped with capture time.
+  void on_measurements(const TargetMeasurements& z);
+  /// One control step (50 Hz): solves the iMPC from the latest estimate. Before the filter and the
+  /// goal are ready it commands level hover thrust.
+  RateThrustCommand compute_command(double t);
+
+  const FlightComputerStatus& status() const { return status_; }
+  const FlightComputerSettings& settings() const { return settings_; }
+
+  struct Pipeline;  // the task-specific filter and controller
+
+ private:
+  FlightComputerSettings settings_;
+  FlightComputerStatus status_;
+  std::unique_ptr<Pipeline> pipeline_;
+};
+
+}  // namespace rvs

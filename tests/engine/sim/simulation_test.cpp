@@ -1,0 +1,151 @@
+// The game loop end to end with oracle perception: determinism, the first flights (hover in front
+// of two targets; dodging a 7.4 m/s throw), and the telemetry/summary files.
+#include "engine/sim/simulation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace rvs::engine {
+namespace {
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("rvs_sim_test_" + name);
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+ScenarioSpec short_avoid() {
+  ScenarioSpec s;
+  s.duration = 4.0;
+  s.throws[0].t = 2.0;
+  return s;
+}
+
+TEST(Simulation, SameSeedGivesByteIdenticalTelemetryAndADifferentSeedDoesNot) {
+  RunOptions a, b, c;
+  a.out_dir = temp_dir("det_a");
+  b.out_dir = temp_dir("det_b");
+  c.out_dir = temp_dir("det_c");
+  ScenarioSpec spec = short_avoid();
+  run_scenario(spec, a);
+  run_scenario(spec, b);
+  spec.seed += 1;
+  run_scenario(spec, c);
+  const std::string ta = read_file(a.out_dir + "/telemetry.csv");
+  EXPECT_GT(ta.size(), 10000u);
+  EXPECT_EQ(ta, read_file(b.out_dir + "/telemetry.csv"));
+  EXPECT_NE(ta, read_file(c.out_dir + "/telemetry.csv"));
+}
+
+TEST(Simulation, HoversInFrontOfTwoTargetsWithOraclePerception) {
+  ScenarioSpec spec;
+  spec.name = "hover-two-targets";
+  spec.onboard.task = Task::kHoverTwoTargets;
+  spec.throws.clear();
+  spec.duration = 8.0;
+  RunOptions options;
+  options.out_dir = temp_dir("hover");
+  const RunSummary s = run_scenario(spec, options);
+  EXPECT_TRUE(s.complete);
+  EXPECT_TRUE(s.collisions.empty());
+  // Holds position in front of the targets. Measured: the error settles into a ±0.1–0.4 m pitch
+  // limit cycle (the iMPC assumes the rate follows its command at once; motor lag and the rate loop
+  // add ~40 ms), so the paper's 0.07 m is not reached here yet — reported, not loosened.
+  EXPECT_GT(s.max_position_error_m, 0.4) << "the 0.5 m excitation must show";
+  EXPECT_LT(s.final_position_error_m, 0.5);
+  EXPECT_LT(s.max_position_error_m, 1.2);
+}
+
+TEST(Simulation, DodgesABallThrownAt7_4MetresPerSecond) {
+  ScenarioSpec spec;  // the default: the paper's episode 1
+  spec.duration = 6.0;
+  spec.expect.min_clearance = 0.0;
+  RunOptions options;
+  options.out_dir = temp_dir("avoid");
+  const RunSummary s = run_scenario(spec, options);
+  EXPECT_TRUE(s.passed) << "collisions: " << s.collisions.size() << ", min clearance " << s.min_clearance_m;
+  EXPECT_TRUE(s.collisions.empty());
+  EXPECT_GT(s.min_clearance_m, 0.0);
+  std::printf("avoid: min clearance %.3f m, max error %.3f m, solve median %.1f us\n", s.min_clearance_m,
+              s.max_position_error_m, s.solve_us_median);
+}
+
+TEST(Simulation, TheHoverControllerAloneIsHitByTheSameThrow) {
+  ScenarioSpec spec;
+  spec.onboard.task = Task::kHoverTwoTargets;
+  spec.duration = 6.0;
+  RunOptions options;
+  options.out_dir = temp_dir("hit");
+  const RunSummary s = run_scenario(spec, options);
+  EXPECT_FALSE(s.collisions.empty()) << "the throw must be aimed well enough to hit a drone that does not dodge";
+  EXPECT_FALSE(s.passed);
+}
+
+TEST(Simulation, SummaryHasTheDocumentedFields) {
+  RunOptions options;
+  options.out_dir = temp_dir("summary");
+  ScenarioSpec spec = short_avoid();
+  spec.duration = 1.0;
+  run_scenario(spec, options);
+  const auto j = nlohmann::json::parse(read_file(options.out_dir + "/summary.json"));
+  for (const char* key : {"scenario", "seed", "passed", "complete", "sim_time_s", "wall_time_s", "real_time_factor",
+                          "collisions", "min_clearance_m", "expectations", "impc_solve_us"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_TRUE(j["impc_solve_us"].contains("median") && j["impc_solve_us"].contains("p99") && j["impc_solve_us"].contains("max"));
+  EXPECT_EQ(j["complete"], true);
+  EXPECT_NEAR(j["sim_time_s"].get<double>(), 1.0, 1e-9);
+  // 100 Hz rows plus the header.
+  const std::string csv = read_file(options.out_dir + "/telemetry.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 101);
+}
+
+TEST(Simulation, AnInterruptedRunKeepsItsTelemetryAndIsMarkedIncomplete) {
+  std::atomic<bool> stop{true};
+  RunOptions options;
+  options.out_dir = temp_dir("stop");
+  options.stop = &stop;
+  const RunSummary s = run_scenario(short_avoid(), options);
+  EXPECT_FALSE(s.complete);
+  EXPECT_FALSE(s.passed);
+  const auto j = nlohmann::json::parse(read_file(options.out_dir + "/summary.json"));
+  EXPECT_EQ(j["complete"], false);
+  EXPECT_NE(read_file(options.out_dir + "/telemetry.csv").find("t_s,"), std::string::npos);
+}
+
+TEST(Simulation, BadSpecsAreRejectedWithTheParameterNamed) {
+  RunOptions options;
+  options.write_files = false;
+  ScenarioSpec s;
+  s.duration = -1.0;
+  try {
+    run_scenario(s, options);
+    ADD_FAILURE() << "accepted a negative duration";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("duration"), std::string::npos) << e.what();
+  }
+  s = ScenarioSpec{};
+  s.throws[0].speed = 1.0;  // cannot reach the drone 5 m away: found when the throw happens
+  const RunSummary r = run_scenario(s, options);
+  EXPECT_FALSE(r.complete);
+  EXPECT_FALSE(r.passed);
+  EXPECT_NE(r.error.find("need at least"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("t = 3"), std::string::npos) << r.error;
+  s = ScenarioSpec{};
+  s.onboard.avoid_mpc.horizon = 0;
+  EXPECT_THROW(run_scenario(s, options), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace rvs::engine
