@@ -91,11 +91,7 @@ struct RobocentricModel {
       const int t = L::tangent(p);
       const Vec3 xp = s[p];
       if (geometry_of(p) == Geometry::kSphere) {
-        // δx₊ = B(x̄₊)ᵀ R B(x̄) δx - Δt B(x̄₊)ᵀ R J_r(-Δt ω̄) δω (derivation in s2.hpp's chart terms).
-        const Mat32 B = s2::basis(xp);
-        const Eigen::Matrix<double, 2, 3> BnR = s2::basis(R * xp).transpose() * R;
-        F_x->template block<2, 2>(t, t) = BnR * B;
-        F_in->template block<2, 3>(t, 0) = -dt * BnR * Jr;
+        sphere_jacobians(xp, R, Jr, dt, t, F_x, F_in);
         continue;
       }
       // Vector parts: x₊ = x + Δt(-ω × x + …); d(-ω × x)/dω = hat(x).
@@ -171,9 +167,7 @@ struct RobocentricModel {
       const int t = L::tangent(p);
       const Vec3 xp = s[p];
       if (geometry_of(p) == Geometry::kSphere) {
-        const Eigen::Matrix<double, 2, 3> BnR = s2::basis(R * xp).transpose() * R;
-        F_x->template block<2, 2>(t, t) = BnR * s2::basis(xp);
-        F_in->template block<2, 3>(t, 0) = -dt * BnR * Jr;
+        sphere_jacobians(xp, R, Jr, dt, t, F_x, F_in);
         continue;
       }
       if (p == Part::kBg || p == Part::kBa) {
@@ -221,6 +215,15 @@ struct RobocentricModel {
   }
 
  private:
+  // Sphere parts rotate exactly in both schemes: with R = Exp(-Δt ω̄),
+  // δx₊ = B(x̄₊)ᵀ R B(x̄) δx - Δt B(x̄₊)ᵀ R J_r(-Δt ω̄) δω (x̄₊ = R x̄).
+  static void sphere_jacobians(const Vec3& xp, const Mat3& R, const Mat3& Jr, double dt, int t, MatX* F_x,
+                               MatIn* F_in) {
+    const Eigen::Matrix<double, 2, 3> BnR = s2::basis(R * xp).transpose() * R;
+    F_x->template block<2, 2>(t, t) = BnR * s2::basis(xp);
+    F_in->template block<2, 3>(t, 0) = -dt * BnR * Jr;
+  }
+
   // A part other parts' dynamics refer to, or zero where the layout lacks it (those branches are
   // never taken; this keeps them well-formed for every layout).
   template <Part Q>
