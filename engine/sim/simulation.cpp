@@ -336,8 +336,10 @@ void evaluate(const ScenarioSpec& spec, const Simulation& sim, RunSummary* out) 
   const auto& ex = spec.expect;
   const auto& events = sim.collision().events();
   for (const auto& e : events) {
-    out->collisions.push_back({e.t, e.ball_id >= kTargetCollisionId ? "target " + std::to_string(e.ball_id - kTargetCollisionId)
-                                                                   : "ball " + std::to_string(e.ball_id)});
+    out->collisions.push_back({e.t,
+                               e.ball_id >= kTargetCollisionId ? "target " + std::to_string(e.ball_id - kTargetCollisionId)
+                                                               : "ball " + std::to_string(e.ball_id),
+                               e.world_p_contact});
   }
   out->min_clearance_m = sim.collision().min_clearance();
   if (ex.no_collision) {
@@ -442,7 +444,9 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
   j["wall_time_s"] = s.wall_time_s;
   j["real_time_factor"] = s.real_time_factor;
   j["collisions"] = nlohmann::json::array();
-  for (const auto& c : s.collisions) j["collisions"].push_back({{"t", c.t}, {"object", c.object}});
+  for (const auto& c : s.collisions) {
+    j["collisions"].push_back({{"t", c.t}, {"object", c.object}, {"world_p_m", {c.world_p.x(), c.world_p.y(), c.world_p.z()}}});
+  }
   j["min_clearance_m"] = s.min_clearance_m;
   j["max_position_error_m"] = s.max_position_error_m;
   j["final_position_error_m"] = s.final_position_error_m;

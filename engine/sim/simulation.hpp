@@ -4,6 +4,7 @@
 // counts (the IMU keeps its own 2.5 ms clock), so the same spec and seed replay exactly.
 #pragma once
 
+#include <Eigen/Core>
 #include <atomic>
 #include <memory>
 #include <string>
@@ -21,8 +22,9 @@ struct ExpectationResult {
 };
 
 struct CollisionRecord {
-  double t = 0.0;
-  std::string object;
+  double t = 0.0;          ///< s
+  std::string object;      ///< "ball 0", "target 1", …
+  Eigen::Vector3d world_p = Eigen::Vector3d::Zero();  ///< contact point on the drone (m, W)
 };
 
 struct RunSummary {
