@@ -60,6 +60,9 @@ struct OracleSpec {
 /// Pass/fail expectations of a run.
 struct ExpectationSpec {
   bool no_collision = true;
+  /// The drone must stay this high above the ground all run (m; < 0: not checked). A dodge that
+  /// ends on the ground is not a dodge.
+  double min_altitude = 0.3;
   double min_clearance = -1.0;   ///< m; < 0: not checked
   /// After the last event (throw/push/spin) the true position error must fall below
   /// recovered_error within recovered_within seconds (< 0: not checked).

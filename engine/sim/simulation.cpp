@@ -298,6 +298,7 @@ class Simulation {
   }
 
   void track_errors() {
+    min_altitude_ = std::min(min_altitude_, -world_.quadrotor_state().world_T_body.translation().z());
     if (tick_ % telemetry_every_ != 0) return;
     const double e = true_position_error();
     max_error_ = std::max(max_error_, e);
@@ -328,6 +329,10 @@ class Simulation {
   Eigen::Isometry3d prev_pose_ = Eigen::Isometry3d::Identity();
   double last_event_t_ = -1.0;
   double max_error_ = 0.0;
+  double min_altitude_ = 1e9;
+
+ public:
+  double min_altitude() const { return min_altitude_; }
 };
 
 namespace {
@@ -344,6 +349,10 @@ void evaluate(const ScenarioSpec& spec, const Simulation& sim, RunSummary* out) 
   out->min_clearance_m = sim.collision().min_clearance();
   if (ex.no_collision) {
     out->expectations.push_back({"no collision", events.empty(), static_cast<double>(events.size()), 0.0});
+  }
+  if (ex.min_altitude >= 0.0) {
+    out->expectations.push_back({"altitude >= " + std::to_string(ex.min_altitude).substr(0, 4) + " m all run",
+                                 sim.min_altitude() >= ex.min_altitude, sim.min_altitude(), ex.min_altitude});
   }
   if (ex.min_clearance >= 0.0) {
     out->expectations.push_back({"minimum clearance >= " + std::to_string(ex.min_clearance) + " m",
