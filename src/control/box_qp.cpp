@@ -16,9 +16,12 @@ constexpr double kBacktrack = 0.5;
 // 0.5^60 ≈ 1e-18: a step that still fails to decrease is below roundoff, so searching on is futile.
 constexpr int kMaxLineSearchSteps = 60;
 
-// Changing more than 1/kRefactorRatio of the free set at once costs more in O(n²) updates than one
-// O(n³/3) factorization (measured at n = 48).
-constexpr int kRefactorRatio = 6;
+// Cost model that picks between updating the factor and refactoring, in units of one multiply-add
+// of the factorization (m³/3 for m free variables): appending a variable costs about m², removing
+// the one at position k about 4.5 (m − k)² (Givens rotations run slower than the Cholesky's
+// matrix-vector products; measured at m = 24..48).
+constexpr double kAppendCost = 1.0;
+constexpr double kRemoveCost = 4.5;
 
 // Below this accepted step length the projected arc has jammed against the bounds; the straight
 // step to the first blocking bound is then tried as well and the better of the two taken.
@@ -44,6 +47,67 @@ bool cholesky_in_place(Eigen::Ref<Eigen::MatrixXd> L) {
     }
   }
   return true;
+}
+
+// Solves L y = b in place (b → y) for the m × m lower-triangular L stored column-major with the
+// given column stride. Four columns at a time: one pass over the rest of y per four columns, which
+// at these sizes is 1.4–1.6× faster than Eigen's triangular solve for a vector.
+void forward_substitute(const double* L, Eigen::Index stride, double* y, int m) {
+  int j = 0;
+  for (; j + 4 <= m; j += 4) {
+    const double* c0 = L + j * stride;
+    const double* c1 = c0 + stride;
+    const double* c2 = c1 + stride;
+    const double* c3 = c2 + stride;
+    const double y0 = y[j] / c0[j];
+    const double y1 = (y[j + 1] - c0[j + 1] * y0) / c1[j + 1];
+    const double y2 = (y[j + 2] - c0[j + 2] * y0 - c1[j + 2] * y1) / c2[j + 2];
+    const double y3 = (y[j + 3] - c0[j + 3] * y0 - c1[j + 3] * y1 - c2[j + 3] * y2) / c3[j + 3];
+    y[j] = y0;
+    y[j + 1] = y1;
+    y[j + 2] = y2;
+    y[j + 3] = y3;
+    for (int i = j + 4; i < m; ++i) y[i] -= c0[i] * y0 + c1[i] * y1 + c2[i] * y2 + c3[i] * y3;
+  }
+  for (; j < m; ++j) {
+    const double* c = L + j * stride;
+    const double yj = y[j] / c[j];
+    y[j] = yj;
+    for (int i = j + 1; i < m; ++i) y[i] -= c[i] * yj;
+  }
+}
+
+// Solves Lᵀ x = y in place (y → x), L as in forward_substitute; four columns' dot products at once.
+void back_substitute(const double* L, Eigen::Index stride, double* x, int m) {
+  const int tail = m % 4;
+  for (int j = m - 1; j >= m - tail; --j) {
+    const double* c = L + j * stride;
+    double sum = x[j];
+    for (int i = j + 1; i < m; ++i) sum -= c[i] * x[i];
+    x[j] = sum / c[j];
+  }
+  for (int j = m - tail - 4; j >= 0; j -= 4) {
+    const double* c0 = L + j * stride;
+    const double* c1 = c0 + stride;
+    const double* c2 = c1 + stride;
+    const double* c3 = c2 + stride;
+    double s0 = x[j], s1 = x[j + 1], s2 = x[j + 2], s3 = x[j + 3];
+    for (int i = j + 4; i < m; ++i) {
+      const double xi = x[i];
+      s0 -= c0[i] * xi;
+      s1 -= c1[i] * xi;
+      s2 -= c2[i] * xi;
+      s3 -= c3[i] * xi;
+    }
+    const double x3 = s3 / c3[j + 3];
+    const double x2 = (s2 - c2[j + 3] * x3) / c2[j + 2];
+    const double x1 = (s1 - c1[j + 2] * x2 - c1[j + 3] * x3) / c1[j + 1];
+    const double x0 = (s0 - c0[j + 1] * x1 - c0[j + 2] * x2 - c0[j + 3] * x3) / c0[j];
+    x[j] = x0;
+    x[j + 1] = x1;
+    x[j + 2] = x2;
+    x[j + 3] = x3;
+  }
 }
 
 }  // namespace
@@ -96,27 +160,29 @@ void BoxQpSolver::remove_from_factor(int k) {
   // L33' L33'ᵀ = L33 L33ᵀ + w wᵀ: an update, never a downdate, so it is as stable as a fresh factor.
   const int m = factored_count_;
   const int t = m - k - 1;
-  auto w = work_.head(t);
-  w = factor_.col(k).segment(k + 1, t);
-  for (int j = 0; j < k; ++j) {
+  double* w = work_.data();
+  std::copy(factor_.col(k).data() + k + 1, factor_.col(k).data() + m, w);
+  for (int j = 0; j < k; ++j) {  // L31 moves up one row
     double* column = factor_.col(j).data();
     std::copy(column + k + 1, column + m, column + k);
   }
-  for (int j = k + 1; j < m; ++j) {
-    const double* from = factor_.col(j).data();
-    std::copy(from + j, from + m, factor_.col(j - 1).data() + j - 1);
-  }
+  // L33 moves up and left by one while the Givens rotations fold w in, one column at a time: old
+  // column k + 1 + j becomes column k + j, whose old contents are already consumed.
   for (int j = 0; j < t; ++j) {
-    const int c = k + j;
-    const double diagonal = factor_(c, c);
+    const double* from = factor_.col(k + 1 + j).data() + k + 1 + j;
+    double* to = factor_.col(k + j).data() + k + j;
+    const double diagonal = from[0];
     const double updated = std::sqrt(diagonal * diagonal + w[j] * w[j]);
     const double cosine = updated / diagonal;
     const double sine = w[j] / diagonal;
-    factor_(c, c) = updated;
-    auto column = factor_.col(c).segment(c + 1, t - j - 1);
-    auto rest = w.segment(j + 1, t - j - 1);
-    column = (column + sine * rest) / cosine;
-    rest = cosine * rest - sine * column;
+    const double inverse_cosine = diagonal / updated;
+    to[0] = updated;
+    double* rest = w + j + 1;
+    for (int q = 1; q < t - j; ++q) {
+      const double value = (from[q] + sine * rest[q - 1]) * inverse_cosine;
+      to[q] = value;
+      rest[q - 1] = cosine * rest[q - 1] - sine * value;
+    }
   }
   position_[order_[k]] = -1;
   for (int p = k; p + 1 < m; ++p) {
@@ -135,7 +201,7 @@ bool BoxQpSolver::append_to_factor(const ConstMatrixRef& H, int variable) {
     const int other = order_[k];
     row[k] = other > variable ? H(other, variable) : H(variable, other);
   }
-  factor_.topLeftCorner(m, m).triangularView<Eigen::Lower>().solveInPlace(row);
+  forward_substitute(factor_.data(), factor_.outerStride(), row.data(), m);
   const double pivot = H(variable, variable) - row.squaredNorm();
   if (!(pivot > 0.0)) return false;
   factor_.row(m).head(m) = row.transpose();
@@ -148,7 +214,18 @@ bool BoxQpSolver::append_to_factor(const ConstMatrixRef& H, int variable) {
 
 bool BoxQpSolver::update_factor(const ConstMatrixRef& H, int n, int free_count, int additions, int removals,
                                 BoxQpResult& result) {
-  if (factored_count_ < 0 || (additions + removals) * kRefactorRatio > free_count) {
+  bool refactoring = factored_count_ < 0;
+  if (!refactoring) {
+    const double m = free_count;
+    double update_cost = kAppendCost * additions * m * m;
+    for (int k = 0; k < factored_count_; ++k) {
+      if (free_flag_[order_[k]]) continue;
+      const double trailing = factored_count_ - 1 - k;
+      update_cost += kRemoveCost * trailing * trailing;
+    }
+    refactoring = update_cost > m * m * m / 3.0;
+  }
+  if (refactoring) {
     ++result.factorizations;
     return refactor(H, n);
   }
@@ -172,9 +249,8 @@ bool BoxQpSolver::update_factor(const ConstMatrixRef& H, int n, int free_count, 
 bool BoxQpSolver::newton_step(const ConstVectorRef& g, int free_count) {
   auto d = step_.head(free_count);
   for (int k = 0; k < free_count; ++k) d[k] = -g[order_[k]];
-  const auto L = factor_.topLeftCorner(free_count, free_count).triangularView<Eigen::Lower>();
-  L.solveInPlace(d);
-  L.adjoint().solveInPlace(d);
+  forward_substitute(factor_.data(), factor_.outerStride(), d.data(), free_count);
+  back_substitute(factor_.data(), factor_.outerStride(), d.data(), free_count);
   return d.allFinite();  // fails only for a numerically singular H_ff
 }
 

@@ -17,7 +17,7 @@ struct BoxQpSettings {
 enum class BoxQpStatus {
   kConverged,
   kMaxIterations,       ///< x is feasible and the best iterate found, but not proven optimal
-  kNotPositiveDefinite, ///< the free-variable Hessian failed to factor
+  kNotPositiveDefinite, ///< a diagonal entry ≤ 0, or the free-variable Hessian failed to factor
   kInvalidInput,        ///< sizes disagree, non-finite data, lower > upper, or n > capacity
 };
 
@@ -31,6 +31,11 @@ struct BoxQpResult {
   int active_bounds = 0;  ///< variables at a bound at the solution
 };
 
+/// Projected Newton (Bertsekas 1982; the boxQP of Tassa's iLQG): Newton steps on the variables not
+/// held at a bound, a projected Armijo search, one Cholesky factor of the free block kept across
+/// iterations by O(n²) row/column updates. Two safeguards keep it from jamming on ill-conditioned H:
+/// variables the step would push out of the box stay at their bound, and a short arc is compared
+/// with the straight step to the first bound in the way.
 class BoxQpSolver {
  public:
   /// Allocates all workspace for problems of up to `capacity` variables; solve() never allocates.
