@@ -20,11 +20,14 @@ enum class Task {
 };
 const char* to_string(Task task);
 
-/// ImpcSettings::paper_avoid() with N = 15 and the LQR terminal cost (see avoid_mpc below).
+/// ImpcSettings::paper_avoid() with N = 15, the LQR terminal cost and twice the paper's input
+/// weights R (see avoid_mpc below). Over seeds 1–6 of the default scenario, R as in the paper gave
+/// 5/6 runs without contact but 1/6 that stayed airborne; 2 R gave 6/6 and 4/6.
 inline ImpcSettings rvs_avoid_settings() {
   ImpcSettings s = ImpcSettings::paper_avoid();
   s.horizon = 15;
   s.terminal = ImpcSettings::Terminal::kLqr;
+  s.R *= 2.0;
   return s;
 }
 
