@@ -320,32 +320,34 @@ BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     }
     h_inf = std::max(h_inf, std::abs(h[i]));
   }
-  double H_max = 0.0;  // largest |H_ij|: with |x|∞ it bounds the rounding error in g = Hx + h
-  for (int j = 0; j < n; ++j) {
-    for (int i = j; i < n; ++i) {
-      const double v = H(i, j);
-      if (!std::isfinite(v)) return reject();
-      H_max = std::max(H_max, std::abs(v));
-    }
-  }
-
-  // Project the warm start; a non-finite entry restarts from the projection of 0.
+  // Project the warm start (a non-finite entry restarts from the projection of 0), keeping a copy
+  // in case H turns out to be invalid.
+  auto saved = candidate_.head(n);
+  saved = x;
   for (int i = 0; i < n; ++i) {
     const double start = std::isfinite(x[i]) ? x[i] : 0.0;
     x[i] = std::clamp(start, lower[i], upper[i]);
   }
+  // A NaN or ±inf anywhere in H's lower triangle reaches g even where x is 0 (NaN·0 = inf·0 = NaN),
+  // so checking g costs O(n) instead of a scan over H; overflow in Hx is rejected the same way.
+  auto g = gradient_.head(n);
+  g.noalias() = H.selfadjointView<Eigen::Lower>() * x;
+  g += h;
+  if (!g.allFinite()) {
+    x = saved;
+    return reject();
+  }
   // A non-positive diagonal entry proves H indefinite whatever the active set, even if that
   // variable would stay clamped and its column never reach the Cholesky.
+  double H_max = 0.0;  // max |H_ij| = max H_ii for H ⪰ 0; with |x|∞ it bounds the rounding in g
   for (int i = 0; i < n; ++i) {
     if (!(H(i, i) > 0.0)) {
       result.status = BoxQpStatus::kNotPositiveDefinite;
       return result;
     }
+    H_max = std::max(H_max, H(i, i));
   }
 
-  auto g = gradient_.head(n);
-  g.noalias() = H.selfadjointView<Eigen::Lower>() * x;
-  g += h;
   factored_count_ = -1;
   position_.head(n).setConstant(-1);
   bool last_step_exact = false;  // x minimises the objective on the face of the factored free set

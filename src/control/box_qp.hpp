@@ -18,7 +18,7 @@ enum class BoxQpStatus {
   kConverged,
   kMaxIterations,       ///< x is feasible and the best iterate found, but not proven optimal
   kNotPositiveDefinite, ///< a diagonal entry ≤ 0, or the free-variable Hessian failed to factor
-  kInvalidInput,        ///< sizes disagree, non-finite data, lower > upper, or n > capacity
+  kInvalidInput,        ///< sizes disagree, non-finite data (or Hx overflows), lower > upper, n > capacity
 };
 
 const char* to_string(BoxQpStatus status);

@@ -214,7 +214,7 @@ TEST(BoxQp, WarmStartFromSolutionTakesOneIteration) {
 }
 
 TEST(BoxQp, IllConditionedHessianConverges) {
-  Rng rng(1e8);
+  Rng rng(100000000);
   const int n = 30;
   BoxQpSolver solver(n);
   for (int trial = 0; trial < 10; ++trial) {
@@ -233,6 +233,8 @@ TEST(BoxQp, IllConditionedHessianConverges) {
     const BoxQpResult result = solver.solve(p.H, p.h, p.lower, p.upper, x);
     ASSERT_EQ(result.status, BoxQpStatus::kConverged) << "trial " << trial;
     EXPECT_LE(kkt_violation(p, x), 1e-8) << "trial " << trial;
+    // Plain projected Newton jams here (hundreds of iterations); the safeguards keep it short.
+    EXPECT_LE(result.iterations, 50) << "trial " << trial;
   }
 }
 
@@ -310,6 +312,28 @@ TEST(BoxQp, InvalidInputIsRejectedAndLeavesXFinite) {
   p.h[0] = kNaN;
   EXPECT_EQ(solver.solve(p.H, p.h, p.lower, p.upper, x).status, BoxQpStatus::kInvalidInput);
   EXPECT_TRUE(x.allFinite());
+}
+
+TEST(BoxQp, NonFiniteEntryAnywhereInTheLowerTriangleIsRejected) {
+  Rng rng(13);
+  const int n = 9;
+  const Problem good = random_problem(rng, n, true);
+  BoxQpSolver solver(n);
+  for (const double bad : {kNaN, kInf, -kInf}) {
+    for (int j = 0; j < n; ++j) {
+      for (int i = j; i < n; ++i) {
+        for (const bool zero_start : {true, false}) {  // x = 0 must not mask it (NaN·0, inf·0 = NaN)
+          Problem p = good;
+          p.H(i, j) = bad;
+          Eigen::VectorXd x = zero_start ? Eigen::VectorXd::Zero(n) : Eigen::VectorXd::Constant(n, 0.3);
+          const Eigen::VectorXd start = x;
+          EXPECT_EQ(solver.solve(p.H, p.h, p.lower, p.upper, x).status, BoxQpStatus::kInvalidInput)
+              << "H(" << i << ", " << j << ") = " << bad;
+          EXPECT_EQ(x, start);
+        }
+      }
+    }
+  }
 }
 
 TEST(BoxQp, ReadsOnlyTheLowerTriangle) {
