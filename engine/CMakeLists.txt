@@ -20,9 +20,7 @@ target_link_libraries(rvs_engine PUBLIC rvs_engine_core rvs_onboard PkgConfig::B
 target_compile_definitions(rvs_engine PUBLIC RVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rvs_target_defaults(rvs_engine)
 
-# Subsystems (guards are temporary while they are being written in parallel).
+# Subsystems, each adding its sources with target_sources().
 foreach(sub assets collision world vehicle sensors sim)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
-  endif()
+  add_subdirectory(${sub})
 endforeach()

@@ -4,12 +4,10 @@ add_library(rvs_onboard
   manifold/so3.cpp
   manifold/s2.cpp
   estimation/iterated_ekf.cpp
+  control/box_qp.cpp
   control/impc.cpp
   flight_computer/flight_computer.cpp
 )
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/control/box_qp.cpp)  # TEMPORARY guard
-  target_sources(rvs_onboard PRIVATE control/box_qp.cpp)
-endif()
 target_include_directories(rvs_onboard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rvs_onboard PUBLIC Eigen3::Eigen)
 rvs_target_defaults(rvs_onboard)

@@ -10,11 +10,9 @@ rvs_add_test(NAME manifold_test
 rvs_add_test(NAME model_test SOURCES model/robocentric_model_test.cpp LIBS rvs_onboard rvs_test_support)
 rvs_add_test(NAME box_qp_test SOURCES control/box_qp_test.cpp LIBS rvs_onboard rvs_test_support)
 
-# Engine tests: one folder per subsystem (guards are temporary while they are written in parallel).
+# Engine tests: one folder per subsystem.
 foreach(sub assets collision world vehicle sensors sim)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/engine/${sub}/CMakeLists.txt)
-    add_subdirectory(engine/${sub})
-  endif()
+  add_subdirectory(engine/${sub})
 endforeach()
 rvs_add_test(NAME estimation_test SOURCES estimation/iterated_ekf_test.cpp LIBS rvs_onboard rvs_test_support)
 rvs_add_test(NAME impc_test SOURCES control/impc_test.cpp LIBS rvs_model_sim rvs_test_support)

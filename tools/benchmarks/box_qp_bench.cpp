@@ -45,7 +45,9 @@ CondensedQp make_condensed_qp(std::uint64_t seed) {
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(kHorizon * kStates, kVariables);
   Eigen::MatrixXd power_B = B;  // A^k B
   for (int k = 0; k < kHorizon; ++k) {
-    for (int j = 0; j + k < kHorizon; ++j) G.block((j + k) * kStates, j * kInputs, kStates, kInputs) = power_B;
+    for (int j = 0; j + k < kHorizon; ++j) {
+      G.block((j + k) * kStates, j * kInputs, kStates, kInputs) = power_B;
+    }
     power_B = A * power_B;
   }
   Eigen::VectorXd error(kHorizon * kStates);
