@@ -254,14 +254,58 @@ bool BoxQpSolver::newton_step(const ConstVectorRef& g, int free_count) {
   return d.allFinite();  // fails only for a numerically singular H_ff
 }
 
-bool BoxQpSolver::make_step_consistent(const ConstMatrixRef& H, const ConstVectorRef& g, const ConstVectorRef& lower,
-                                       const ConstVectorRef& upper, const ConstVectorRef& x, int n, double tolerance,
-                                       int& free_count, BoxQpResult& result) {
+bool BoxQpSolver::consistent_newton_step(const ConstMatrixRef& H, const ConstVectorRef& g,
+                                         const ConstVectorRef& lower, const ConstVectorRef& upper,
+                                         const ConstVectorRef& x, int n, double tolerance,
+                                         bool changed, int additions, int removals, int& free_count,
+                                         BoxQpResult& result) {
   // A variable at a bound with an inward gradient is free, yet the Newton step of the whole free
   // block may push it outward. The projection then pins it while its coupling still bends the other
   // components, the arc search collapses to α → 0, and plain projected Newton crawls (hundreds of
-  // iterations at condition 1e8). Hold such variables at their bound and step again without them.
+  // iterations at condition 1e8). Such variables are held at their bound and the step is taken
+  // without them.
   int held = 0;
+  if (additions > 0 && factored_count_ >= 0) {
+    // Variables about to be freed sit at a bound, and most are pushed straight back out. So step
+    // without them first, then free only those whose own step would point inward: freeing j alone
+    // gives d_j = −(g_j + H_jf d_f) / s_j with s_j > 0 its Schur complement. This saves appending,
+    // removing and re-solving for each of the others.
+    int candidates = 0;
+    for (int i = 0; i < n && candidates < additions; ++i) {
+      if (free_flag_[i] && position_[i] < 0) {
+        free_flag_[i] = 0;
+        held_index_[candidates++] = i;
+      }
+    }
+    free_count -= additions;
+    if (!update_factor(H, n, free_count, 0, removals, result) || !newton_step(g, free_count)) return false;
+    int accepted = 0;
+    for (int a = 0; a < candidates; ++a) {
+      const int j = held_index_[a];
+      double r = g[j];
+      for (int k = 0; k < free_count; ++k) {
+        const int i = order_[k];
+        r += (i > j ? H(i, j) : H(j, i)) * step_[k];
+      }
+      const bool at_lower = x[j] <= lower[j];
+      const bool at_upper = x[j] >= upper[j];
+      const bool inward = (at_lower && !at_upper && r < 0.0) || (at_upper && !at_lower && r > 0.0);
+      if (inward) {
+        free_flag_[j] = 1;
+        ++accepted;
+      } else {
+        held_index_[held++] = j;
+      }
+    }
+    if (accepted > 0) {
+      free_count += accepted;
+      if (!update_factor(H, n, free_count, accepted, 0, result) || !newton_step(g, free_count)) return false;
+    }
+  } else {
+    if (changed && !update_factor(H, n, free_count, additions, removals, result)) return false;
+    if (!newton_step(g, free_count)) return false;
+  }
+  // The step of the whole block may still push a freed variable out: hold it and step again.
   for (;;) {
     int pushed_out = 0;
     for (int k = 0; k < free_count; ++k) {
@@ -393,8 +437,8 @@ BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       result.status = BoxQpStatus::kMaxIterations;
       break;
     }
-    if ((changed && !update_factor(H, n, free_count, additions, removals, result)) || !newton_step(g, free_count) ||
-        !make_step_consistent(H, g, lower, upper, x, n, tolerance, free_count, result)) {
+    if (!consistent_newton_step(H, g, lower, upper, x, n, tolerance, changed, additions, removals, free_count,
+                                result)) {
       result.status = BoxQpStatus::kNotPositiveDefinite;
       break;
     }

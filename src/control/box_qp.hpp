@@ -65,10 +65,12 @@ class BoxQpSolver {
                      BoxQpResult& result);
   /// step_ = −H_ff⁻¹ g_f in factor order; false if it is not finite.
   bool newton_step(const ConstVectorRef& g, int free_count);
-  /// Frees no variable that the Newton step would push out through its bound (see solve()).
-  bool make_step_consistent(const ConstMatrixRef& H, const ConstVectorRef& g, const ConstVectorRef& lower,
-                            const ConstVectorRef& upper, const ConstVectorRef& x, int n, double tolerance,
-                            int& free_count, BoxQpResult& result);
+  /// Brings the factor to the free set and sets step_, holding at their bound the variables that
+  /// the step would push out (see the .cpp); false if H_ff is not positive definite.
+  bool consistent_newton_step(const ConstMatrixRef& H, const ConstVectorRef& g, const ConstVectorRef& lower,
+                              const ConstVectorRef& upper, const ConstVectorRef& x, int n, double tolerance,
+                              bool changed, int additions, int removals, int& free_count,
+                              BoxQpResult& result);
 
   int capacity_;
   int factored_count_ = -1;          // variables in the factor; −1: no factor yet

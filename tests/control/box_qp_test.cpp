@@ -27,8 +27,12 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 class Rng {
  public:
   explicit Rng(std::uint64_t seed) : engine_(seed) {}
-  double uniform(double lo, double hi) { return lo + (hi - lo) * static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-  int integer(int lo, int hi) { return lo + static_cast<int>(engine_() % static_cast<std::uint64_t>(hi - lo + 1)); }
+  double uniform(double lo, double hi) {
+    return lo + (hi - lo) * static_cast<double>(engine_() >> 11) * 0x1.0p-53;
+  }
+  int integer(int lo, int hi) {
+    return lo + static_cast<int>(engine_() % static_cast<std::uint64_t>(hi - lo + 1));
+  }
 
  private:
   std::mt19937_64 engine_;
@@ -78,7 +82,8 @@ double objective(const Problem& p, const Eigen::VectorXd& x) { return 0.5 * x.do
 
 // Gradient scale: what the solver can resolve the gradient to.
 double gradient_scale(const Problem& p, const Eigen::VectorXd& x) {
-  return std::max(1.0, p.h.lpNorm<Eigen::Infinity>() + p.H.cwiseAbs().rowwise().sum().maxCoeff() * x.lpNorm<Eigen::Infinity>());
+  const double row_sum = p.H.cwiseAbs().rowwise().sum().maxCoeff();
+  return std::max(1.0, p.h.lpNorm<Eigen::Infinity>() + row_sum * x.lpNorm<Eigen::Infinity>());
 }
 
 // Largest KKT violation relative to the gradient scale; feasibility is checked exactly.
@@ -346,7 +351,7 @@ TEST(BoxQp, ReadsOnlyTheLowerTriangle) {
   BoxQpSolver solver(12);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(12), y = Eigen::VectorXd::Zero(12);
   ASSERT_EQ(solver.solve(p.H, p.h, p.lower, p.upper, x).status, BoxQpStatus::kConverged);
-  ASSERT_EQ(solver.solve(garbage.H, garbage.h, garbage.lower, garbage.upper, y).status, BoxQpStatus::kConverged);
+  ASSERT_EQ(solver.solve(garbage.H, p.h, p.lower, p.upper, y).status, BoxQpStatus::kConverged);
   EXPECT_EQ(x, y);
 }
 
