@@ -17,6 +17,8 @@ option(RVS_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(GTest REQUIRED)
+# Perception (src/perception/) and the camera interface use OpenCV; the renderer only its core.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d)
 if(RVS_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()

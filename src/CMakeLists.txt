@@ -1,4 +1,5 @@
-# rvs_onboard: the stack that would fly on the drone. Eigen only (OpenCV arrives with perception).
+# rvs_onboard: the stack that would fly on the drone. Eigen, and OpenCV for the camera frames and
+# perception.
 # Never includes engine/; sees the world only through src/interface/.
 add_library(rvs_onboard
   manifold/so3.cpp
@@ -9,5 +10,6 @@ add_library(rvs_onboard
   flight_computer/flight_computer.cpp
 )
 target_include_directories(rvs_onboard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rvs_onboard PUBLIC Eigen3::Eigen)
+target_link_libraries(rvs_onboard PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_features2d)
+target_include_directories(rvs_onboard SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 rvs_target_defaults(rvs_onboard)

@@ -5,14 +5,14 @@
 
 namespace rvs::engine {
 
-OracleCamera::OracleCamera(const OracleSpec& spec, const Eigen::Isometry3d& body_T_camera, Random rng)
-    : spec_(spec), body_T_camera_(body_T_camera), rng_(rng),
-      focal_px_(0.5 * spec.width_px / std::tan(0.5 * spec.hfov_deg * M_PI / 180.0)) {}
+OracleCamera::OracleCamera(const CameraSpec& spec, const Eigen::Isometry3d& body_T_camera, Random rng)
+    : spec_(spec), K_(spec.intrinsics()), body_T_camera_(body_T_camera), rng_(rng), focal_px_(K_.fx) {}
 
 bool OracleCamera::visible(const Eigen::Vector3d& c) const {
   if (c.z() < spec_.min_range || c.z() > spec_.max_range) return false;
-  const double h = std::tan(0.5 * spec_.hfov_deg * M_PI / 180.0), v = std::tan(0.5 * spec_.vfov_deg * M_PI / 180.0);
-  return std::abs(c.x()) <= h * c.z() && std::abs(c.y()) <= v * c.z();
+  // Inside the image: the centre projects within the pixel grid's outer edges.
+  const double u = K_.fx * c.x() / c.z() + K_.cx, v = K_.fy * c.y() / c.z() + K_.cy;
+  return u >= -0.5 && u <= K_.width - 0.5 && v >= -0.5 && v <= K_.height - 0.5;
 }
 
 void OracleCamera::capture(double t, const Eigen::Isometry3d& world_T_body, const std::vector<OracleObject>& objects) {

@@ -22,7 +22,7 @@ struct OracleObject {
 
 class OracleCamera {
  public:
-  OracleCamera(const OracleSpec& spec, const Eigen::Isometry3d& body_T_camera, Random rng);
+  OracleCamera(const CameraSpec& spec, const Eigen::Isometry3d& body_T_camera, Random rng);
 
   /// Captures a frame at time t of the objects, seen from the drone pose.
   void capture(double t, const Eigen::Isometry3d& world_T_body, const std::vector<OracleObject>& objects);
@@ -36,7 +36,8 @@ class OracleCamera {
 
  private:
   static constexpr int kQueue = 16;
-  OracleSpec spec_;
+  CameraSpec spec_;
+  CameraIntrinsics K_;
   Eigen::Isometry3d body_T_camera_;
   Random rng_;
   double focal_px_;

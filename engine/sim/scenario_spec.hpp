@@ -12,6 +12,7 @@
 #include "engine/vehicle/quadrotor_params.hpp"
 #include "engine/world/physics_world.hpp"
 #include "flight_computer/flight_computer.hpp"
+#include "interface/rgbd_frame.hpp"
 
 namespace rvs::engine {
 
@@ -44,17 +45,30 @@ struct SpinSpec {
   Eigen::Vector3d body_delta_omega = Eigen::Vector3d::Zero();  ///< rad/s, B
 };
 
-/// Oracle perception: targets and obstacle from ground truth plus stereo-like noise, inside the
-/// D455's field of view and range, delivered with a capture-to-delivery latency.
-struct OracleSpec {
-  double rate_hz = 40.0;         ///< the paper's detection rate
-  double latency = 0.025;        ///< s, capture to delivery
-  double hfov_deg = 87.0, vfov_deg = 58.0;
+/// Where the onboard stack's target measurements come from.
+enum class PerceptionMode {
+  kCamera,  ///< EGL-rendered RGB-D frames through onboard OpenCV blob detection (the real pipeline)
+  kOracle,  ///< ground truth plus the same noise model: fast, for tests and sweeps
+};
+
+/// The RGB-D camera (Intel D455). Both perception modes use it: the rendered camera for its
+/// image size, field of view, range, noise and timing; the oracle for the same visibility, noise
+/// and timing without pixels.
+/// Default resolution 848 × 480, the D455's native depth mode: with square pixels an 87° horizontal
+/// field of view then gives 56.5° vertically, the D455's 87° × 58° (640 × 480 would give 71° and
+/// see targets the real camera cannot).
+struct CameraSpec {
+  int width = 848, height = 480;  ///< px
+  double hfov_deg = 87.0;         ///< horizontal; the vertical follows from the aspect ratio
+  double rate_hz = 40.0;          ///< the paper's detection rate
+  double latency = 0.025;         ///< s, capture to delivery
   double min_range = 0.33, max_range = 6.0;  ///< m, along the optical axis
-  double width_px = 640.0;       ///< for the focal length of the noise model
-  double pixel_sigma = 0.5;      ///< px, centroid noise
-  double disparity_sigma = 0.08; ///< px (s in σ(z) = z² s / (f b))
-  double baseline = 0.095;       ///< m (D455)
+  double disparity_sigma = 0.08;  ///< px (s in σ(z) = z² s / (f b))
+  double baseline = 0.095;        ///< m (D455)
+  double speckle = 0.0;           ///< fraction of depth pixels randomly missing (0 = none)
+  double pixel_sigma = 0.5;       ///< px, centroid noise (oracle only; the camera has real pixels)
+
+  CameraIntrinsics intrinsics() const { return CameraIntrinsics::from_hfov(width, height, hfov_deg); }
 };
 
 /// Pass/fail expectations of a run.
@@ -82,7 +96,8 @@ struct ScenarioSpec {
   std::vector<ThrowSpec> throws{ThrowSpec{}};
   std::vector<PushSpec> pushes;
   std::vector<SpinSpec> spins;
-  OracleSpec oracle;
+  PerceptionMode perception = PerceptionMode::kOracle;  // kCamera once the camera loop lands
+  CameraSpec camera;
   ImuSpec imu;
   QuadrotorParams airframe;
   std::string quadrotor_manifest = "assets/quadrotor/manifest.json";  ///< relative to the source tree

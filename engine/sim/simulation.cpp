@@ -41,7 +41,7 @@ void validate(const ScenarioSpec& s) {
     err << "task " << to_string(s.onboard.task) << " needs two targets (got " << s.targets.size() << ")";
   else if (!s.drone_world_p.allFinite() || s.drone_world_p.z() >= 0.0)
     err << "drone position must be finite and above the ground (z < 0 in NED)";
-  else if (!(s.oracle.rate_hz > 0.0) || !(s.oracle.latency >= 0.0)) err << "camera rate must be positive and latency non-negative";
+  else if (!(s.camera.rate_hz > 0.0) || !(s.camera.latency >= 0.0)) err << "camera rate must be positive and latency non-negative";
   else if (!(s.telemetry_rate_hz > 0.0)) err << "telemetry rate must be positive";
   for (const auto& t : s.throws) {
     if (!err.str().empty()) break;
@@ -86,7 +86,7 @@ class Simulation {
   explicit Simulation(const ScenarioSpec& spec)
       : spec_(spec), rng_(spec.seed), asset_(load_asset(resolve(spec.quadrotor_manifest))),
         params_(airframe(spec.airframe, asset_)), world_(WorldSpec{}), plant_(params_, rng_.fork()),
-        imu_(spec.imu, rng_.fork()), oracle_(spec.oracle, body_T_camera(spec.onboard), rng_.fork()),
+        imu_(spec.imu, rng_.fork()), oracle_(spec.camera, body_T_camera(spec.onboard), rng_.fork()),
         collision_(asset_.model), onboard_(spec.onboard) {
     const Eigen::Isometry3d start = start_pose();
     world_.add_quadrotor(quadrotor_body_spec(params_, hull_points_from_model(asset_.model), start));
@@ -99,7 +99,7 @@ class Simulation {
     }
     plant_.reset(spec_.imu.world_gravity.norm());
     imu_.reset(imu_truth());
-    camera_every_ = ticks_per(spec_.oracle.rate_hz);
+    camera_every_ = ticks_per(spec_.camera.rate_hz);
     control_every_ = ticks_per(1.0 / spec_.onboard.avoid_mpc.dt);
     if (spec_.onboard.task != Task::kAvoid) control_every_ = ticks_per(1.0 / spec_.onboard.hover_mpc.dt);
     telemetry_every_ = ticks_per(spec_.telemetry_rate_hz);
