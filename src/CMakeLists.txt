@@ -7,6 +7,8 @@ add_library(rvs_onboard
   estimation/iterated_ekf.cpp
   control/box_qp.cpp
   control/impc.cpp
+  perception/blob_detector.cpp
+  perception/target_tracker.cpp
   flight_computer/flight_computer.cpp
 )
 target_include_directories(rvs_onboard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -8,6 +8,7 @@ rvs_add_test(NAME manifold_test
   SOURCES manifold/so3_test.cpp manifold/s2_test.cpp manifold/state_test.cpp
   LIBS rvs_onboard rvs_test_support)
 rvs_add_test(NAME model_test SOURCES model/robocentric_model_test.cpp LIBS rvs_onboard rvs_test_support)
+rvs_add_test(NAME perception_test SOURCES perception/perception_test.cpp LIBS rvs_onboard rvs_test_support)
 rvs_add_test(NAME box_qp_test SOURCES control/box_qp_test.cpp LIBS rvs_onboard rvs_test_support)
 
 # Engine tests: one folder per subsystem.

@@ -121,7 +121,18 @@ class TaskPipeline final : public FlightComputer::Pipeline {
 
 }  // namespace
 
-FlightComputer::FlightComputer(const FlightComputerSettings& settings) : settings_(settings) {
+namespace {
+
+perception::PerceptionSettings perception_for(const FlightComputerSettings& s) {
+  perception::PerceptionSettings p = s.perception;
+  p.tracker.targets = s.task == Task::kHoverOneTarget ? 1 : 2;
+  return p;
+}
+
+}  // namespace
+
+FlightComputer::FlightComputer(const FlightComputerSettings& settings)
+    : settings_(settings), perception_(perception_for(settings)) {
   if (std::string e = settings_.validate(); !e.empty()) throw std::invalid_argument(e);
   switch (settings_.task) {
     case Task::kHoverOneTarget:
@@ -167,6 +178,12 @@ void FlightComputer::on_measurements(const TargetMeasurements& z) {
   status_.last_measurement_status = st;
   if (st == EkfStatus::kOk) ++status_.measurements_used;
   else if (st != EkfStatus::kNotInitialised) ++status_.measurements_rejected;
+}
+
+void FlightComputer::on_rgbd_frame(const RgbdFrame& frame) {
+  perception_.process(frame, &status_.last_observations);
+  ++status_.frames_processed;
+  on_measurements(status_.last_observations);
 }
 
 RateThrustCommand FlightComputer::compute_command(double t) {

@@ -10,6 +10,8 @@
 #include "control/impc.hpp"
 #include "estimation/iterated_ekf.hpp"
 #include "interface/flight_computer.hpp"
+#include "interface/rgbd_frame.hpp"
+#include "perception/perception.hpp"
 
 namespace rvs {
 
@@ -54,6 +56,8 @@ struct FlightComputerSettings {
   /// Camera extrinsic (DESIGN §3): camera z → body x, camera x → body y; 0.10 m ahead of the CoM.
   Mat3 body_R_camera = (Mat3() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished();
   Vec3 body_p_camera = Vec3(0.10, 0.0, 0.0);
+  /// Ball detection and identities for RgbdFrames (the tracker's target count follows the task).
+  perception::PerceptionSettings perception;
   /// Empty when usable; otherwise a message naming the parameter.
   std::string validate() const;
 };
@@ -75,6 +79,9 @@ struct FlightComputerStatus {
   double direction_error = 0.0;            ///< ‖r̂ ⊟ r_h‖ (rad)
   ImpcResult mpc;                          ///< last solve
   int measurements_used = 0, measurements_rejected = 0;
+  /// The last camera frame's measurements (what perception reported, camera frame C).
+  TargetMeasurements last_observations;
+  int frames_processed = 0;
 };
 
 class FlightComputer {
@@ -88,6 +95,8 @@ class FlightComputer {
   void on_imu(const ImuSample& imu);
   /// Camera-frame observations (ids 0, 1: targets i, j; 2: obstacle), stamped with capture time.
   void on_measurements(const TargetMeasurements& z);
+  /// A camera frame: perception finds and names the balls, then as on_measurements.
+  void on_rgbd_frame(const RgbdFrame& frame);
   /// One control step (50 Hz): solves the iMPC from the latest estimate. Before the filter and the
   /// goal are ready it commands level hover thrust.
   RateThrustCommand compute_command(double t);
@@ -101,6 +110,10 @@ class FlightComputer {
   FlightComputerSettings settings_;
   FlightComputerStatus status_;
   std::unique_ptr<Pipeline> pipeline_;
+  perception::Perception perception_;
+
+ public:
+  const perception::Perception& perception() const { return perception_; }
 };
 
 }  // namespace rvs

@@ -1,0 +1,77 @@
+// Identities for the balls a BlobDetector finds: the static targets keep theirs across frames (by
+// pixel location, size and depth, and for two targets by their fixed separation in space); a further
+// ball that appears is the obstacle (paper Sec. II-B: one obstacle). A target that is hidden, cut
+// by the image border, without valid depth, or whose match is doubtful yields no measurement: the
+// filter predicts through a gap, but it cannot undo a wrong measurement.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "interface/flight_computer.hpp"
+#include "perception/blob_detector.hpp"
+
+namespace rvs::perception {
+
+struct TrackerSettings {
+  /// Static targets to hold (1 or 2). Target i (id 0) is the left one in the first frame that shows
+  /// all of them (the upper one when they are stacked); target j (id 1) the other.
+  int targets = 2;
+  /// Largest pixel jump of a static target between frames it is seen in, beyond 2 radii. At 40 Hz a
+  /// 3 rad/s turn moves the image by 0.075 rad ≈ 34 px at f = 447 px.
+  double target_gate_px = 60.0;
+  /// A target not seen this long may reappear anywhere its geometry allows (s).
+  double target_lost_after = 0.25;
+  /// Largest ratio of apparent radii between frames (either way).
+  double radius_ratio_max = 1.6;
+  /// Largest relative change of a target's depth between frames it is seen in.
+  double depth_jump_max = 0.3;
+  /// The two targets' distance in space stays within this fraction of the first one measured.
+  double separation_tolerance = 0.25;
+  /// The obstacle's identity lapses after this long unseen (s).
+  double obstacle_timeout = 0.3;
+  /// An obstacle measured further than this from where it was predicted is a new ball (m).
+  double obstacle_gate_m = 0.8;
+};
+
+class TargetTracker {
+ public:
+  static constexpr int kObstacleId = 2;
+
+  struct Track {
+    bool active = false;   ///< has been seen at least once
+    double last_seen = -1.0;  ///< s
+    Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+    double radius_px = 0.0;
+    bool has_position = false;
+    Eigen::Vector3d camera_p = Eigen::Vector3d::Zero();  ///< last measured centre (C)
+    Eigen::Vector3d camera_v = Eigen::Vector3d::Zero();  ///< obstacle only: C-frame velocity (m/s)
+  };
+
+  explicit TargetTracker(const TrackerSettings& settings = {});
+
+  /// Assigns identities to one frame's blobs (captured at t) and writes the measurements: targets
+  /// with a trustworthy position, and the obstacle. out->t_capture = t.
+  void update(double t, const std::vector<Blob>& blobs, TargetMeasurements* out);
+
+  const Track& track(int id) const { return tracks_[id]; }
+  bool targets_acquired() const { return acquired_; }
+  double separation() const { return separation_; }  ///< m; 0 until measured
+
+ private:
+  bool acquire(double t, const std::vector<Blob>& blobs);
+  void match_targets(double t, const std::vector<Blob>& blobs);
+  double target_cost(int id, const Blob& b, double t) const;
+  void match_obstacle(double t, const std::vector<Blob>& blobs);
+  void emit(int id, const Blob& b, double t, TargetMeasurements* out);
+
+  TrackerSettings settings_;
+  std::array<Track, 3> tracks_{};
+  bool acquired_ = false;
+  double separation_ = 0.0;
+  std::array<int, 3> assigned_{-1, -1, -1};  ///< blob index per id in the current frame
+  std::vector<bool> used_;
+};
+
+}  // namespace rvs::perception

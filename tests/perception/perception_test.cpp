@@ -1,0 +1,263 @@
+// Perception against analytic frames (tests/support/sphere_frames.hpp): where a ball is found,
+// how well its centre is recovered from the front-surface depth, what is refused (cut, hidden,
+// no depth), and how identities survive motion, occlusion and a third ball.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "perception/perception.hpp"
+#include "support/random_samples.hpp"
+#include "support/sphere_frames.hpp"
+
+namespace rvs::perception {
+namespace {
+
+using testing::FrameOptions;
+using testing::render_spheres;
+using testing::SphereSpec;
+
+const CameraIntrinsics kD455 = CameraIntrinsics::from_hfov(848, 480, 87.0);
+
+std::vector<Blob> detect(const RgbdFrame& f) {
+  BlobDetector d;
+  std::vector<Blob> blobs;
+  d.detect(f, &blobs);
+  return blobs;
+}
+
+Eigen::Vector2d project(const Eigen::Vector3d& c) {
+  return {kD455.fx * c.x() / c.z() + kD455.cx, kD455.fy * c.y() / c.z() + kD455.cy};
+}
+
+TEST(BlobDetector, FindsOneBallAcrossTheImageAndRangeWithItsCentre) {
+  rvs::testing::Samples rng(11);
+  for (int i = 0; i < 60; ++i) {
+    const double z = rng.uniform(0.5, 6.0);
+    const Eigen::Vector3d c(rng.uniform(-0.75, 0.75) * z, rng.uniform(-0.4, 0.4) * z, z);
+    SCOPED_TRACE(::testing::Message() << "ball at " << c.transpose());
+    const auto blobs = detect(render_spheres(kD455, {{c}}));
+    ASSERT_EQ(blobs.size(), 1u);
+    const Blob& b = blobs[0];
+    // A sphere off the axis projects to an ellipse whose centre lies slightly outward of the
+    // projected centre; at the image edge by up to ~0.5 px for these sizes.
+    EXPECT_LT((b.pixel - project(c)).norm(), 1.0);
+    ASSERT_TRUE(b.has_depth);
+    const double tolerance = 0.004 + 0.003 * z;  // ≤ 2.2 cm at 6 m, where the ball is 2.5 px across
+    EXPECT_LT((b.camera_p - c).norm(), tolerance) << "error " << (b.camera_p - c).norm();
+    EXPECT_NEAR(b.radius_m, 0.0335, 0.25 * 0.0335);
+  }
+}
+
+TEST(BlobDetector, CentreFromSurfaceDoesNotNeedTheBallSize) {
+  for (double radius : {0.02, 0.05, 0.1}) {
+    const Eigen::Vector3d c(0.1, -0.05, 2.0);
+    const auto blobs = detect(render_spheres(kD455, {{c, radius}}));
+    ASSERT_EQ(blobs.size(), 1u);
+    EXPECT_NEAR(blobs[0].radius_m, radius, 0.05 * radius);
+    EXPECT_LT((blobs[0].camera_p - c).norm(), 0.006);
+  }
+}
+
+TEST(BlobDetector, IgnoresOtherColours) {
+  SphereSpec red{Eigen::Vector3d(0, 0, 2)};
+  red.bgr = cv::Vec3b(40, 40, 220);
+  SphereSpec grey{Eigen::Vector3d(0.3, 0, 2)};
+  grey.bgr = cv::Vec3b(150, 150, 150);
+  EXPECT_TRUE(detect(render_spheres(kD455, {red, grey})).empty());
+}
+
+TEST(BlobDetector, RefusesABallCutByTheImageBorder) {
+  // Centre 2 px inside the left edge: half the ball is outside.
+  const double z = 2.0;
+  const Eigen::Vector3d c((2.0 - kD455.cx) / kD455.fx * z, 0.0, z);
+  EXPECT_TRUE(detect(render_spheres(kD455, {{c}})).empty());
+}
+
+TEST(BlobDetector, NoDepthGivesNoPosition) {
+  RgbdFrame f = render_spheres(kD455, {{Eigen::Vector3d(0, 0, 2)}});
+  f.depth.setTo(0.0f);
+  const auto blobs = detect(f);
+  ASSERT_EQ(blobs.size(), 1u);
+  EXPECT_FALSE(blobs[0].has_depth);
+}
+
+TEST(BlobDetector, RobustToSpeckleAndStereoNoise) {
+  // σ(z) = z² s / (f b) with the D455's s = 0.08 px, b = 0.095 m; 30 % of depth pixels missing.
+  FrameOptions o;
+  o.depth_sigma_at_1m = 0.08 / (kD455.fx * 0.095);
+  o.speckle = 0.3;
+  for (double z : {1.0, 2.5, 4.0}) {
+    double sum2 = 0.0;
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+      o.seed = seed;
+      const Eigen::Vector3d c(0.2, 0.1, z);
+      const auto blobs = detect(render_spheres(kD455, {{c}}, 0.0, o));
+      ASSERT_EQ(blobs.size(), 1u);
+      ASSERT_TRUE(blobs[0].has_depth);
+      sum2 += (blobs[0].camera_p - c).squaredNorm();
+    }
+    // The median of n noisy pixels: well under the per-pixel σ(z) (1.9 mm at 1 m … 30 mm at 4 m).
+    EXPECT_LT(std::sqrt(sum2 / 20), 0.003 + o.depth_sigma_at_1m * z * z) << "z = " << z;
+  }
+}
+
+TEST(BlobDetector, ABallInFrontOfAnotherHidesIt) {
+  // The obstacle 1 m in front of a target, overlapping it in the image: two blobs would merge into
+  // one non-round blob, or the near ball covers the far one. Either way no blob may carry the
+  // target's position mixed with the obstacle's.
+  const Eigen::Vector3d target(0.0, 0.0, 2.5), obstacle(0.02, 0.0, 1.5);
+  const auto blobs = detect(render_spheres(kD455, {{target}, {obstacle}}));
+  for (const Blob& b : blobs) {
+    if (!b.has_depth) continue;
+    EXPECT_LT((b.camera_p - obstacle).norm(), 0.02) << "a blob at " << b.camera_p.transpose();
+  }
+}
+
+// Prints the accuracy table of the closing note: position error vs distance with D455 noise.
+TEST(BlobDetector, AccuracyTableWithD455Noise) {
+  FrameOptions o;
+  o.depth_sigma_at_1m = 0.08 / (kD455.fx * 0.095);
+  std::printf("distance_m  rms_error_mm  max_error_mm  per_pixel_sigma_mm\n");
+  for (double z : {0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0}) {
+    double sum2 = 0.0, worst = 0.0;
+    rvs::testing::Samples rng(static_cast<std::uint64_t>(z * 10));
+    for (int i = 0; i < 20; ++i) {
+      o.seed = static_cast<std::uint64_t>(i + 1);
+      const Eigen::Vector3d c(rng.uniform(-0.5, 0.5) * z, rng.uniform(-0.3, 0.3) * z, z);
+      const auto blobs = detect(render_spheres(kD455, {{c}}, 0.0, o));
+      ASSERT_EQ(blobs.size(), 1u);
+      ASSERT_TRUE(blobs[0].has_depth);
+      const double e = (blobs[0].camera_p - c).norm();
+      sum2 += e * e;
+      worst = std::max(worst, e);
+    }
+    const double rms = std::sqrt(sum2 / 20);
+    std::printf("%10.1f  %12.1f  %12.1f  %18.1f\n", z, 1e3 * rms, 1e3 * worst, 1e3 * o.depth_sigma_at_1m * z * z);
+    EXPECT_LT(rms, 0.005 + 0.5 * o.depth_sigma_at_1m * z * z) << "z = " << z;
+  }
+}
+
+// --- Tracker ---------------------------------------------------------------------------------
+
+struct Scene {
+  Eigen::Vector3d target_i{-0.25, 0.0, 2.5}, target_j{0.25, 0.0, 2.5};
+};
+
+TargetMeasurements run(Perception* p, const std::vector<SphereSpec>& balls, double t) {
+  TargetMeasurements z;
+  p->process(render_spheres(kD455, balls, t), &z);
+  return z;
+}
+
+const TargetObservation* find(const TargetMeasurements& z, int id) {
+  for (int i = 0; i < z.count; ++i)
+    if (z.observations[i].id == id) return &z.observations[i];
+  return nullptr;
+}
+
+TEST(TargetTracker, LeftTargetIsTargetI) {
+  Perception p;
+  const Scene s;
+  // The right target listed first: order in the image decides, not order of detection.
+  const auto z = run(&p, {{s.target_j}, {s.target_i}}, 0.0);
+  ASSERT_EQ(z.count, 2);
+  ASSERT_NE(find(z, 0), nullptr);
+  ASSERT_NE(find(z, 1), nullptr);
+  EXPECT_LT((find(z, 0)->camera_p - s.target_i).norm(), 0.01);
+  EXPECT_LT((find(z, 1)->camera_p - s.target_j).norm(), 0.01);
+  EXPECT_TRUE(p.tracker().targets_acquired());
+  EXPECT_NEAR(p.tracker().separation(), 0.5, 0.01);
+}
+
+TEST(TargetTracker, WaitsForExactlyTheTargetsBeforeAcquiring) {
+  Perception p;
+  const Scene s;
+  EXPECT_EQ(run(&p, {{s.target_i}}, 0.0).count, 0);  // one of two: not yet
+  EXPECT_EQ(run(&p, {{s.target_i}, {s.target_j}, {Eigen::Vector3d(0, 0.3, 4)}}, 0.025).count, 0);  // three: ambiguous
+  EXPECT_EQ(run(&p, {{s.target_i}, {s.target_j}}, 0.05).count, 2);
+}
+
+TEST(TargetTracker, IdentitiesSurviveAFastYaw) {
+  // The camera yaws back and forth, 0.5 rad either way, at up to 3.1 rad/s: 0.078 rad (~35 px)
+  // between frames.
+  Perception p;
+  const Scene s;
+  for (int k = 0; k < 80; ++k) {
+    const double t = 0.025 * k;
+    const double yaw = 0.5 * std::sin(2.0 * M_PI * k / 40.0);
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    const Eigen::Vector3d ci = R * s.target_i, cj = R * s.target_j;
+    const auto z = run(&p, {{cj}, {ci}}, t);
+    SCOPED_TRACE(::testing::Message() << "frame " << k);
+    ASSERT_NE(find(z, 0), nullptr);
+    ASSERT_NE(find(z, 1), nullptr);
+    EXPECT_LT((find(z, 0)->camera_p - ci).norm(), 0.02);
+    EXPECT_LT((find(z, 1)->camera_p - cj).norm(), 0.02);
+    EXPECT_EQ(find(z, 2), nullptr);
+  }
+}
+
+TEST(TargetTracker, AThirdBallIsTheObstacleAndHidingGivesNoMeasurement) {
+  Perception p;
+  const Scene s;
+  ASSERT_EQ(run(&p, {{s.target_i}, {s.target_j}}, 0.0).count, 2);
+  // A ball flies from 5 m toward the camera between the targets, passing in front of target j.
+  const Eigen::Vector3d from(0.1, 0.02, 5.0), to(0.02, 0.0, 0.5);
+  for (int k = 1; k <= 20; ++k) {
+    const double t = 0.025 * k;
+    const Eigen::Vector3d ball = from + (to - from) * (k / 20.0);
+    const auto z = run(&p, {{s.target_i}, {s.target_j}, {ball}}, t);
+    SCOPED_TRACE(::testing::Message() << "frame " << k << " ball " << ball.transpose());
+    const TargetObservation* ob = find(z, 2);
+    ASSERT_NE(ob, nullptr);
+    EXPECT_LT((ob->camera_p - ball).norm(), 0.03);
+    // Targets: present or absent, but never wrong.
+    if (const auto* o = find(z, 0)) {
+      EXPECT_LT((o->camera_p - s.target_i).norm(), 0.02);
+    }
+    if (const auto* o = find(z, 1)) {
+      EXPECT_LT((o->camera_p - s.target_j).norm(), 0.02);
+    }
+  }
+  // A target hidden (a dropout): no measurement for it, the other keeps its identity; it comes back.
+  for (int k = 0; k < 20; ++k) {
+    const auto z = run(&p, {{s.target_i}}, 0.525 + 0.025 * k);
+    ASSERT_NE(find(z, 0), nullptr);
+    EXPECT_EQ(find(z, 1), nullptr);
+  }
+  const auto z = run(&p, {{s.target_i}, {s.target_j}}, 1.025);
+  ASSERT_NE(find(z, 1), nullptr);
+  EXPECT_LT((find(z, 1)->camera_p - s.target_j).norm(), 0.02);
+}
+
+TEST(TargetTracker, AfterLosingBothTargetsReacquiresThemBySeparation) {
+  Perception p;
+  const Scene s;
+  ASSERT_EQ(run(&p, {{s.target_i}, {s.target_j}}, 0.0).count, 2);
+  EXPECT_EQ(run(&p, {}, 0.5).count, 0);
+  EXPECT_EQ(run(&p, {}, 1.5).count, 0);
+  // Back after 2 s, the view turned by 0.4 rad, with a ball nearby that is not 0.5 m from either.
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Vector3d ci = R * s.target_i, cj = R * s.target_j, stray(0.0, 0.4, 3.5);
+  const auto z = run(&p, {{stray}, {cj}, {ci}}, 2.5);
+  ASSERT_NE(find(z, 0), nullptr);
+  ASSERT_NE(find(z, 1), nullptr);
+  EXPECT_LT((find(z, 0)->camera_p - ci).norm(), 0.02);
+  EXPECT_LT((find(z, 1)->camera_p - cj).norm(), 0.02);
+}
+
+TEST(TargetTracker, OneTargetTask) {
+  PerceptionSettings ps;
+  ps.tracker.targets = 1;
+  Perception p(ps);
+  const auto z = run(&p, {{Eigen::Vector3d(0.1, 0, 2)}}, 0.0);
+  ASSERT_EQ(z.count, 1);
+  EXPECT_EQ(z.observations[0].id, 0);
+  const auto z2 = run(&p, {{Eigen::Vector3d(0.1, 0, 2)}, {Eigen::Vector3d(-0.2, 0, 3)}}, 0.025);
+  ASSERT_NE(find(z2, 0), nullptr);
+  ASSERT_NE(find(z2, 2), nullptr);
+  EXPECT_NEAR(find(z2, 0)->camera_p.x(), 0.1, 0.01);
+}
+
+}  // namespace
+}  // namespace rvs::perception
