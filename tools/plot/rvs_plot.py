@@ -1,0 +1,933 @@
+#!/usr/bin/python3
+"""Plots of one rvs run, like the paper's figures: PNGs from RUN_DIR/telemetry.csv + summary.json.
+
+Usage:
+    tools/plot/rvs_plot.py RUN_DIR [--out DIR] [--only NAME[,NAME...]] [--list]
+
+RUN_DIR is what `rvs run --out RUN_DIR` wrote. PNGs go to RUN_DIR/plots/ (or --out), 150 dpi; the
+path of each PNG written is printed on stdout, one per line; notes (a figure skipped, a fallback
+used) go to stderr. `rvs plot DIR` is meant to exec this script as `rvs_plot.py DIR [ARGS...]`.
+
+Figures (the keys of FIGURES, in order; --only picks some):
+    errors      position and direction error vs time, event periods shaded  (paper Figs. 9, 12, 14, 16)
+    obstacle    obstacle distance and estimated relative obstacle speed      (paper Fig. 18)
+    inputs      commanded body rates and thrust against the iMPC bounds     (paper Fig. 5)
+    state       estimated vs true p, v, g, r                                  (paper Fig. 7)
+    state_error estimation error distributions after convergence            (paper Fig. 7, right)
+    solve_time  iMPC solve time (per step if telemetry has impc_solve_us)
+    trajectory  drone (and thrown ball) in the world: top-down and side view
+
+Inputs. telemetry.csv: one header line of column names (engine/sim/simulation.cpp
+telemetry_columns()), then numeric rows; only t_s is required, each figure uses what is there. A
+last line cut short (a run that crashed while writing) is dropped with a note. summary.json is
+optional; the keys used, when present:
+    events          [{"t": s, "kind": "throw"|"push"|"spin"|"dropout"|"wind", "duration": s}]
+    limits          {"u_min": [wx, wy, wz, aT], "u_max": [...]} (rad/s, m/s^2), optionally
+                    "safe_distance_m"; without it the paper's bounds (ImpcSettings::paper_hover() /
+                    paper_avoid() in src/control/impc.hpp) are drawn, labelled as a fallback
+    safe_distance_m d of Eq. (23) (also read from "limits")
+    task            "avoid" | "hover-two-targets" | "hover-one-target" (else inferred from telemetry)
+    targets         [[x, y, z], ...] or [{"world_p_m": [x, y, z]}, ...] (world, m)
+    impc_solve_us   {"median": us, "p99": us, "max": us}
+Optional telemetry columns used when present: impc_solve_us (per-step solve time),
+est_v_obs_{x,y,z}_mps (the model's v_obs, the obstacle velocity in B; relative = v_obs - v),
+p_h_{x,y,z}_m (hover goal in B; else fitted from true_p and true_position_error_m).
+
+Exit codes: 0 PNGs written; 2 bad command line or a missing/garbled telemetry.csv or summary.json
+(the message names file:line); 3 matplotlib missing (Debian python3-matplotlib, see tools/setup);
+5 a PNG could not be written.
+
+Adding a figure: write `def fig_NAME(run) -> Figure | Skip` and add it to FIGURES. A sweep mode
+(issue 9) will get its own table next to FIGURES, fed by several runs.
+"""
+
+import argparse
+import json
+import math
+import os
+import sys
+import textwrap
+
+EXIT_BAD_INPUT = 2
+EXIT_NO_MATPLOTLIB = 3
+EXIT_CANNOT_WRITE = 5
+DPI = 150
+
+
+def _import_matplotlib():
+    """Matplotlib with the Agg backend, or re-exec under Debian's python3 (pyenv etc. lack it)."""
+    try:
+        import matplotlib
+    except ImportError:
+        debian = "/usr/bin/python3"
+        if (os.environ.get("RVS_PLOT_REEXEC") != "1" and os.path.exists(debian)
+                and os.path.realpath(sys.executable) != os.path.realpath(debian)):
+            os.environ["RVS_PLOT_REEXEC"] = "1"
+            os.execv(debian, [debian, os.path.abspath(__file__)] + sys.argv[1:])
+        sys.stderr.write("rvs_plot: matplotlib is not available to %s; install Debian's "
+                         "python3-matplotlib (tools/setup does) and run with /usr/bin/python3\n"
+                         % sys.executable)
+        sys.exit(EXIT_NO_MATPLOTLIB)
+    matplotlib.use("Agg")
+    return matplotlib
+
+
+matplotlib = _import_matplotlib()
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+
+# ---------------------------------------------------------------------------------------------
+# Style: one colour per axis (x red, y green, z blue), truth solid, estimate dashed.
+AXIS_COLOURS = {"x": "#d62728", "y": "#2ca02c", "z": "#1f77b4"}
+NORM_COLOUR = "#222222"
+EST_STYLE = {"linestyle": "--", "linewidth": 1.4}
+TRUE_STYLE = {"linestyle": "-", "linewidth": 1.2}
+LIMIT_STYLE = {"color": "#444444", "linestyle": ":", "linewidth": 1.4}
+MEASURED_COLOUR = "#9467bd"
+EVENT_COLOURS = {"throw": "#e45756", "push": "#f58518", "spin": "#b279a2", "dropout": "#9d9d9d",
+                 "wind": "#72b7b2"}
+TRACKED_COLOUR = "#e45756"
+# The paper's input bounds (u_min, u_max) for (wx, wy, wz, aT): src/control/impc.cpp.
+PAPER_LIMITS = {
+    "hover": ((-3.5, -3.5, -1.75, 5.0), (3.5, 3.5, 1.75, 12.0), "paper_hover()"),
+    "avoid": ((-7.0, -7.0, -5.0, 2.0), (7.0, 7.0, 5.0, 16.0), "paper_avoid()"),
+}
+PAPER_SAFE_DISTANCE_M = 2.0  # d of Eq. (23), ImpcSettings::paper_avoid()
+PAPER_SOLVE_MS = {"hover": 6.4, "avoid": 18.0}  # Sec. IV-E/F averages on an i7-8550U
+MPC_PERIOD_US = 20000.0  # 50 Hz
+PARKED_OBSTACLE_M = 99.0  # the engine parks an absent obstacle at (100, 0, 0) in B
+
+plt.rcParams.update({
+    "figure.dpi": DPI, "savefig.dpi": DPI, "font.size": 9, "axes.titlesize": 10,
+    "axes.labelsize": 9, "legend.fontsize": 8, "axes.grid": True, "grid.alpha": 0.3,
+    "axes.spines.top": False, "axes.spines.right": False, "figure.titlesize": 12,
+})
+
+
+class InputError(Exception):
+    """A user-caused problem with the input files: the message names file:line."""
+
+
+class Skip:
+    """A figure that does not apply to this run, with the reason."""
+
+    def __init__(self, reason):
+        self.reason = reason
+
+
+# ---------------------------------------------------------------------------------------------
+# Loading
+
+
+def read_telemetry(path):
+    """Columns of telemetry.csv as {name: float array}, and notes. Raises InputError."""
+    try:
+        with open(path, "r", encoding="utf-8", newline="") as f:
+            text = f.read()
+    except FileNotFoundError:
+        raise InputError("%s: no such file (is this a run folder written by `rvs run --out`?)" % path)
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputError("%s: cannot read: %s" % (path, e))
+    notes = []
+    lines = text.split("\n")
+    cut_short = not text.endswith("\n")
+    if lines and lines[-1] == "":
+        lines.pop()
+    if not lines or not lines[0].strip():
+        raise InputError("%s:1: empty; expected a header line of column names starting with t_s" % path)
+    header = [h.strip() for h in lines[0].split(",")]
+    if "t_s" not in header:
+        raise InputError("%s:1: the header has no t_s column (got '%s')" % (path, lines[0][:80]))
+    for i, name in enumerate(header):
+        if not name:
+            raise InputError("%s:1: column %d has an empty name" % (path, i + 1))
+        if header.index(name) != i:
+            raise InputError("%s:1: column '%s' appears twice" % (path, name))
+    rows = []
+    for n, line in enumerate(lines[1:], start=2):
+        fields = line.split(",")
+        last = n == len(lines)
+        if len(fields) != len(header):
+            if last and cut_short and len(fields) < len(header):
+                notes.append("%s:%d: last line cut short (run interrupted?); dropped" % (path, n))
+                break
+            raise InputError("%s:%d: %d fields, the header has %d" % (path, n, len(fields), len(header)))
+        try:
+            rows.append([float(v) for v in fields])
+        except ValueError:
+            bad = next(i for i, v in enumerate(fields) if not _is_float(v))
+            if last and cut_short:
+                notes.append("%s:%d: last line cut short (run interrupted?); dropped" % (path, n))
+                break
+            raise InputError("%s:%d: column %s: '%s' is not a number"
+                             % (path, n, header[bad], fields[bad][:40]))
+    if not rows:
+        raise InputError("%s:2: no data rows after the header" % path)
+    data = np.array(rows, dtype=float)
+    t = data[:, header.index("t_s")]
+    if not np.all(np.isfinite(t)):
+        n = int(np.argmax(~np.isfinite(t))) + 2
+        raise InputError("%s:%d: t_s is not finite" % (path, n))
+    if np.any(np.diff(t) < 0):
+        n = int(np.argmax(np.diff(t) < 0)) + 3
+        raise InputError("%s:%d: t_s goes backwards" % (path, n))
+    return {name: data[:, i] for i, name in enumerate(header)}, notes
+
+
+def _is_float(v):
+    try:
+        float(v)
+        return True
+    except ValueError:
+        return False
+
+
+def read_summary(path):
+    """summary.json as a dict ({} when absent, with a note). Raises InputError when garbled."""
+    try:
+        with open(path, "r", encoding="utf-8") as f:
+            text = f.read()
+    except FileNotFoundError:
+        return {}, ["%s: not found; plotting from telemetry alone" % path]
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputError("%s: cannot read: %s" % (path, e))
+    try:
+        summary = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise InputError("%s:%d:%d: not valid JSON: %s" % (path, e.lineno, e.colno, e.msg))
+    if not isinstance(summary, dict):
+        raise InputError("%s:1: expected a JSON object at the top level" % path)
+    return summary, []
+
+
+class Run:
+    """One run: telemetry columns, summary and what follows from them."""
+
+    def __init__(self, run_dir, columns, summary):
+        self.dir = run_dir
+        self.name = os.path.basename(os.path.normpath(run_dir))
+        self.cols = columns
+        self.summary = summary
+        self.t = columns["t_s"]
+        self.notes = []
+
+    def has(self, *names):
+        return all(n in self.cols for n in names)
+
+    def col(self, name):
+        return self.cols.get(name)
+
+    def vec(self, stem, unit):
+        """N x 3 array of stem_{x,y,z}[_unit], or None when a component is missing."""
+        suffix = "_" + unit if unit else ""
+        names = ["%s_%s%s" % (stem, a, suffix) for a in "xyz"]
+        if not self.has(*names):
+            return None
+        return np.column_stack([self.cols[n] for n in names])
+
+    @property
+    def title(self):
+        s = self.summary
+        parts = [s.get("scenario", self.name)]
+        if "seed" in s:
+            parts.append("seed %s" % s["seed"])
+        task = self.task()
+        if task:
+            parts.append(task)
+        return ", ".join(str(p) for p in parts)
+
+    def estimator_ready(self):
+        """Rows where the filter has initialised (its gravity estimate is non-zero)."""
+        g = self.vec("est_g", "mps2")
+        if g is None:
+            return np.ones_like(self.t, dtype=bool)
+        return np.linalg.norm(g, axis=1) > 1e-9
+
+    def true_obstacle(self):
+        """N x 3 true p_obs with NaN where no ball is in flight, or None."""
+        p = self.vec("true_p_obs", "m")
+        if p is None:
+            return None
+        p = p.copy()
+        p[np.linalg.norm(p, axis=1) > PARKED_OBSTACLE_M] = np.nan
+        return p
+
+    def tracked(self):
+        """Boolean rows where the estimator tracks an obstacle, or None."""
+        p = self.vec("est_p_obs", "m")
+        flag = self.col("obstacle_tracked")
+        if flag is not None:
+            return flag > 0.5
+        if p is None:
+            return None
+        n = np.linalg.norm(p, axis=1)
+        return (n > 1e-9) & (n < PARKED_OBSTACLE_M)
+
+    def est_obstacle(self):
+        p = self.vec("est_p_obs", "m")
+        tracked = self.tracked()
+        if p is None or tracked is None:
+            return None
+        p = p.copy()
+        p[~tracked] = np.nan
+        return p
+
+    def has_obstacle(self):
+        p = self.true_obstacle()
+        tracked = self.tracked()
+        return (p is not None and np.any(np.isfinite(p[:, 0]))) or (tracked is not None and tracked.any())
+
+    def task(self):
+        task = self.summary.get("task")
+        if isinstance(task, str) and task:
+            return task
+        return None
+
+    def task_kind(self):
+        """'avoid' or 'hover': the summary's task, else inferred from the telemetry."""
+        task = self.task()
+        if task:
+            return "avoid" if "avoid" in task else "hover"
+        if self.has_obstacle() or "avoid" in str(self.summary.get("scenario", "")):
+            return "avoid"
+        return "hover"
+
+    def limits(self):
+        """(u_min, u_max, label): from summary.json "limits" or the paper's, labelled."""
+        lim = self.summary.get("limits")
+        if isinstance(lim, dict):
+            lo, hi = lim.get("u_min"), lim.get("u_max")
+            if _numbers(lo, 4) and _numbers(hi, 4):
+                return tuple(lo), tuple(hi), "limits (summary.json)"
+            self.notes.append("summary.json: 'limits' lacks u_min/u_max of 4 numbers; using the paper's")
+        kind = self.task_kind()
+        lo, hi, where = PAPER_LIMITS[kind]
+        return lo, hi, "paper's limits, ImpcSettings::%s (fallback: summary.json has none)" % where
+
+    def safe_distance(self):
+        """(d, label) or (None, None)."""
+        for holder in (self.summary, self.summary.get("limits")):
+            if isinstance(holder, dict) and _numbers([holder.get("safe_distance_m")], 1):
+                return float(holder["safe_distance_m"]), "safe distance d = %g m" % holder["safe_distance_m"]
+        if self.task_kind() == "avoid":
+            return PAPER_SAFE_DISTANCE_M, "safe distance d = 2 m (paper; fallback)"
+        return None, None
+
+    def events(self):
+        """([(t, kind, duration)], caption): the summary's events, or none with the reason."""
+        ev = self.summary.get("events")
+        if ev is None:
+            return [], "summary.json has no \"events\": nothing shaded"
+        if not isinstance(ev, list):
+            self.notes.append("summary.json: 'events' is not a list; ignored")
+            return [], "summary.json \"events\" unreadable: nothing shaded"
+        out = []
+        for i, e in enumerate(ev):
+            if not isinstance(e, dict) or not _numbers([e.get("t")], 1):
+                self.notes.append("summary.json: events[%d] has no numeric t; ignored" % i)
+                continue
+            d = e.get("duration", 0.0)
+            out.append((float(e["t"]), str(e.get("kind", "event")), float(d) if _numbers([d], 1) else 0.0))
+        return out, (None if out else "no events in this run")
+
+    def hover_goal(self):
+        """(N x 3 p_h in B, label) or (None, reason). Rows before the goal is set are NaN."""
+        ph = self.vec("p_h", "m")
+        if ph is not None:
+            return ph, "p_h from telemetry"
+        p, e = self.vec("true_p", "m"), self.col("true_position_error_m")
+        if p is None or e is None:
+            return None, "no true_p / true_position_error_m columns"
+        # |p - c|^2 = e^2 is linear in (c, |c|^2): 2 p.c - k = |p|^2 - e^2. The goal is fixed once
+        # set (error > 0), so a least-squares fit recovers it; a poor fit means it moved.
+        rows = np.isfinite(e) & (e > 1e-9) & np.all(np.isfinite(p), axis=1)
+        if rows.sum() < 20:
+            return None, "too few rows with a goal"
+        P, E = p[rows], e[rows]
+        A = np.column_stack([2.0 * P, -np.ones(len(P))])
+        b = np.sum(P * P, axis=1) - E * E
+        sol, _, rank, _ = np.linalg.lstsq(A, b, rcond=None)
+        if rank < 4:
+            return None, "the drone did not move enough to locate p_h"
+        c = sol[:3]
+        resid = np.sqrt(np.mean((np.linalg.norm(P - c, axis=1) - E) ** 2))
+        if not np.isfinite(resid) or resid > 5e-3:
+            return None, "p_h is not constant (fit residual %.3g m)" % resid
+        out = np.full_like(p, np.nan)
+        first = int(np.argmax(rows))
+        out[first:] = c
+        return out, "p_h fitted from telemetry (residual %.1g m)" % resid
+
+
+def _numbers(xs, n):
+    return (isinstance(xs, (list, tuple)) and len(xs) == n
+            and all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in xs))
+
+
+def load_run(run_dir):
+    columns, notes = read_telemetry(os.path.join(run_dir, "telemetry.csv"))
+    summary, more = read_summary(os.path.join(run_dir, "summary.json"))
+    run = Run(run_dir, columns, summary)
+    run.notes.extend(notes + more)
+    return run
+
+
+# ---------------------------------------------------------------------------------------------
+# Helpers for the figures
+
+
+def world_R_body(run):
+    """N x 3 x 3 rotations from the qw, qx, qy, qz columns, or None."""
+    if not run.has("qw", "qx", "qy", "qz"):
+        return None
+    w, x, y, z = (run.cols[k] for k in ("qw", "qx", "qy", "qz"))
+    n = np.sqrt(w * w + x * x + y * y + z * z)
+    n[n == 0] = 1.0
+    w, x, y, z = w / n, x / n, y / n, z / n
+    R = np.empty((len(w), 3, 3))
+    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    R[:, 0, 1] = 2 * (x * y - w * z)
+    R[:, 0, 2] = 2 * (x * z + w * y)
+    R[:, 1, 0] = 2 * (x * y + w * z)
+    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    R[:, 1, 2] = 2 * (y * z - w * x)
+    R[:, 2, 0] = 2 * (x * z - w * y)
+    R[:, 2, 1] = 2 * (y * z + w * x)
+    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return R
+
+
+def segments(mask):
+    """[(start, stop)] index ranges where mask is true."""
+    m = np.concatenate([[False], np.asarray(mask, dtype=bool), [False]])
+    d = np.diff(m.astype(int))
+    return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
+
+
+def relative_velocity(t, p, omega):
+    """v_obs - v in B from body-frame p_obs: dp/dt + w x p (model (4)), over finite runs of p."""
+    out = np.full_like(p, np.nan)
+    for a, b in segments(np.all(np.isfinite(p), axis=1)):
+        if b - a < 3:
+            continue
+        dp = np.gradient(p[a:b], t[a:b], axis=0)
+        out[a:b] = dp + (np.cross(omega[a:b], p[a:b]) if omega is not None else 0.0)
+    return out
+
+
+def shade_events(ax, events, label_once):
+    """Shade event periods (a line for instantaneous ones); label each kind once per figure."""
+    for t, kind, duration in events:
+        colour = EVENT_COLOURS.get(kind, "#bbbbbb")
+        label = None if kind in label_once else "%s" % kind
+        label_once.add(kind)
+        if duration > 0:
+            ax.axvspan(t, t + duration, color=colour, alpha=0.22, label=label, lw=0)
+        else:
+            ax.axvline(t, color=colour, linewidth=1.6, alpha=0.8, label=label)
+
+
+def shade_mask(ax, t, mask, colour, label):
+    first = True
+    for a, b in segments(mask):
+        ax.axvspan(t[a], t[min(b, len(t) - 1)], color=colour, alpha=0.13, lw=0,
+                   label=label if first else None)
+        first = False
+
+
+def legend_right(ax, **kw):
+    """Legend outside the axes on the right, so that it hides no data."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, **kw)
+
+
+def new_figure(size, title, run, rows=1, cols=1, **kw):
+    fig, axes = plt.subplots(rows, cols, figsize=size, squeeze=False, **kw)
+    fig.rvs_titles = (title, run.title)
+    return fig, axes
+
+
+def caption(fig, lines):
+    """Small grey notes under the axes: what was shaded, what fell back, what is missing."""
+    fig.rvs_caption = [l for l in lines if l]
+
+
+def finish(fig, tight=True):
+    """Axes laid out below two title lines and above the caption (margins in inches)."""
+    w, h = fig.get_figwidth(), fig.get_figheight()
+    text = "   ·   ".join(getattr(fig, "rvs_caption", []))
+    lines = textwrap.wrap(text, width=int(w * 17.5)) if text else []
+    if tight:
+        fig.tight_layout(rect=(0, (0.08 + 0.15 * len(lines)) / h, 1, 1 - 0.52 / h))
+    if lines:
+        fig.text(0.01, 0.04 / h, "\n".join(lines), fontsize=7.5, color="#555555", ha="left", va="bottom",
+                 linespacing=1.35)
+    title, subtitle = fig.rvs_titles
+    # Added after tight_layout so that it leaves the rectangle above alone.
+    fig.suptitle(title, fontweight="bold", y=1 - 0.07 / h, va="top")
+    fig.text(0.5, 1 - 0.31 / h, subtitle, ha="center", va="top", fontsize=8.5, color="#555555")
+
+
+def xlim_all(axes, t):
+    for ax in np.ravel(axes):
+        ax.set_xlim(t[0], t[-1] if t[-1] > t[0] else t[0] + 1.0)
+
+
+# ---------------------------------------------------------------------------------------------
+# Figures
+
+
+def fig_errors(run):
+    """Position error (components in B and norm) and direction error, events shaded."""
+    e = run.col("true_position_error_m")
+    if e is None:
+        return Skip("telemetry has no true_position_error_m column")
+    t = run.t
+    fig, axes = new_figure((10, 6.5), "Position and direction error (cf. paper Figs. 9, 12, 14, 16)",
+                           run, 2, 1, sharex=True)
+    ax_p, ax_r = axes[0, 0], axes[1, 0]
+    events, why = run.events()
+    seen = set()
+    notes = []
+    goal, goal_label = run.hover_goal()
+    p = run.vec("true_p", "m")
+    if goal is not None and p is not None:
+        d = p - goal
+        for i, a in enumerate("xyz"):
+            ax_p.plot(t, d[:, i], color=AXIS_COLOURS[a], label="$\\delta p_%s$ (true, body)" % a, **TRUE_STYLE)
+        notes.append(goal_label)
+    else:
+        notes.append("components not shown: %s" % goal_label)
+    ax_p.plot(t, e, color=NORM_COLOUR, linewidth=1.8, label="$\\|\\delta p\\|$ true")
+    est_p = run.vec("est_p", "m")
+    if goal is not None and est_p is not None:
+        ready = run.estimator_ready()
+        en = np.linalg.norm(est_p - goal, axis=1)
+        en[~ready] = np.nan
+        ax_p.plot(t, en, color=NORM_COLOUR, alpha=0.6, label="$\\|\\delta p\\|$ estimated", **EST_STYLE)
+    ax_p.set_ylabel("position error (m)")
+    ax_p.set_title("(a) position error $p - p_h$ of target $i$ in the body frame")
+    shade_events(ax_p, events, seen)
+
+    r = run.col("true_direction_error_rad")
+    if r is not None:
+        ax_r.plot(t, r, color=NORM_COLOUR, linewidth=1.8, label="$\\|\\delta r\\| = \\|r \\boxminus r_h\\|$ true")
+        if run.task() == "hover-one-target" or (np.nanmax(np.abs(r)) == 0 and run.task_kind() == "hover"):
+            ax_r.text(0.5, 0.5, "direction not controlled (one target, or no goal yet)",
+                      transform=ax_r.transAxes, ha="center", color="#777777")
+    else:
+        ax_r.text(0.5, 0.5, "telemetry has no true_direction_error_rad", transform=ax_r.transAxes,
+                  ha="center", color="#777777")
+    ax_r.set_ylabel("direction error (rad)")
+    ax_r.set_xlabel("time (s)")
+    ax_r.set_title("(b) direction error")
+    shade_events(ax_r, events, set(seen))
+    for ax in (ax_p, ax_r):
+        legend_right(ax)
+    xlim_all(axes, t)
+    caption(fig, ["shaded: " + why if why else "shaded: event periods from summary.json"] + notes)
+    finish(fig)
+    return fig
+
+
+def fig_obstacle(run):
+    """Obstacle distance (clearance, |p_obs| estimated vs true) and relative speed."""
+    if not run.has_obstacle():
+        return Skip("no obstacle in this run")
+    t = run.t
+    true_p, est_p = run.true_obstacle(), run.est_obstacle()
+    omega = run.vec("body_rate", "radps")
+    fig, axes = new_figure((10, 6.5), "Obstacle distance and relative speed (cf. paper Fig. 18)",
+                           run, 2, 1, sharex=True)
+    ax_d, ax_v = axes[0, 0], axes[1, 0]
+    tracked = run.tracked()
+    for ax in (ax_d, ax_v):
+        if tracked is not None and tracked.any():
+            shade_mask(ax, t, tracked, TRACKED_COLOUR, "obstacle tracked (estimator)")
+    if true_p is not None:
+        ax_d.plot(t, np.linalg.norm(true_p, axis=1), color="#1f77b4", label="$\\|p_{obs}\\|$ true", **TRUE_STYLE)
+    if est_p is not None:
+        ax_d.plot(t, np.linalg.norm(est_p, axis=1), color="#ff7f0e", label="$\\|p_{obs}\\|$ estimated", **EST_STYLE)
+    clear = run.col("clearance_m")
+    if clear is not None:
+        c = clear.copy()
+        c[~np.isfinite(c) | (c > 1e6)] = np.nan
+        ax_d.plot(t, c, color="#2ca02c", linewidth=1.2, label="clearance (FCL)")
+        mc = run.summary.get("min_clearance_m")
+        if _numbers([mc], 1):
+            i = int(np.nanargmin(c)) if np.any(np.isfinite(c)) else None
+            if i is not None:
+                ax_d.plot(t[i], c[i], "v", color="#2ca02c", markersize=7,
+                          label="closest approach %.3f m" % float(mc))
+    d, d_label = run.safe_distance()
+    if d is not None:
+        ax_d.axhline(d, label=d_label, **LIMIT_STYLE)
+    # Scale to the part of the flight the drone saw (the ball flies on for metres afterwards).
+    seen_rows = tracked if tracked is not None and tracked.any() else np.ones_like(t, dtype=bool)
+    near = [np.linalg.norm(x, axis=1)[seen_rows] for x in (true_p, est_p) if x is not None]
+    near = [v[np.isfinite(v)] for v in near]
+    top = max([v.max() for v in near if v.size] + [d or 0.0, 1.0])
+    ax_d.set_ylim(0, top * 1.25)
+    ax_d.set_ylabel("distance (m)")
+    ax_d.set_title("(a) obstacle distance from the drone")
+    legend_right(ax_d)
+
+    est_v = run.vec("est_v_obs", "mps")
+    source, how = None, None
+    if est_v is not None and run.vec("est_v", "mps") is not None:
+        rel = est_v - run.vec("est_v", "mps")
+        if tracked is not None:
+            rel[~tracked] = np.nan
+        source = "estimated"
+        how = "estimated speed: |est_v_obs - est_v|"
+    elif est_p is not None:
+        rel = relative_velocity(t, est_p, omega)
+        source = "estimated"
+        how = "estimated speed: |d/dt est_p_obs + ω × est_p_obs| (telemetry has no est_v_obs)"
+    speeds = []
+    if source:
+        speed = np.linalg.norm(rel, axis=1)
+        ax_v.plot(t, speed, color="#ff7f0e", label=source, **EST_STYLE)
+        speeds.append(speed)
+    if true_p is not None:
+        rel_t = relative_velocity(t, true_p, omega)
+        speed = np.linalg.norm(rel_t, axis=1)
+        ax_v.plot(t, speed, color="#1f77b4", label="true", **TRUE_STYLE)
+        speeds.insert(0, speed)
+    # The estimate jumps when the filter picks the obstacle up: scale to the truth (or to the
+    # estimate's 95th percentile) and let the first samples run off the top.
+    finite = [v[np.isfinite(v)] for v in speeds]
+    finite = [v for v in finite if v.size]
+    if finite:
+        ref = finite[0].max() if true_p is not None else np.percentile(finite[0], 95)
+        ax_v.set_ylim(0, max(ref * 1.4, 1.0))
+    ax_v.set_ylabel("relative speed (m/s)")
+    ax_v.set_xlabel("time (s)")
+    ax_v.set_title("(b) relative speed of the obstacle")
+    ax_v.set_ylim(bottom=0)
+    legend_right(ax_v)
+    xlim_all(axes, t)
+    events, why = run.events()
+    seen = set()
+    for ax in (ax_d, ax_v):
+        shade_events(ax, events, seen)
+    caption(fig, ["events: " + why if why else None, "shaded red: obstacle_tracked = 1", how,
+                  "true speed: |d/dt p_obs + ω × p_obs|", "clearance: mesh to the nearest ball, targets included"])
+    finish(fig)
+    return fig
+
+
+def fig_inputs(run):
+    """Body-rate and thrust commands against the iMPC bounds."""
+    names = ["cmd_rate_x_radps", "cmd_rate_y_radps", "cmd_rate_z_radps", "cmd_thrust_mps2"]
+    present = [n for n in names if run.has(n)]
+    if not present:
+        return Skip("telemetry has no cmd_* columns")
+    t = run.t
+    lo, hi, lim_label = run.limits()
+    fig, axes = new_figure((10, 8), "Control inputs against their bounds (cf. paper Fig. 5)",
+                           run, 4, 1, sharex=True)
+    measured = {"cmd_rate_x_radps": "body_rate_x_radps", "cmd_rate_y_radps": "body_rate_y_radps",
+                "cmd_rate_z_radps": "body_rate_z_radps"}
+    labels = ["$\\omega_x$ (rad/s)", "$\\omega_y$ (rad/s)", "$\\omega_z$ (rad/s)", "$a_T$ (m/s$^2$)"]
+    colours = [AXIS_COLOURS["x"], AXIS_COLOURS["y"], AXIS_COLOURS["z"], NORM_COLOUR]
+    at_bound = []
+    for i, (name, ax) in enumerate(zip(names, axes[:, 0])):
+        ax.set_ylabel(labels[i])
+        if name not in run.cols:
+            ax.text(0.5, 0.5, "telemetry has no %s" % name, transform=ax.transAxes, ha="center", color="#777777")
+            continue
+        u = run.cols[name]
+        m = measured.get(name)
+        if m and m in run.cols:
+            ax.plot(t, run.cols[m], color=MEASURED_COLOUR, linewidth=0.8, alpha=0.7, label="measured body rate")
+        ax.step(t, u, where="post", color=colours[i], linewidth=1.3, label="command")
+        ax.axhline(lo[i], label=lim_label if i == 0 else "bounds", **LIMIT_STYLE)
+        ax.axhline(hi[i], **LIMIT_STYLE)
+        span = hi[i] - lo[i]
+        ax.set_ylim(min(lo[i], np.nanmin(u)) - 0.12 * span, max(hi[i], np.nanmax(u)) + 0.12 * span)
+        sat = np.mean((u <= lo[i] + 1e-6 * span) | (u >= hi[i] - 1e-6 * span)) * 100
+        at_bound.append("%s %.0f%%" % (labels[i].split(" ")[0], sat))
+        legend_right(ax)
+    axes[0, 0].set_title("body-rate commands $\\omega$ and collective thrust acceleration $a_T$")
+    axes[-1, 0].set_xlabel("time (s)")
+    xlim_all(axes, t)
+    events, _ = run.events()
+    seen = set()
+    for ax in axes[:, 0]:
+        shade_events(ax, events, seen)
+    caption(fig, ["time at a bound: " + ", ".join(at_bound).replace("$", "") if at_bound else None])
+    finish(fig)
+    return fig
+
+
+STATE_PARTS = [("p", "m", "p (m)", "position of target $i$"), ("v", "mps", "v (m/s)", "velocity"),
+               ("g", "mps2", "g (m/s$^2$)", "gravity"), ("r", "", "r (unit)", "direction $i \\to j$")]
+
+
+def fig_state(run):
+    """Estimated vs true p, v, g, r (body frame), x/y/z columns."""
+    parts = [(k, u, lab, what) for k, u, lab, what in STATE_PARTS
+             if run.vec("true_" + k, u) is not None or run.vec("est_" + k, u) is not None]
+    if not parts:
+        return Skip("telemetry has no true_/est_ p, v, g, r columns")
+    t = run.t
+    ready = run.estimator_ready()
+    fig, axes = new_figure((13, 10), "Estimated vs true state in the body frame (cf. paper Fig. 7)",
+                           run, len(parts), 3, sharex=True)
+    for row, (k, u, lab, what) in enumerate(parts):
+        tr, es = run.vec("true_" + k, u), run.vec("est_" + k, u)
+        if es is not None:
+            es = es.copy()
+            es[~ready] = np.nan
+        for c, a in enumerate("xyz"):
+            ax = axes[row, c]
+            if tr is not None:
+                ax.plot(t, tr[:, c], color=AXIS_COLOURS[a], label="true", **TRUE_STYLE)
+            if es is not None:
+                ax.plot(t, es[:, c], color="#000000", alpha=0.75, label="estimated", **EST_STYLE)
+            ax.set_title("%s: %s$_%s$" % (what, k, a), fontsize=9)
+            if c == 0:
+                ax.set_ylabel(lab)
+            if row == 0 and c == 2:
+                ax.legend(loc="upper right")
+    for c in range(3):
+        axes[-1, c].set_xlabel("time (s)")
+    xlim_all(axes, t)
+    missing = [k for k, u, _, _ in STATE_PARTS if (k, u) not in [(p[0], p[1]) for p in parts]]
+    notes = ["estimate hidden before the filter initialises"]
+    if missing:
+        notes.append("not in telemetry: " + ", ".join(missing))
+    if run.task() == "hover-one-target":
+        notes.append("one target: r is not estimated")
+    caption(fig, notes)
+    finish(fig)
+    return fig
+
+
+def fig_state_error(run):
+    """Distributions of the estimation error per component after the filter initialised."""
+    ready = run.estimator_ready()
+    parts = [(k, u, lab) for k, u, lab, _ in STATE_PARTS
+             if run.vec("true_" + k, u) is not None and run.vec("est_" + k, u) is not None]
+    if not parts or ready.sum() < 10:
+        return Skip("needs true_ and est_ state columns and an initialised filter")
+    # Skip the first second after initialisation: the paper shows errors after convergence.
+    t0 = run.t[ready][0] + 1.0
+    rows = ready & (run.t >= t0)
+    if rows.sum() < 10:
+        rows = ready
+    fig, axes = new_figure((12, 3.6), "Estimation error distribution (cf. paper Fig. 7)", run, 1, len(parts))
+    for i, (k, u, lab) in enumerate(parts):
+        ax = axes[0, i]
+        err = (run.vec("est_" + k, u) - run.vec("true_" + k, u))[rows]
+        unit = lab[lab.find("(") + 1:lab.find(")")]
+        lim = np.nanpercentile(np.abs(err), 99.5) or 1e-3
+        bins = np.linspace(-lim, lim, 41)
+        for c, a in enumerate("xyz"):
+            ax.hist(np.clip(err[:, c], -lim, lim), bins=bins, histtype="step", linewidth=1.4,
+                    color=AXIS_COLOURS[a], label="%s: σ %.2g" % (a, np.nanstd(err[:, c])))
+        ax.set_title("$\\hat %s - %s$" % (k, k))
+        ax.set_xlabel("error (%s)" % unit)
+        if i == 0:
+            ax.set_ylabel("samples")
+        ax.legend(loc="upper right", fontsize=7)
+    caption(fig, ["from t = %.2f s (1 s after the filter initialised), %d samples" % (t0, int(rows.sum()))])
+    finish(fig)
+    return fig
+
+
+def fig_solve_time(run):
+    """iMPC solve time: per-step trace and histogram, or the summary's percentiles."""
+    stats = run.summary.get("impc_solve_us") if isinstance(run.summary.get("impc_solve_us"), dict) else {}
+    stats = {k: float(v) for k, v in stats.items() if _numbers([v], 1)}
+    col = run.col("impc_solve_us")
+    kind = run.task_kind()
+    paper_us = PAPER_SOLVE_MS[kind] * 1000.0
+    if col is None and not stats:
+        return Skip("neither telemetry impc_solve_us nor summary.json impc_solve_us")
+    title = "iMPC solve time (paper: %.1f ms average for %s on an i7-8550U)" % (PAPER_SOLVE_MS[kind], kind)
+    if col is not None:
+        fig, axes = new_figure((10, 4.5), title, run, 1, 2, gridspec_kw={"width_ratios": [2.2, 1]})
+        ax_t, ax_h = axes[0, 0], axes[0, 1]
+        s = col[np.isfinite(col) & (col > 0)]
+        ax_t.plot(run.t, np.where(col > 0, col, np.nan), color="#1f77b4", linewidth=0.9, label="per step")
+        for name, style in (("median", "--"), ("p99", ":")):
+            if name in stats:
+                ax_t.axhline(stats[name], color="#d62728", linestyle=style, linewidth=1.2,
+                             label="%s %.0f µs (summary)" % (name, stats[name]))
+        ax_t.set_xlabel("time (s)")
+        ax_t.set_ylabel("solve time (µs)")
+        ax_t.set_title("(a) per control step")
+        ax_t.set_ylim(bottom=0)
+        ax_t.legend(loc="upper right")
+        ax_h.hist(s, bins=40, color="#1f77b4", alpha=0.8)
+        if "median" in stats:
+            ax_h.axvline(stats["median"], color="#d62728", linestyle="--", linewidth=1.2)
+        ax_h.set_xlabel("solve time (µs)")
+        ax_h.set_ylabel("steps")
+        ax_h.set_title("(b) distribution")
+        note = "telemetry repeats the last solve between control steps (100 Hz rows, 50 Hz iMPC)"
+        xlim_all(axes[:, :1], run.t)
+    else:
+        fig, axes = new_figure((10, 4.5), title, run, 1, 1)
+        ax = axes[0, 0]
+        names = [k for k in ("median", "p99", "max") if k in stats]
+        vals = [stats[k] for k in names]
+        bars = ax.barh(names, vals, color="#1f77b4", alpha=0.85)
+        for b, v in zip(bars, vals):
+            ax.text(v, b.get_y() + b.get_height() / 2, "  %.0f µs" % v, va="center")
+        ax.set_xlabel("solve time (µs)")
+        ax.set_xlim(0, max(vals) * 1.25 if vals else 1.0)
+        ax.invert_yaxis()
+        ax.set_title("summary.json impc_solve_us (iMPC period %.0f µs, paper average %.0f µs)"
+                     % (MPC_PERIOD_US, paper_us))
+        note = "telemetry has no per-step impc_solve_us column: no trace or histogram"
+    caption(fig, [note])
+    finish(fig)
+    return fig
+
+
+def fig_trajectory(run):
+    """Drone trajectory in the world (NED): top-down and side view, targets and the thrown ball."""
+    x = run.vec("world", "m")
+    if x is None:
+        return Skip("telemetry has no world_{x,y,z}_m columns")
+    t = run.t
+    fig, axes = new_figure((12, 5.5), "Drone trajectory in the world frame (NED)", run, 1, 2)
+    ax_top, ax_side = axes[0, 0], axes[0, 1]
+    R = world_R_body(run)
+    targets = summary_targets(run.summary)
+    target_label = "targets (summary.json)"
+    if not targets and R is not None and run.vec("true_p", "m") is not None:
+        tp = x + np.einsum("nij,nj->ni", R, run.vec("true_p", "m"))
+        targets = [np.nanmedian(tp, axis=0)]
+        target_label = "target $i$ (from true_p)"
+    ball = None
+    if R is not None and run.true_obstacle() is not None:
+        ball = x + np.einsum("nij,nj->ni", R, run.true_obstacle())
+        if not np.any(np.isfinite(ball[:, 0])):
+            ball = None
+    views = [(ax_top, 1, 0, "east y (m)", "north x (m)", "(a) top-down"),
+             (ax_side, 0, 2, "north x (m)", "altitude −z (m)", "(b) side view, looking east")]
+    for ax, h, v, xl, yl, ttl in views:
+        def vert(a, col=v):
+            return -a[..., col] if col == 2 else a[..., col]
+        ax.plot(x[:, h], vert(x), color="#cccccc", linewidth=0.8, zorder=1)
+        sc = ax.scatter(x[:, h], vert(x), c=t, cmap="viridis", s=5, zorder=2)
+        ax.plot(x[0, h], vert(x[0]), "o", color="#2ca02c", markersize=7, label="start", zorder=3)
+        ax.plot(x[-1, h], vert(x[-1]), "s", color="#d62728", markersize=6, label="end", zorder=3)
+        if ball is not None:
+            ax.plot(ball[:, h], vert(ball), color=EVENT_COLOURS["throw"], linewidth=1.2, linestyle="--",
+                    label="thrown ball (true)", zorder=2)
+        if targets:
+            tg = np.array(targets)
+            ax.plot(tg[:, h], vert(tg), "o", color="#e6c200", markeredgecolor="#7a6500", markersize=9,
+                    label=target_label, zorder=4)
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+        ax.set_title(ttl)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(loc="best")
+    cb = fig.colorbar(sc, ax=[ax_top, ax_side], shrink=0.85, pad=0.02)
+    cb.set_label("time (s)")
+    caption(fig, ["world frame NED: x north, y east, z down; altitude = −z"])
+    fig.subplots_adjust(left=0.06, right=0.88, top=0.84, bottom=0.14, wspace=0.25)
+    finish(fig, tight=False)
+    return fig
+
+
+def summary_targets(summary):
+    out = []
+    for tg in summary.get("targets", []) if isinstance(summary.get("targets"), list) else []:
+        p = tg.get("world_p_m") if isinstance(tg, dict) else tg
+        if _numbers(p, 3):
+            out.append([float(v) for v in p])
+    return out
+
+
+# The figures of one run, in output order: name -> function(run) -> Figure | Skip.
+FIGURES = {
+    "errors": fig_errors,
+    "obstacle": fig_obstacle,
+    "inputs": fig_inputs,
+    "state": fig_state,
+    "state_error": fig_state_error,
+    "solve_time": fig_solve_time,
+    "trajectory": fig_trajectory,
+}
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+def render(run, names, out_dir):
+    """Make the named figures; returns the PNG paths written. Raises OSError when one cannot be."""
+    os.makedirs(out_dir, exist_ok=True)
+    written = []
+    for name in names:
+        result = FIGURES[name](run)
+        if isinstance(result, Skip):
+            run.notes.append("%s: skipped (%s)" % (name, result.reason))
+            continue
+        path = os.path.join(out_dir, "%s.png" % name)
+        try:
+            result.savefig(path, dpi=DPI)
+        finally:
+            plt.close(result)
+        written.append(path)
+    return written
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="rvs_plot.py", description=__doc__.split("\n\n")[0],
+                                epilog="Figures: " + ", ".join(FIGURES))
+    p.add_argument("run_dir", metavar="RUN_DIR", nargs="?", help="a folder written by `rvs run --out`")
+    p.add_argument("--out", metavar="DIR", help="where the PNGs go (default RUN_DIR/plots)")
+    p.add_argument("--only", metavar="NAMES", help="comma-separated figure names (default: all)")
+    p.add_argument("--list", action="store_true", help="list the figure names and exit")
+    args = p.parse_args(argv)
+    if args.list:
+        return args
+    if not args.run_dir:
+        p.error("RUN_DIR is required")
+    if args.only:
+        names = [n.strip() for n in args.only.split(",") if n.strip()]
+        unknown = [n for n in names if n not in FIGURES]
+        if unknown:
+            p.error("unknown figure %s; choose from %s" % (", ".join(unknown), ", ".join(FIGURES)))
+        args.names = names
+    else:
+        args.names = list(FIGURES)
+    return args
+
+
+def main(argv=None):
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    if args.list:
+        for name, fn in FIGURES.items():
+            print("%-12s %s" % (name, (fn.__doc__ or "").strip().split("\n")[0]))
+        return 0
+    if not os.path.isdir(args.run_dir):
+        sys.stderr.write("rvs_plot: %s: not a folder\n" % args.run_dir)
+        return EXIT_BAD_INPUT
+    try:
+        run = load_run(args.run_dir)
+    except InputError as e:
+        sys.stderr.write("rvs_plot: %s\n" % e)
+        return EXIT_BAD_INPUT
+    out_dir = args.out or os.path.join(args.run_dir, "plots")
+    try:
+        written = render(run, args.names, out_dir)
+    except OSError as e:
+        sys.stderr.write("rvs_plot: cannot write into %s: %s\n" % (out_dir, e.strerror or e))
+        return EXIT_CANNOT_WRITE
+    for note in dict.fromkeys(run.notes):
+        sys.stderr.write("rvs_plot: %s\n" % note)
+    for path in written:
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
