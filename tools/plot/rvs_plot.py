@@ -33,7 +33,7 @@ Optional telemetry columns used when present: impc_solve_us (per-step solve time
 est_v_obs_{x,y,z}_mps (the model's v_obs, the obstacle velocity in B; relative = v_obs - v),
 p_h_{x,y,z}_m (hover goal in B; else fitted from true_p and true_position_error_m).
 
-Exit codes: 0 PNGs written; 2 bad command line or a missing/garbled telemetry.csv or summary.json
+Exit codes: 0 PNGs written; 1 a figure failed (a bug: the others are still written); 2 bad command line or a missing/garbled telemetry.csv or summary.json
 (the message names file:line); 3 matplotlib missing (Debian python3-matplotlib, see tools/setup);
 5 a PNG could not be written.
 
@@ -75,7 +75,7 @@ def _import_matplotlib():
 matplotlib = _import_matplotlib()
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 
 # ---------------------------------------------------------------------------------------------
 # Style: one colour per axis (x red, y green, z blue), truth solid, estimate dashed.
@@ -97,6 +97,10 @@ PAPER_SAFE_DISTANCE_M = 2.0  # d of Eq. (23), ImpcSettings::paper_avoid()
 PAPER_SOLVE_MS = {"hover": 6.4, "avoid": 18.0}  # Sec. IV-E/F averages on an i7-8550U
 MPC_PERIOD_US = 20000.0  # 50 Hz
 PARKED_OBSTACLE_M = 99.0  # the engine parks an absent obstacle at (100, 0, 0) in B
+
+# Figure sizes in inches (PNG pixels = size x DPI; fixed, so that a PNG's size says which figure).
+SIZES = {"errors": (10, 6.5), "obstacle": (10, 6.5), "inputs": (10, 8), "state": (13, 10),
+         "state_error": (12, 3.6), "solve_time": (10, 4.2), "trajectory": (13, 5.5)}
 
 plt.rcParams.update({
     "figure.dpi": DPI, "savefig.dpi": DPI, "font.size": 9, "axes.titlesize": 10,
@@ -211,6 +215,7 @@ class Run:
         self.summary = summary
         self.t = columns["t_s"]
         self.notes = []
+        self.failed = []
 
     def has(self, *names):
         return all(n in self.cols for n in names)
@@ -289,21 +294,27 @@ class Run:
         task = self.task()
         if task:
             return "avoid" if "avoid" in task else "hover"
-        if self.has_obstacle() or "avoid" in str(self.summary.get("scenario", "")):
-            return "avoid"
-        return "hover"
+        # The scenario name says nothing reliable (`rvs run --task hover` keeps the default's name).
+        return "avoid" if self.has_obstacle() else "hover"
+
+    def one_target(self):
+        """True when the run has one target: the engine then logs r as a constant e2."""
+        if self.task():
+            return self.task() == "hover-one-target"
+        r = self.vec("true_r", "")
+        return r is not None and bool(np.all(r == np.array([0.0, 1.0, 0.0])))
 
     def limits(self):
-        """(u_min, u_max, label): from summary.json "limits" or the paper's, labelled."""
+        """(u_min, u_max, legend label, caption note): summary.json "limits", else the paper's."""
         lim = self.summary.get("limits")
         if isinstance(lim, dict):
             lo, hi = lim.get("u_min"), lim.get("u_max")
             if _numbers(lo, 4) and _numbers(hi, 4):
-                return tuple(lo), tuple(hi), "limits (summary.json)"
+                return tuple(lo), tuple(hi), "bounds", "bounds from summary.json"
             self.notes.append("summary.json: 'limits' lacks u_min/u_max of 4 numbers; using the paper's")
-        kind = self.task_kind()
-        lo, hi, where = PAPER_LIMITS[kind]
-        return lo, hi, "paper's limits, ImpcSettings::%s (fallback: summary.json has none)" % where
+        lo, hi, where = PAPER_LIMITS[self.task_kind()]
+        return (lo, hi, "bounds (paper, fallback)",
+                "bounds: the paper's, ImpcSettings::%s (fallback: summary.json has no limits)" % where)
 
     def safe_distance(self):
         """(d, label) or (None, None)."""
@@ -458,7 +469,7 @@ def finish(fig, tight=True):
     text = "   ·   ".join(getattr(fig, "rvs_caption", []))
     lines = textwrap.wrap(text, width=int(w * 17.5)) if text else []
     if tight:
-        fig.tight_layout(rect=(0, (0.08 + 0.15 * len(lines)) / h, 1, 1 - 0.52 / h))
+        fig.tight_layout(rect=(0, (0.12 + 0.15 * len(lines)) / h, 1, 1 - 0.52 / h))
     if lines:
         fig.text(0.01, 0.04 / h, "\n".join(lines), fontsize=7.5, color="#555555", ha="left", va="bottom",
                  linespacing=1.35)
@@ -483,7 +494,7 @@ def fig_errors(run):
     if e is None:
         return Skip("telemetry has no true_position_error_m column")
     t = run.t
-    fig, axes = new_figure((10, 6.5), "Position and direction error (cf. paper Figs. 9, 12, 14, 16)",
+    fig, axes = new_figure(SIZES["errors"], "Position and direction error (cf. paper Figs. 9, 12, 14, 16)",
                            run, 2, 1, sharex=True)
     ax_p, ax_r = axes[0, 0], axes[1, 0]
     events, why = run.events()
@@ -512,8 +523,8 @@ def fig_errors(run):
     r = run.col("true_direction_error_rad")
     if r is not None:
         ax_r.plot(t, r, color=NORM_COLOUR, linewidth=1.8, label="$\\|\\delta r\\| = \\|r \\boxminus r_h\\|$ true")
-        if run.task() == "hover-one-target" or (np.nanmax(np.abs(r)) == 0 and run.task_kind() == "hover"):
-            ax_r.text(0.5, 0.5, "direction not controlled (one target, or no goal yet)",
+        if run.one_target():
+            ax_r.text(0.5, 0.6, "one target (model (1)): the direction is not controlled",
                       transform=ax_r.transAxes, ha="center", color="#777777")
     else:
         ax_r.text(0.5, 0.5, "telemetry has no true_direction_error_rad", transform=ax_r.transAxes,
@@ -537,7 +548,7 @@ def fig_obstacle(run):
     t = run.t
     true_p, est_p = run.true_obstacle(), run.est_obstacle()
     omega = run.vec("body_rate", "radps")
-    fig, axes = new_figure((10, 6.5), "Obstacle distance and relative speed (cf. paper Fig. 18)",
+    fig, axes = new_figure(SIZES["obstacle"], "Obstacle distance and relative speed (cf. paper Fig. 18)",
                            run, 2, 1, sharex=True)
     ax_d, ax_v = axes[0, 0], axes[1, 0]
     tracked = run.tracked()
@@ -624,14 +635,15 @@ def fig_inputs(run):
     if not present:
         return Skip("telemetry has no cmd_* columns")
     t = run.t
-    lo, hi, lim_label = run.limits()
-    fig, axes = new_figure((10, 8), "Control inputs against their bounds (cf. paper Fig. 5)",
+    lo, hi, lim_label, lim_note = run.limits()
+    fig, axes = new_figure(SIZES["inputs"], "Control inputs against their bounds (cf. paper Fig. 5)",
                            run, 4, 1, sharex=True)
     measured = {"cmd_rate_x_radps": "body_rate_x_radps", "cmd_rate_y_radps": "body_rate_y_radps",
                 "cmd_rate_z_radps": "body_rate_z_radps"}
     labels = ["$\\omega_x$ (rad/s)", "$\\omega_y$ (rad/s)", "$\\omega_z$ (rad/s)", "$a_T$ (m/s$^2$)"]
     colours = [AXIS_COLOURS["x"], AXIS_COLOURS["y"], AXIS_COLOURS["z"], NORM_COLOUR]
     at_bound = []
+    legend_done = False
     for i, (name, ax) in enumerate(zip(names, axes[:, 0])):
         ax.set_ylabel(labels[i])
         if name not in run.cols:
@@ -642,13 +654,15 @@ def fig_inputs(run):
         if m and m in run.cols:
             ax.plot(t, run.cols[m], color=MEASURED_COLOUR, linewidth=0.8, alpha=0.7, label="measured body rate")
         ax.step(t, u, where="post", color=colours[i], linewidth=1.3, label="command")
-        ax.axhline(lo[i], label=lim_label if i == 0 else "bounds", **LIMIT_STYLE)
+        ax.axhline(lo[i], label=lim_label, **LIMIT_STYLE)
         ax.axhline(hi[i], **LIMIT_STYLE)
         span = hi[i] - lo[i]
         ax.set_ylim(min(lo[i], np.nanmin(u)) - 0.12 * span, max(hi[i], np.nanmax(u)) + 0.12 * span)
         sat = np.mean((u <= lo[i] + 1e-6 * span) | (u >= hi[i] - 1e-6 * span)) * 100
-        at_bound.append("%s %.0f%%" % (labels[i].split(" ")[0], sat))
-        legend_right(ax)
+        at_bound.append("%s %.0f%%" % (("ω_x", "ω_y", "ω_z", "a_T")[i], sat))
+        if not legend_done:
+            legend_right(ax)
+            legend_done = True
     axes[0, 0].set_title("body-rate commands $\\omega$ and collective thrust acceleration $a_T$")
     axes[-1, 0].set_xlabel("time (s)")
     xlim_all(axes, t)
@@ -656,7 +670,7 @@ def fig_inputs(run):
     seen = set()
     for ax in axes[:, 0]:
         shade_events(ax, events, seen)
-    caption(fig, ["time at a bound: " + ", ".join(at_bound).replace("$", "") if at_bound else None])
+    caption(fig, [lim_note, "time at a bound: " + ", ".join(at_bound) if at_bound else None])
     finish(fig)
     return fig
 
@@ -668,12 +682,13 @@ STATE_PARTS = [("p", "m", "p (m)", "position of target $i$"), ("v", "mps", "v (m
 def fig_state(run):
     """Estimated vs true p, v, g, r (body frame), x/y/z columns."""
     parts = [(k, u, lab, what) for k, u, lab, what in STATE_PARTS
-             if run.vec("true_" + k, u) is not None or run.vec("est_" + k, u) is not None]
+             if (run.vec("true_" + k, u) is not None or run.vec("est_" + k, u) is not None)
+             and not (k == "r" and run.one_target())]
     if not parts:
         return Skip("telemetry has no true_/est_ p, v, g, r columns")
     t = run.t
     ready = run.estimator_ready()
-    fig, axes = new_figure((13, 10), "Estimated vs true state in the body frame (cf. paper Fig. 7)",
+    fig, axes = new_figure(SIZES["state"], "Estimated vs true state in the body frame (cf. paper Fig. 7)",
                            run, len(parts), 3, sharex=True)
     for row, (k, u, lab, what) in enumerate(parts):
         tr, es = run.vec("true_" + k, u), run.vec("est_" + k, u)
@@ -683,23 +698,25 @@ def fig_state(run):
         for c, a in enumerate("xyz"):
             ax = axes[row, c]
             if tr is not None:
-                ax.plot(t, tr[:, c], color=AXIS_COLOURS[a], label="true", **TRUE_STYLE)
+                ax.plot(t, tr[:, c], color=AXIS_COLOURS[a], linewidth=2.6, alpha=0.45, label="true")
             if es is not None:
-                ax.plot(t, es[:, c], color="#000000", alpha=0.75, label="estimated", **EST_STYLE)
+                ax.plot(t, es[:, c], color="#000000", linestyle="--", linewidth=0.9, label="estimated")
             ax.set_title("%s: %s$_%s$" % (what, k, a), fontsize=9)
             if c == 0:
                 ax.set_ylabel(lab)
-            if row == 0 and c == 2:
-                ax.legend(loc="upper right")
+    proxies = [Line2D([], [], color="#888888", linewidth=2.6, alpha=0.6), Line2D([], [], color="#000000", linestyle="--", linewidth=0.9)]
+    fig.legend(proxies, ["true (colour: x, y, z)", "estimated"], loc="upper right",
+               bbox_to_anchor=(0.995, 0.995), ncol=1)
     for c in range(3):
         axes[-1, c].set_xlabel("time (s)")
     xlim_all(axes, t)
-    missing = [k for k, u, _, _ in STATE_PARTS if (k, u) not in [(p[0], p[1]) for p in parts]]
+    missing = [k for k, u, _, _ in STATE_PARTS if (k, u) not in [(p[0], p[1]) for p in parts]
+               and not (k == "r" and run.one_target())]
     notes = ["estimate hidden before the filter initialises"]
     if missing:
         notes.append("not in telemetry: " + ", ".join(missing))
-    if run.task() == "hover-one-target":
-        notes.append("one target: r is not estimated")
+    if run.one_target():
+        notes.append("one target (model (1)): r is not part of the state, not drawn")
     caption(fig, notes)
     finish(fig)
     return fig
@@ -709,7 +726,8 @@ def fig_state_error(run):
     """Distributions of the estimation error per component after the filter initialised."""
     ready = run.estimator_ready()
     parts = [(k, u, lab) for k, u, lab, _ in STATE_PARTS
-             if run.vec("true_" + k, u) is not None and run.vec("est_" + k, u) is not None]
+             if run.vec("true_" + k, u) is not None and run.vec("est_" + k, u) is not None
+             and not (k == "r" and run.one_target())]
     if not parts or ready.sum() < 10:
         return Skip("needs true_ and est_ state columns and an initialised filter")
     # Skip the first second after initialisation: the paper shows errors after convergence.
@@ -717,7 +735,7 @@ def fig_state_error(run):
     rows = ready & (run.t >= t0)
     if rows.sum() < 10:
         rows = ready
-    fig, axes = new_figure((12, 3.6), "Estimation error distribution (cf. paper Fig. 7)", run, 1, len(parts))
+    fig, axes = new_figure(SIZES["state_error"], "Estimation error distribution (cf. paper Fig. 7)", run, 1, len(parts))
     for i, (k, u, lab) in enumerate(parts):
         ax = axes[0, i]
         err = (run.vec("est_" + k, u) - run.vec("true_" + k, u))[rows]
@@ -748,7 +766,7 @@ def fig_solve_time(run):
         return Skip("neither telemetry impc_solve_us nor summary.json impc_solve_us")
     title = "iMPC solve time (paper: %.1f ms average for %s on an i7-8550U)" % (PAPER_SOLVE_MS[kind], kind)
     if col is not None:
-        fig, axes = new_figure((10, 4.5), title, run, 1, 2, gridspec_kw={"width_ratios": [2.2, 1]})
+        fig, axes = new_figure(SIZES["solve_time"], title, run, 1, 2, gridspec_kw={"width_ratios": [2.2, 1]})
         ax_t, ax_h = axes[0, 0], axes[0, 1]
         s = col[np.isfinite(col) & (col > 0)]
         ax_t.plot(run.t, np.where(col > 0, col, np.nan), color="#1f77b4", linewidth=0.9, label="per step")
@@ -770,7 +788,9 @@ def fig_solve_time(run):
         note = "telemetry repeats the last solve between control steps (100 Hz rows, 50 Hz iMPC)"
         xlim_all(axes[:, :1], run.t)
     else:
-        fig, axes = new_figure((10, 4.5), title, run, 1, 1)
+        iters = [n for n in ("impc_iterations", "impc_qp_iterations") if run.has(n)]
+        fig, axes = new_figure(SIZES["solve_time"], title, run, 1, 2 if iters else 1,
+                               gridspec_kw={"width_ratios": [1, 1.6]} if iters else None)
         ax = axes[0, 0]
         names = [k for k in ("median", "p99", "max") if k in stats]
         vals = [stats[k] for k in names]
@@ -778,11 +798,22 @@ def fig_solve_time(run):
         for b, v in zip(bars, vals):
             ax.text(v, b.get_y() + b.get_height() / 2, "  %.0f µs" % v, va="center")
         ax.set_xlabel("solve time (µs)")
-        ax.set_xlim(0, max(vals) * 1.25 if vals else 1.0)
+        ax.set_xlim(0, max(vals) * 1.35 if vals else 1.0)
         ax.invert_yaxis()
-        ax.set_title("summary.json impc_solve_us (iMPC period %.0f µs, paper average %.0f µs)"
-                     % (MPC_PERIOD_US, paper_us))
-        note = "telemetry has no per-step impc_solve_us column: no trace or histogram"
+        ax.set_title("(a) summary.json impc_solve_us")
+        note = ("telemetry has no per-step impc_solve_us column: no trace or histogram; iMPC period %.0f µs, "
+                "paper's average %.0f µs" % (MPC_PERIOD_US, paper_us))
+        if iters:
+            ax_i = axes[0, 1]
+            names = {"impc_iterations": "iMPC iterations", "impc_qp_iterations": "QP iterations (all iMPC iterations)"}
+            for n, colour in zip(iters, ("#ff7f0e", "#1f77b4")):
+                ax_i.step(run.t, run.cols[n], where="post", color=colour, linewidth=1.0, label=names[n])
+            ax_i.set_xlabel("time (s)")
+            ax_i.set_ylabel("iterations per solve")
+            ax_i.set_title("(b) solver effort per step")
+            ax_i.set_ylim(bottom=0)
+            ax_i.legend(loc="upper right")
+            xlim_all(axes[:, 1:], run.t)
     caption(fig, [note])
     finish(fig)
     return fig
@@ -794,8 +825,9 @@ def fig_trajectory(run):
     if x is None:
         return Skip("telemetry has no world_{x,y,z}_m columns")
     t = run.t
-    fig, axes = new_figure((12, 5.5), "Drone trajectory in the world frame (NED)", run, 1, 2)
-    ax_top, ax_side = axes[0, 0], axes[0, 1]
+    fig, axes = new_figure(SIZES["trajectory"], "Drone trajectory in the world frame (NED)", run, 1, 4,
+                           gridspec_kw={"width_ratios": [1, 1, 0.035, 0.42]})
+    ax_top, ax_side, cax, ax_legend = axes[0]
     R = world_R_body(run)
     targets = summary_targets(run.summary)
     target_label = "targets (summary.json)"
@@ -808,32 +840,54 @@ def fig_trajectory(run):
         ball = x + np.einsum("nij,nj->ni", R, run.true_obstacle())
         if not np.any(np.isfinite(ball[:, 0])):
             ball = None
+    # Frame the drone and the targets; the ball is drawn where it passes through that frame (it
+    # flies on for metres after the dodge).
+    pts = [x]
+    if targets:
+        pts.append(np.array(targets))
+    pts = np.vstack(pts)
     views = [(ax_top, 1, 0, "east y (m)", "north x (m)", "(a) top-down"),
-             (ax_side, 0, 2, "north x (m)", "altitude −z (m)", "(b) side view, looking east")]
+             (ax_side, 0, 2, "north x (m)", "altitude −z (m)", "(b) side view: north vs altitude")]
     for ax, h, v, xl, yl, ttl in views:
         def vert(a, col=v):
             return -a[..., col] if col == 2 else a[..., col]
-        ax.plot(x[:, h], vert(x), color="#cccccc", linewidth=0.8, zorder=1)
-        sc = ax.scatter(x[:, h], vert(x), c=t, cmap="viridis", s=5, zorder=2)
-        ax.plot(x[0, h], vert(x[0]), "o", color="#2ca02c", markersize=7, label="start", zorder=3)
-        ax.plot(x[-1, h], vert(x[-1]), "s", color="#d62728", markersize=6, label="end", zorder=3)
+        ax.plot(x[:, h], vert(x), color="#bbbbbb", linewidth=0.8, zorder=1)
+        sc = ax.scatter(x[:, h], vert(x), c=t, cmap="viridis", s=6, zorder=2, label="drone (colour: time)")
+        ax.plot(x[0, h], vert(x[0]), "o", color="#2ca02c", markersize=8, markeredgecolor="white",
+                label="start", zorder=3)
+        ax.plot(x[-1, h], vert(x[-1]), "s", color="#d62728", markersize=7, markeredgecolor="white",
+                label="end", zorder=3)
         if ball is not None:
             ax.plot(ball[:, h], vert(ball), color=EVENT_COLOURS["throw"], linewidth=1.2, linestyle="--",
                     label="thrown ball (true)", zorder=2)
         if targets:
             tg = np.array(targets)
-            ax.plot(tg[:, h], vert(tg), "o", color="#e6c200", markeredgecolor="#7a6500", markersize=9,
+            ax.plot(tg[:, h], vert(tg), "o", color="#e6c200", markeredgecolor="#7a6500", markersize=10,
                     label=target_label, zorder=4)
+        lo_h, hi_h = np.nanmin(pts[:, h]), np.nanmax(pts[:, h])
+        lo_v, hi_v = np.nanmin(vert(pts)), np.nanmax(vert(pts))
+        half = max(hi_h - lo_h, hi_v - lo_v, 1.0) / 2 + 0.6
+        ch, cv = (lo_h + hi_h) / 2, (lo_v + hi_v) / 2
+        ax.set_xlim(ch - half, ch + half)
+        ax.set_ylim(cv - half, cv + half)
+        if v == 2 and cv - half < 0:
+            ax.axhspan(cv - half, 0, color="#8c6d46", alpha=0.15, lw=0, label="ground")
+        ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
         ax.set_title(ttl)
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.legend(loc="best")
-    cb = fig.colorbar(sc, ax=[ax_top, ax_side], shrink=0.85, pad=0.02)
+    handles, labels = ax_top.get_legend_handles_labels()
+    h2, l2 = ax_side.get_legend_handles_labels()
+    extra = [(h, l) for h, l in zip(h2, l2) if l not in labels]
+    ax_legend.axis("off")
+    ax_legend.legend(handles + [h for h, _ in extra], labels + [l for _, l in extra], loc="upper left",
+                     borderaxespad=0.0)
+    cax.grid(False)
+    cb = fig.colorbar(sc, cax=cax)
     cb.set_label("time (s)")
-    caption(fig, ["world frame NED: x north, y east, z down; altitude = −z"])
-    fig.subplots_adjust(left=0.06, right=0.88, top=0.84, bottom=0.14, wspace=0.25)
-    finish(fig, tight=False)
+    caption(fig, ["world frame NED: x north, y east, z down; altitude = −z",
+                  "view framed on the drone and the targets"])
+    finish(fig)
     return fig
 
 
@@ -866,7 +920,16 @@ def render(run, names, out_dir):
     os.makedirs(out_dir, exist_ok=True)
     written = []
     for name in names:
-        result = FIGURES[name](run)
+        try:
+            result = FIGURES[name](run)
+        except Exception as e:  # a bug in one figure must not cost the others
+            if os.environ.get("RVS_PLOT_DEBUG") == "1":
+                raise
+            plt.close("all")
+            run.notes.append("%s: failed (%s: %s); set RVS_PLOT_DEBUG=1 for the traceback"
+                             % (name, type(e).__name__, e))
+            run.failed.append(name)
+            continue
         if isinstance(result, Skip):
             run.notes.append("%s: skipped (%s)" % (name, result.reason))
             continue
@@ -926,7 +989,7 @@ def main(argv=None):
         sys.stderr.write("rvs_plot: %s\n" % note)
     for path in written:
         print(path)
-    return 0
+    return 1 if run.failed else 0
 
 
 if __name__ == "__main__":
