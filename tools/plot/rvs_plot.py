@@ -87,7 +87,7 @@ LIMIT_STYLE = {"color": "#444444", "linestyle": ":", "linewidth": 1.4}
 MEASURED_COLOUR = "#9467bd"
 EVENT_COLOURS = {"throw": "#e45756", "push": "#f58518", "spin": "#b279a2", "dropout": "#9d9d9d",
                  "wind": "#72b7b2"}
-TRACKED_COLOUR = "#e45756"
+TRACKED_COLOUR = "#4c78a8"
 # The paper's input bounds (u_min, u_max) for (wx, wy, wz, aT): src/control/impc.cpp.
 PAPER_LIMITS = {
     "hover": ((-3.5, -3.5, -1.75, 5.0), (3.5, 3.5, 1.75, 12.0), "paper_hover()"),
@@ -439,10 +439,11 @@ def shade_events(ax, events, label_once):
             ax.axvline(t, color=colour, linewidth=1.6, alpha=0.8, label=label)
 
 
-def shade_mask(ax, t, mask, colour, label):
+def strip_mask(ax, t, mask, colour, label):
+    """A thin bar along the bottom of the axes where mask holds (kept apart from event shading)."""
     first = True
     for a, b in segments(mask):
-        ax.axvspan(t[a], t[min(b, len(t) - 1)], color=colour, alpha=0.13, lw=0,
+        ax.axvspan(t[a], t[min(b, len(t) - 1)], ymin=0.0, ymax=0.035, color=colour, alpha=0.9, lw=0,
                    label=label if first else None)
         first = False
 
@@ -466,8 +467,13 @@ def caption(fig, lines):
 def finish(fig, tight=True):
     """Axes laid out below two title lines and above the caption (margins in inches)."""
     w, h = fig.get_figwidth(), fig.get_figheight()
-    text = "   ·   ".join(getattr(fig, "rvs_caption", []))
-    lines = textwrap.wrap(text, width=int(w * 17.5)) if text else []
+    lines, width = [], int(w * 17.5)
+    for item in getattr(fig, "rvs_caption", []):
+        for piece in textwrap.wrap(item, width=width):
+            if lines and len(lines[-1]) + 7 + len(piece) <= width:
+                lines[-1] += "   ·   " + piece
+            else:
+                lines.append(piece)
     if tight:
         fig.tight_layout(rect=(0, (0.12 + 0.15 * len(lines)) / h, 1, 1 - 0.52 / h))
     if lines:
@@ -554,7 +560,7 @@ def fig_obstacle(run):
     tracked = run.tracked()
     for ax in (ax_d, ax_v):
         if tracked is not None and tracked.any():
-            shade_mask(ax, t, tracked, TRACKED_COLOUR, "obstacle tracked (estimator)")
+            strip_mask(ax, t, tracked, TRACKED_COLOUR, "obstacle tracked (estimator)")
     if true_p is not None:
         ax_d.plot(t, np.linalg.norm(true_p, axis=1), color="#1f77b4", label="$\\|p_{obs}\\|$ true", **TRUE_STYLE)
     if est_p is not None:
@@ -622,7 +628,7 @@ def fig_obstacle(run):
     seen = set()
     for ax in (ax_d, ax_v):
         shade_events(ax, events, seen)
-    caption(fig, ["events: " + why if why else None, "shaded red: obstacle_tracked = 1", how,
+    caption(fig, ["events: " + why if why else None, "blue bar at the bottom: obstacle_tracked = 1", how,
                   "true speed: |d/dt p_obs + ω × p_obs|", "clearance: mesh to the nearest ball, targets included"])
     finish(fig)
     return fig
@@ -756,67 +762,77 @@ def fig_state_error(run):
 
 
 def fig_solve_time(run):
-    """iMPC solve time: per-step trace and histogram, or the summary's percentiles."""
+    """iMPC solve time: per-step trace and histogram, or the summary's percentiles and solver effort."""
     stats = run.summary.get("impc_solve_us") if isinstance(run.summary.get("impc_solve_us"), dict) else {}
     stats = {k: float(v) for k, v in stats.items() if _numbers([v], 1)}
     col = run.col("impc_solve_us")
-    kind = run.task_kind()
-    paper_us = PAPER_SOLVE_MS[kind] * 1000.0
-    if col is None and not stats:
-        return Skip("neither telemetry impc_solve_us nor summary.json impc_solve_us")
-    title = "iMPC solve time (paper: %.1f ms average for %s on an i7-8550U)" % (PAPER_SOLVE_MS[kind], kind)
+    iters = [n for n in ("impc_iterations", "impc_qp_iterations") if run.has(n)]
     if col is not None:
-        fig, axes = new_figure(SIZES["solve_time"], title, run, 1, 2, gridspec_kw={"width_ratios": [2.2, 1]})
-        ax_t, ax_h = axes[0, 0], axes[0, 1]
-        s = col[np.isfinite(col) & (col > 0)]
-        ax_t.plot(run.t, np.where(col > 0, col, np.nan), color="#1f77b4", linewidth=0.9, label="per step")
-        for name, style in (("median", "--"), ("p99", ":")):
-            if name in stats:
-                ax_t.axhline(stats[name], color="#d62728", linestyle=style, linewidth=1.2,
-                             label="%s %.0f µs (summary)" % (name, stats[name]))
-        ax_t.set_xlabel("time (s)")
-        ax_t.set_ylabel("solve time (µs)")
-        ax_t.set_title("(a) per control step")
-        ax_t.set_ylim(bottom=0)
-        ax_t.legend(loc="upper right")
-        ax_h.hist(s, bins=40, color="#1f77b4", alpha=0.8)
-        if "median" in stats:
-            ax_h.axvline(stats["median"], color="#d62728", linestyle="--", linewidth=1.2)
-        ax_h.set_xlabel("solve time (µs)")
-        ax_h.set_ylabel("steps")
-        ax_h.set_title("(b) distribution")
+        panels, ratios = [_solve_trace, _solve_histogram], [2.2, 1]
         note = "telemetry repeats the last solve between control steps (100 Hz rows, 50 Hz iMPC)"
-        xlim_all(axes[:, :1], run.t)
     else:
-        iters = [n for n in ("impc_iterations", "impc_qp_iterations") if run.has(n)]
-        fig, axes = new_figure(SIZES["solve_time"], title, run, 1, 2 if iters else 1,
-                               gridspec_kw={"width_ratios": [1, 1.6]} if iters else None)
-        ax = axes[0, 0]
-        names = [k for k in ("median", "p99", "max") if k in stats]
-        vals = [stats[k] for k in names]
-        bars = ax.barh(names, vals, color="#1f77b4", alpha=0.85)
-        for b, v in zip(bars, vals):
-            ax.text(v, b.get_y() + b.get_height() / 2, "  %.0f µs" % v, va="center")
-        ax.set_xlabel("solve time (µs)")
-        ax.set_xlim(0, max(vals) * 1.35 if vals else 1.0)
-        ax.invert_yaxis()
-        ax.set_title("(a) summary.json impc_solve_us")
-        note = ("telemetry has no per-step impc_solve_us column: no trace or histogram; iMPC period %.0f µs, "
-                "paper's average %.0f µs" % (MPC_PERIOD_US, paper_us))
-        if iters:
-            ax_i = axes[0, 1]
-            names = {"impc_iterations": "iMPC iterations", "impc_qp_iterations": "QP iterations (all iMPC iterations)"}
-            for n, colour in zip(iters, ("#ff7f0e", "#1f77b4")):
-                ax_i.step(run.t, run.cols[n], where="post", color=colour, linewidth=1.0, label=names[n])
-            ax_i.set_xlabel("time (s)")
-            ax_i.set_ylabel("iterations per solve")
-            ax_i.set_title("(b) solver effort per step")
-            ax_i.set_ylim(bottom=0)
-            ax_i.legend(loc="upper right")
-            xlim_all(axes[:, 1:], run.t)
-    caption(fig, [note])
+        panels = ([_solve_bars] if stats else []) + ([_solver_effort] if iters else [])
+        ratios = [1, 1.6][-len(panels):] if panels else []
+        note = "telemetry has no per-step impc_solve_us column: no trace or histogram"
+    if not panels:
+        return Skip("no impc_solve_us (telemetry or summary.json) and no impc_*iterations columns")
+    kind = run.task_kind()
+    title = "iMPC solve time (paper: %.1f ms average for %s on an i7-8550U)" % (PAPER_SOLVE_MS[kind], kind)
+    fig, axes = new_figure(SIZES["solve_time"], title, run, 1, len(panels), gridspec_kw={"width_ratios": ratios})
+    for i, (panel, ax) in enumerate(zip(panels, axes[0])):
+        panel(run, ax, "(%s)" % "abc"[i], stats=stats, col=col, iters=iters)
+    caption(fig, [note, "iMPC period %.0f µs; paper's average %.0f µs" % (MPC_PERIOD_US, PAPER_SOLVE_MS[kind] * 1000),
+                  None if stats else "summary.json has no impc_solve_us"])
     finish(fig)
     return fig
+
+
+def _solve_trace(run, ax, tag, stats, col, **_):
+    ax.plot(run.t, np.where(col > 0, col, np.nan), color="#1f77b4", linewidth=0.9, label="per step")
+    for name, style in (("median", "--"), ("p99", ":")):
+        if name in stats:
+            ax.axhline(stats[name], color="#d62728", linestyle=style, linewidth=1.2,
+                       label="%s %.0f µs (summary)" % (name, stats[name]))
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("solve time (µs)")
+    ax.set_title("%s per control step" % tag)
+    ax.set_ylim(bottom=0)
+    ax.set_xlim(run.t[0], max(run.t[-1], run.t[0] + 1.0))
+    ax.legend(loc="upper right")
+
+
+def _solve_histogram(run, ax, tag, stats, col, **_):
+    ax.hist(col[np.isfinite(col) & (col > 0)], bins=40, color="#1f77b4", alpha=0.8)
+    if "median" in stats:
+        ax.axvline(stats["median"], color="#d62728", linestyle="--", linewidth=1.2, label="median")
+        ax.legend(loc="upper right")
+    ax.set_xlabel("solve time (µs)")
+    ax.set_ylabel("steps")
+    ax.set_title("%s distribution" % tag)
+
+
+def _solve_bars(run, ax, tag, stats, **_):
+    names = [k for k in ("median", "p99", "max") if k in stats] or list(stats)
+    vals = [stats[k] for k in names]
+    bars = ax.barh(names, vals, color="#1f77b4", alpha=0.85)
+    for b, v in zip(bars, vals):
+        ax.text(v, b.get_y() + b.get_height() / 2, "  %.0f µs" % v, va="center")
+    ax.set_xlabel("solve time (µs)")
+    ax.set_xlim(0, max(vals + [1.0]) * 1.35)
+    ax.invert_yaxis()
+    ax.set_title("%s summary.json impc_solve_us" % tag)
+
+
+def _solver_effort(run, ax, tag, iters, **_):
+    names = {"impc_iterations": "iMPC iterations", "impc_qp_iterations": "QP iterations (all iMPC iterations)"}
+    for n, colour in zip(iters, ("#ff7f0e", "#1f77b4")):
+        ax.step(run.t, run.cols[n], where="post", color=colour, linewidth=1.0, label=names[n])
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("iterations per solve")
+    ax.set_title("%s solver effort per step" % tag)
+    ax.set_ylim(bottom=0)
+    ax.set_xlim(run.t[0], max(run.t[-1], run.t[0] + 1.0))
+    ax.legend(loc="upper right")
 
 
 def fig_trajectory(run):

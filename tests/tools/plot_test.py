@@ -1,0 +1,412 @@
+#!/usr/bin/python3
+"""Tests for tools/plot/rvs_plot.py on synthetic runs (no C++ build needed).
+
+Each test writes a small telemetry.csv + summary.json of known shapes into a temporary folder, runs
+the script as `rvs plot` would, and checks the PNGs (present, valid, of the figure's size, not
+blank) or the error message and exit code. Run by CTest as plot_test; by hand:
+    python3 tests/tools/plot_test.py -v
+"""
+
+import importlib.util
+import json
+import math
+import os
+import re
+import struct
+import subprocess
+import sys
+import tempfile
+import unittest
+import zlib
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+SCRIPT = os.path.join(ROOT, "tools", "plot", "rvs_plot.py")
+SIMULATION_CPP = os.path.join(ROOT, "engine", "sim", "simulation.cpp")
+DEBIAN_PYTHON = "/usr/bin/python3"
+
+
+def _reexec_with_matplotlib():
+    """The pixel checks need matplotlib: run under Debian's python3 when this one lacks it."""
+    try:
+        import matplotlib  # noqa: F401
+        import numpy  # noqa: F401
+        return True
+    except ImportError:
+        pass
+    if (os.environ.get("RVS_PLOT_TEST_REEXEC") != "1" and os.path.exists(DEBIAN_PYTHON)
+            and os.path.realpath(sys.executable) != os.path.realpath(DEBIAN_PYTHON)):
+        os.environ["RVS_PLOT_TEST_REEXEC"] = "1"
+        os.execv(DEBIAN_PYTHON, [DEBIAN_PYTHON, os.path.abspath(__file__)] + sys.argv[1:])
+    return False
+
+
+HAVE_MATPLOTLIB = _reexec_with_matplotlib()
+if HAVE_MATPLOTLIB:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.image
+    import numpy as np
+
+# The header `rvs run` writes (engine/sim/simulation.cpp telemetry_columns()) at the time of writing;
+# the test reads the source when it is there so that a renamed column shows up here.
+FALLBACK_COLUMNS = (
+    "t_s world_x_m world_y_m world_z_m world_vx_mps world_vy_mps world_vz_mps qw qx qy qz "
+    "body_rate_x_radps body_rate_y_radps body_rate_z_radps true_p_x_m true_p_y_m true_p_z_m "
+    "true_v_x_mps true_v_y_mps true_v_z_mps true_g_x_mps2 true_g_y_mps2 true_g_z_mps2 true_r_x true_r_y "
+    "true_r_z true_p_obs_x_m true_p_obs_y_m true_p_obs_z_m est_p_x_m est_p_y_m est_p_z_m est_v_x_mps "
+    "est_v_y_mps est_v_z_mps est_g_x_mps2 est_g_y_mps2 est_g_z_mps2 est_r_x est_r_y est_r_z "
+    "est_p_obs_x_m est_p_obs_y_m est_p_obs_z_m est_cov_trace cmd_rate_x_radps cmd_rate_y_radps "
+    "cmd_rate_z_radps cmd_thrust_mps2 motor_0_N motor_1_N motor_2_N motor_3_N true_position_error_m "
+    "true_direction_error_rad clearance_m min_clearance_m impc_iterations impc_qp_iterations impc_cost "
+    "obstacle_tracked").split()
+
+# Columns the figures read; each must be in the engine's header (a rename breaks a figure quietly).
+USED_COLUMNS = [
+    "t_s", "world_x_m", "world_y_m", "world_z_m", "qw", "qx", "qy", "qz", "body_rate_x_radps",
+    "true_p_x_m", "true_v_x_mps", "true_g_x_mps2", "true_r_x", "true_p_obs_x_m", "est_p_x_m",
+    "est_v_x_mps", "est_g_x_mps2", "est_r_x", "est_p_obs_x_m", "cmd_rate_x_radps", "cmd_rate_y_radps",
+    "cmd_rate_z_radps", "cmd_thrust_mps2", "true_position_error_m", "true_direction_error_rad",
+    "clearance_m", "impc_iterations", "impc_qp_iterations", "obstacle_tracked",
+]
+
+P_H = (2.0, -0.25, 0.0)  # hover goal in B (m), set at t = 0.3 s
+DT = 0.01
+ROWS = 300
+
+
+def engine_columns():
+    try:
+        with open(SIMULATION_CPP, encoding="utf-8") as f:
+            src = f.read()
+    except OSError:
+        return None
+    m = re.search(r"telemetry_columns\(\)\s*\{(.*?)\};", src, re.S)
+    return re.findall(r'"([^"]+)"', m.group(1)) if m else None
+
+
+def synthetic_row(i, with_obstacle=True):
+    """One row of known shapes: a damped approach to p_h, an obstacle flying in over 1.5-2.2 s."""
+    t = i * DT
+    decay = math.exp(-t)
+    goal = t >= 0.3
+    p = (P_H[0] + 0.5 * decay * math.cos(4 * t), P_H[1] + 0.2 * decay * math.sin(3 * t), 0.3 * decay * math.sin(5 * t))
+    v = (-0.5 * decay * 4 * math.sin(4 * t), 0.2 * decay * 3 * math.cos(3 * t), 0.3 * decay * 5 * math.cos(5 * t))
+    tilt = 0.3 * decay * math.sin(4 * t)
+    g = (9.81 * math.sin(tilt), 0.0, 9.81 * math.cos(tilt))
+    r = (math.sin(0.2 * decay), math.cos(0.2 * decay), 0.0)
+    ready = t >= 0.05
+    est = [x + 0.01 * math.sin(17 * t + k) for k, x in enumerate(p + v + g + r)] if ready else [0.0] * 12
+    in_flight = with_obstacle and 1.5 <= t
+    tracked = with_obstacle and 1.5 <= t <= 2.2
+    p_obs = (4.0 - 7.0 * (t - 1.5), 0.3, -0.1) if in_flight else (100.0, 0.0, 0.0)
+    est_obs = tuple(x + 0.02 * math.sin(29 * t) for x in p_obs) if tracked else (100.0, 0.0, 0.0)
+    dist = math.sqrt(sum(x * x for x in p_obs))
+    yaw = 0.1 * math.sin(t)
+    err = math.sqrt(sum((a - b) ** 2 for a, b in zip(p, P_H))) if goal else 0.0
+    cmd = [max(-3.5, min(3.5, 4.0 * decay * math.sin(6 * t + k))) for k in range(3)]
+    thrust = max(5.0, min(12.0, 9.81 + 4.0 * decay * math.sin(5 * t)))
+    row = {
+        "t_s": t, "world_x_m": 0.3 * math.sin(t), "world_y_m": 0.2 * (1 - math.cos(t)), "world_z_m": -1.5 + 0.1 * t,
+        "world_vx_mps": 0.3 * math.cos(t), "world_vy_mps": 0.2 * math.sin(t), "world_vz_mps": 0.1,
+        "qw": math.cos(yaw / 2), "qx": 0.0, "qy": 0.0, "qz": math.sin(yaw / 2),
+        "body_rate_x_radps": 0.9 * cmd[0], "body_rate_y_radps": 0.9 * cmd[1], "body_rate_z_radps": 0.1 * math.cos(t),
+        "est_cov_trace": 1.0 + decay, "cmd_rate_x_radps": cmd[0], "cmd_rate_y_radps": cmd[1],
+        "cmd_rate_z_radps": cmd[2] / 2, "cmd_thrust_mps2": thrust,
+        "motor_0_N": 2.2, "motor_1_N": 2.2, "motor_2_N": 2.2, "motor_3_N": 2.2,
+        "true_position_error_m": err, "true_direction_error_rad": 0.2 * decay if goal else 0.0,
+        "clearance_m": min(2.3 - 0.1 * t, dist - 0.2) if i else 1e9, "min_clearance_m": 0.5,
+        "impc_iterations": 3 if goal else 0, "impc_qp_iterations": int(5 + 10 * decay) if goal else 0,
+        "impc_cost": 10 * decay, "obstacle_tracked": 1.0 if tracked else 0.0,
+    }
+    for name, vals in (("true_p", p), ("true_v", v), ("true_g", g), ("true_r", r), ("true_p_obs", p_obs),
+                       ("est_p", est[0:3]), ("est_v", est[3:6]), ("est_g", est[6:9]), ("est_r", est[9:12]),
+                       ("est_p_obs", est_obs)):
+        unit = {"true_p": "_m", "true_v": "_mps", "true_g": "_mps2", "true_r": "", "true_p_obs": "_m"}
+        suffix = unit[name.replace("est_", "true_")]
+        for a, x in zip("xyz", vals):
+            row["%s_%s%s" % (name, a, suffix)] = x
+    return row
+
+
+def write_run(folder, columns=None, summary="default", rows=ROWS, with_obstacle=True, edit_lines=None):
+    """telemetry.csv and summary.json in folder. edit_lines(lines) may garble the CSV text."""
+    columns = columns or engine_columns() or FALLBACK_COLUMNS
+    lines = [",".join(columns)]
+    for i in range(rows):
+        row = synthetic_row(i, with_obstacle)
+        lines.append(",".join("%.6g" % row.get(c, 0.0) for c in columns))
+    if edit_lines:
+        edit_lines(lines)
+    with open(os.path.join(folder, "telemetry.csv"), "w") as f:
+        f.write("\n".join(lines) + ("\n" if not getattr(edit_lines, "no_final_newline", False) else ""))
+    if summary == "default":
+        summary = {
+            "scenario": "synthetic", "seed": 1, "task": "avoid", "passed": True, "complete": True,
+            "min_clearance_m": 0.5, "impc_solve_us": {"median": 240.0, "p99": 350.0, "max": 600.0},
+            "events": [{"t": 1.5, "kind": "throw", "duration": 0.7}, {"t": 0.8, "kind": "push", "duration": 0.3},
+                       {"t": 2.6, "kind": "spin", "duration": 0.0}],
+            "limits": {"u_min": [-3.5, -3.5, -1.75, 5.0], "u_max": [3.5, 3.5, 1.75, 12.0], "safe_distance_m": 2.0},
+            "targets": [[2.5, -0.25, -1.5], [2.5, 0.25, -1.5]],
+        }
+    if summary is not None:
+        with open(os.path.join(folder, "summary.json"), "w") as f:
+            f.write(summary if isinstance(summary, str) else json.dumps(summary, indent=2))
+
+
+def run_script(*args):
+    p = subprocess.run([sys.executable, SCRIPT] + list(args), capture_output=True, text=True, timeout=240)
+    return p.returncode, p.stdout, p.stderr
+
+
+def png_size(path):
+    with open(path, "rb") as f:
+        data = f.read()
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        raise AssertionError("%s: not a PNG (signature %r)" % (path, data[:8]))
+    length, kind = struct.unpack(">I4s", data[8:16])
+    if kind != b"IHDR":
+        raise AssertionError("%s: first chunk is %r, not IHDR" % (path, kind))
+    width, height = struct.unpack(">II", data[16:24])
+    crc = struct.unpack(">I", data[16 + length:20 + length])[0]
+    if zlib.crc32(data[12:16 + length]) != crc:
+        raise AssertionError("%s: IHDR CRC mismatch" % path)
+    if not data.rstrip(b"\x00").endswith(b"IEND\xaeB`\x82"):
+        raise AssertionError("%s: no IEND chunk (truncated?)" % path)
+    return width, height
+
+
+def load_module():
+    spec = importlib.util.spec_from_file_location("rvs_plot", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@unittest.skipUnless(HAVE_MATPLOTLIB, "matplotlib/numpy not available (Debian python3-matplotlib)")
+class PlotTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.module = load_module()
+
+    def setUp(self):
+        self._tmp = tempfile.TemporaryDirectory(prefix="rvs_plot_test_")
+        self.dir = self._tmp.name
+
+    def tearDown(self):
+        self._tmp.cleanup()
+
+    def assert_good_png(self, path, name):
+        w, h = png_size(path)
+        size = self.module.SIZES[name]
+        self.assertEqual((w, h), (round(size[0] * self.module.DPI), round(size[1] * self.module.DPI)), path)
+        img = matplotlib.image.imread(path)[..., :3]
+        self.assertGreater(float(img.var()), 1e-3, "%s looks blank" % path)
+        ink = np.mean(np.any(img < 0.9, axis=-1))
+        self.assertGreater(ink, 0.01, "%s has almost nothing drawn" % path)
+        # Something coloured (a data line), not only black text and grey grid.
+        rgb = img.reshape(-1, 3)
+        self.assertGreater(np.mean(rgb.max(axis=1) - rgb.min(axis=1) > 0.25), 0.001, "%s has no colour" % path)
+
+    def test_all_figures_from_a_full_run(self):
+        write_run(self.dir)
+        rc, out, err = run_script(self.dir)
+        self.assertEqual(rc, 0, err)
+        self.assertNotIn("Traceback", err)
+        written = out.split()
+        names = list(self.module.FIGURES)
+        self.assertEqual(written, [os.path.join(self.dir, "plots", n + ".png") for n in names])
+        for name, path in zip(names, written):
+            self.assert_good_png(path, name)
+
+    def test_out_folder_and_only(self):
+        write_run(self.dir)
+        out_dir = os.path.join(self.dir, "elsewhere", "figs")
+        rc, out, err = run_script(self.dir, "--out", out_dir, "--only", "errors,inputs")
+        self.assertEqual(rc, 0, err)
+        self.assertEqual(out.split(), [os.path.join(out_dir, "errors.png"), os.path.join(out_dir, "inputs.png")])
+        self.assertFalse(os.path.exists(os.path.join(self.dir, "plots")))
+
+    def test_unknown_figure_is_a_usage_error(self):
+        write_run(self.dir)
+        rc, _, err = run_script(self.dir, "--only", "errors,nope")
+        self.assertEqual(rc, 2)
+        self.assertIn("nope", err)
+
+    def test_missing_optional_columns(self):
+        dropped = {"est_p_obs_x_m", "est_p_obs_y_m", "est_p_obs_z_m", "cmd_rate_z_radps", "true_direction_error_rad",
+                   "impc_iterations", "impc_qp_iterations", "qw", "est_r_x", "body_rate_x_radps"}
+        columns = [c for c in (engine_columns() or FALLBACK_COLUMNS) if c not in dropped]
+        write_run(self.dir, columns=columns)
+        rc, out, err = run_script(self.dir)
+        self.assertEqual(rc, 0, err)
+        self.assertNotIn("Traceback", err)
+        for name in ("errors", "obstacle", "inputs", "state", "trajectory"):
+            path = os.path.join(self.dir, "plots", name + ".png")
+            self.assertIn(path, out.split())
+            self.assert_good_png(path, name)
+
+    def test_only_time_column(self):
+        write_run(self.dir, columns=["t_s"], summary=None)
+        rc, out, err = run_script(self.dir)
+        self.assertEqual(rc, 0, err)
+        self.assertEqual(out.split(), [])
+        self.assertIn("errors: skipped", err)
+        self.assertNotIn("Traceback", err)
+
+    def test_hover_run_without_obstacle(self):
+        summary = {"scenario": "hover", "impc_solve_us": {"median": 100.0, "p99": 150.0, "max": 200.0}}
+        write_run(self.dir, with_obstacle=False, summary=summary)
+        rc, out, err = run_script(self.dir)
+        self.assertEqual(rc, 0, err)
+        self.assertNotIn(os.path.join(self.dir, "plots", "obstacle.png"), out.split())
+        self.assertIn("obstacle: skipped (no obstacle in this run)", err)
+        run = self.module.load_run(self.dir)
+        self.assertEqual(run.task_kind(), "hover")
+        lo, hi, _, note = run.limits()
+        self.assertEqual((lo[0], hi[3]), (-3.5, 12.0))
+        self.assertIn("paper_hover()", note)
+
+    def test_no_summary(self):
+        write_run(self.dir, summary=None)
+        rc, out, err = run_script(self.dir, "--only", "errors,obstacle,inputs,solve_time")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("summary.json: not found", err)
+        self.assertEqual(len(out.split()), 4)
+        run = self.module.load_run(self.dir)
+        self.assertEqual(run.events(), ([], 'summary.json has no "events": nothing shaded'))
+        lo, hi, label, note = run.limits()
+        self.assertEqual((lo[0], hi[0], lo[3], hi[3]), (-7.0, 7.0, 2.0, 16.0))  # paper_avoid(): a ball flew
+        self.assertIn("fallback", label)
+        self.assertEqual(run.safe_distance()[0], 2.0)
+
+    def test_summary_fields(self):
+        write_run(self.dir)
+        run = self.module.load_run(self.dir)
+        events, why = run.events()
+        self.assertEqual(events, [(1.5, "throw", 0.7), (0.8, "push", 0.3), (2.6, "spin", 0.0)])
+        self.assertIsNone(why)
+        self.assertEqual(run.limits()[2], "bounds")
+        self.assertEqual(self.module.summary_targets(run.summary), [[2.5, -0.25, -1.5], [2.5, 0.25, -1.5]])
+
+    def test_hover_goal_is_recovered(self):
+        write_run(self.dir)
+        run = self.module.load_run(self.dir)
+        goal, label = run.hover_goal()
+        self.assertIsNotNone(goal, label)
+        self.assertTrue(np.all(np.isnan(goal[:30])))  # before the goal is set at 0.3 s
+        np.testing.assert_allclose(goal[-1], P_H, atol=1e-4)
+
+    def test_relative_velocity_of_a_straight_flight(self):
+        t = np.arange(0, 1, 0.01)
+        p = np.column_stack([4 - 7 * t, np.full_like(t, 0.3), np.zeros_like(t)])
+        p[:20] = np.nan
+        rel = self.module.relative_velocity(t, p, np.zeros_like(p))
+        self.assertTrue(np.all(np.isnan(rel[:20, 0])))
+        np.testing.assert_allclose(rel[20:], np.tile([-7.0, 0.0, 0.0], (80, 1)), atol=1e-9)
+        # A drone yawing at w about z sees a still ball rotate in B: dp/dt = -w x p, relative v = 0.
+        w = 0.5
+        still = np.column_stack([2 * np.cos(-w * t), 2 * np.sin(-w * t), np.zeros_like(t)])
+        rel = self.module.relative_velocity(t, still, np.tile([0.0, 0.0, w], (len(t), 1)))
+        self.assertLess(np.abs(rel[1:-1]).max(), 1e-3)
+
+    def test_garbled_value_names_file_and_line(self):
+        def garble(lines):
+            lines[56] = lines[56].replace(",", ",abc", 1)  # file line 57
+        write_run(self.dir, edit_lines=garble)
+        rc, out, err = run_script(self.dir)
+        self.assertEqual(rc, 2)
+        self.assertEqual(out, "")
+        self.assertIn(os.path.join(self.dir, "telemetry.csv") + ":57:", err)
+        self.assertIn("not a number", err)
+        self.assertNotIn("Traceback", err)
+
+    def test_wrong_field_count_names_file_and_line(self):
+        def garble(lines):
+            lines[100] += ",1,2"  # file line 101
+        write_run(self.dir, edit_lines=garble)
+        rc, _, err = run_script(self.dir)
+        self.assertEqual(rc, 2)
+        self.assertIn("telemetry.csv:101:", err)
+        self.assertNotIn("Traceback", err)
+
+    def test_binary_garbage(self):
+        write_run(self.dir)
+        with open(os.path.join(self.dir, "telemetry.csv"), "wb") as f:
+            f.write(b"\x89\xff\x00garbage\n\x01\x02")
+        rc, _, err = run_script(self.dir)
+        self.assertEqual(rc, 2)
+        self.assertIn("telemetry.csv", err)
+        self.assertNotIn("Traceback", err)
+
+    def test_header_without_time(self):
+        write_run(self.dir, columns=["world_x_m", "world_y_m"])
+        rc, _, err = run_script(self.dir)
+        self.assertEqual(rc, 2)
+        self.assertIn("telemetry.csv:1:", err)
+        self.assertIn("t_s", err)
+
+    def test_empty_and_header_only(self):
+        for text, line in (("", ":1:"), ("t_s,world_x_m\n", ":2:")):
+            write_run(self.dir)
+            with open(os.path.join(self.dir, "telemetry.csv"), "w") as f:
+                f.write(text)
+            rc, _, err = run_script(self.dir)
+            self.assertEqual(rc, 2, text)
+            self.assertIn("telemetry.csv" + line, err)
+
+    def test_missing_telemetry(self):
+        rc, _, err = run_script(self.dir)
+        self.assertEqual(rc, 2)
+        self.assertIn(os.path.join(self.dir, "telemetry.csv"), err)
+        self.assertNotIn("Traceback", err)
+        rc, _, err = run_script(os.path.join(self.dir, "no-such-run"))
+        self.assertEqual(rc, 2)
+        self.assertIn("no-such-run", err)
+
+    def test_last_line_cut_short_is_dropped(self):
+        def cut(lines):
+            lines[-1] = lines[-1][: len(lines[-1]) // 2]
+        cut.no_final_newline = True
+        write_run(self.dir, edit_lines=cut)
+        rc, out, err = run_script(self.dir, "--only", "errors")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("telemetry.csv:%d: last line cut short" % (ROWS + 1), err)
+        self.assertEqual(len(out.split()), 1)
+
+    def test_garbled_summary_names_file_and_line(self):
+        write_run(self.dir, summary='{\n  "scenario": "x",\n  "seed": ,\n}\n')
+        rc, _, err = run_script(self.dir)
+        self.assertEqual(rc, 2)
+        self.assertIn("summary.json:3:", err)
+        self.assertNotIn("Traceback", err)
+
+    def test_odd_summary_values_are_ignored(self):
+        summary = {"events": [{"kind": "push"}, "x", {"t": 1.0, "kind": "wind", "duration": "long"}],
+                   "limits": {"u_min": [1, 2]}, "targets": "none", "impc_solve_us": {"median": "fast"}}
+        write_run(self.dir, summary=summary)
+        rc, out, err = run_script(self.dir)
+        self.assertEqual(rc, 0, err)
+        self.assertIn("events[0] has no numeric t", err)
+        self.assertIn("'limits' lacks u_min/u_max", err)
+        self.assertNotIn("Traceback", err)
+
+    def test_unwritable_output(self):
+        write_run(self.dir)
+        blocker = os.path.join(self.dir, "plots")
+        with open(blocker, "w") as f:
+            f.write("a file where the folder should be")
+        rc, out, err = run_script(self.dir, "--only", "errors")
+        self.assertEqual(rc, 5)
+        self.assertIn("cannot write", err)
+        self.assertNotIn("Traceback", err)
+
+    def test_engine_header_has_the_columns_the_plots_use(self):
+        columns = engine_columns()
+        if columns is None:
+            self.skipTest("engine/sim/simulation.cpp not found")
+        missing = [c for c in USED_COLUMNS if c not in columns]
+        self.assertEqual(missing, [], "telemetry_columns() lost columns rvs_plot.py reads")
+
+
+if __name__ == "__main__":
+    unittest.main()
