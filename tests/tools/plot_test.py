@@ -256,7 +256,7 @@ class PlotTest(unittest.TestCase):
     def test_hover_run_without_obstacle(self):
         summary = {"scenario": "hover", "impc_solve_us": {"median": 100.0, "p99": 150.0, "max": 200.0}}
         write_run(self.dir, with_obstacle=False, summary=summary)
-        rc, out, err = run_script(self.dir)
+        rc, out, err = run_script(self.dir, "--only", "obstacle,errors")
         self.assertEqual(rc, 0, err)
         self.assertNotIn(os.path.join(self.dir, "plots", "obstacle.png"), out.split())
         self.assertIn("obstacle: skipped (no obstacle in this run)", err)
@@ -384,7 +384,7 @@ class PlotTest(unittest.TestCase):
         summary = {"events": [{"kind": "push"}, "x", {"t": 1.0, "kind": "wind", "duration": "long"}],
                    "limits": {"u_min": [1, 2]}, "targets": "none", "impc_solve_us": {"median": "fast"}}
         write_run(self.dir, summary=summary)
-        rc, out, err = run_script(self.dir)
+        rc, out, err = run_script(self.dir, "--only", "errors,inputs,solve_time,trajectory")
         self.assertEqual(rc, 0, err)
         self.assertIn("events[0] has no numeric t", err)
         self.assertIn("'limits' lacks u_min/u_max", err)
