@@ -6,7 +6,12 @@ Usage:
 
 RUN_DIR is what `rvs run --out RUN_DIR` wrote. PNGs go to RUN_DIR/plots/ (or --out), 150 dpi; the
 path of each PNG written is printed on stdout, one per line; notes (a figure skipped, a fallback
-used) go to stderr. `rvs plot DIR` is meant to exec this script as `rvs_plot.py DIR [ARGS...]`.
+used) go to stderr.
+
+Called by `rvs plot DIR [ARGS...]`, which execs `<source>/tools/plot/rvs_plot.py DIR [ARGS...]`
+(the shebang is Debian's /usr/bin/python3; `python3 rvs_plot.py ...` works too: an interpreter
+without matplotlib, e.g. a pyenv one, re-executes the script under /usr/bin/python3). Needs only
+python3-matplotlib and python3-numpy (tools/setup installs them); the Agg backend, no display.
 
 Figures (the keys of FIGURES, in order; --only picks some):
     errors      position and direction error vs time, event periods shaded  (paper Figs. 9, 12, 14, 16)
@@ -33,9 +38,10 @@ Optional telemetry columns used when present: impc_solve_us (per-step solve time
 est_v_obs_{x,y,z}_mps (the model's v_obs, the obstacle velocity in B; relative = v_obs - v),
 p_h_{x,y,z}_m (hover goal in B; else fitted from true_p and true_position_error_m).
 
-Exit codes: 0 PNGs written; 1 a figure failed (a bug: the others are still written); 2 bad command line or a missing/garbled telemetry.csv or summary.json
-(the message names file:line); 3 matplotlib missing (Debian python3-matplotlib, see tools/setup);
-5 a PNG could not be written.
+Exit codes: 0 PNGs written (figures that do not apply are skipped with a note); 1 a figure failed
+(a bug; the others are still written; RVS_PLOT_DEBUG=1 shows the traceback); 2 bad command line,
+or a missing/garbled telemetry.csv or summary.json (the message names file:line); 3 matplotlib
+missing; 5 a PNG could not be written.
 
 Adding a figure: write `def fig_NAME(run) -> Figure | Skip` and add it to FIGURES. A sweep mode
 (issue 9) will get its own table next to FIGURES, fed by several runs.
@@ -710,15 +716,23 @@ def fig_state(run):
             ax.set_title("%s: %s$_%s$" % (what, k, a), fontsize=9)
             if c == 0:
                 ax.set_ylabel(lab)
-    proxies = [Line2D([], [], color="#888888", linewidth=2.6, alpha=0.6), Line2D([], [], color="#000000", linestyle="--", linewidth=0.9)]
-    fig.legend(proxies, ["true (colour: x, y, z)", "estimated"], loc="upper right",
-               bbox_to_anchor=(0.995, 0.995), ncol=1)
+    events, why = run.events()
+    seen = set()
+    for ax in np.ravel(axes):
+        shade_events(ax, events, seen)
+    handles = [Line2D([], [], color="#888888", linewidth=2.6, alpha=0.6),
+               Line2D([], [], color="#000000", linestyle="--", linewidth=0.9)]
+    labels = ["true (colour: x, y, z)", "estimated"]
+    h, l = axes[0, 0].get_legend_handles_labels()
+    handles += [x for x, y in zip(h, l) if y in seen]
+    labels += [y for y in l if y in seen]
+    fig.legend(handles, labels, loc="upper right", bbox_to_anchor=(0.995, 0.995), ncol=1 if len(labels) < 3 else 2)
     for c in range(3):
         axes[-1, c].set_xlabel("time (s)")
     xlim_all(axes, t)
     missing = [k for k, u, _, _ in STATE_PARTS if (k, u) not in [(p[0], p[1]) for p in parts]
                and not (k == "r" and run.one_target())]
-    notes = ["estimate hidden before the filter initialises"]
+    notes = ["estimate hidden before the filter initialises", "events: " + why if why else None]
     if missing:
         notes.append("not in telemetry: " + ", ".join(missing))
     if run.one_target():
