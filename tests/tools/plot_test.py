@@ -143,8 +143,8 @@ def write_run(folder, columns=None, summary="default", rows=ROWS, with_obstacle=
         summary = {
             "scenario": "synthetic", "seed": 1, "task": "avoid", "passed": True, "complete": True,
             "min_clearance_m": 0.5, "impc_solve_us": {"median": 240.0, "p99": 350.0, "max": 600.0},
-            "events": [{"t": 1.5, "kind": "throw", "duration": 0.7}, {"t": 0.8, "kind": "push", "duration": 0.3},
-                       {"t": 2.6, "kind": "spin", "duration": 0.0}],
+            "events": [{"t": 1.5, "kind": "throw", "duration": 0.7}, {"t": 0.8, "kind": "push", "t_end": 1.1},
+                       {"index": 3, "kind": "spin", "name": "stab", "t": 2.6, "t_end": 2.6}],
             "limits": {"u_min": [-3.5, -3.5, -1.75, 5.0], "u_max": [3.5, 3.5, 1.75, 12.0], "safe_distance_m": 2.0},
             "targets": [[2.5, -0.25, -1.5], [2.5, 0.25, -1.5]],
         }
@@ -283,7 +283,8 @@ class PlotTest(unittest.TestCase):
         write_run(self.dir)
         run = self.module.load_run(self.dir)
         events, why = run.events()
-        self.assertEqual(events, [(1.5, "throw", 0.7), (0.8, "push", 0.3), (2.6, "spin", 0.0)])
+        self.assertEqual([(t, k) for t, k, _ in events], [(1.5, "throw"), (0.8, "push"), (2.6, "spin")])
+        np.testing.assert_allclose([d for _, _, d in events], [0.7, 0.3, 0.0])  # duration or t_end - t
         self.assertIsNone(why)
         self.assertEqual(run.limits()[2], "bounds")
         self.assertEqual(self.module.summary_targets(run.summary), [[2.5, -0.25, -1.5], [2.5, 0.25, -1.5]])

@@ -26,7 +26,8 @@ Inputs. telemetry.csv: one header line of column names (engine/sim/simulation.cp
 telemetry_columns()), then numeric rows; only t_s is required, each figure uses what is there. A
 last line cut short (a run that crashed while writing) is dropped with a note. summary.json is
 optional; the keys used, when present:
-    events          [{"t": s, "kind": "throw"|"push"|"spin"|"dropout"|"wind", "duration": s}]
+    events          [{"t": s, "kind": "throw"|"push"|"spin"|"torque"|"dropout"|"wind",
+                      "duration": s  or  "t_end": s}]  (a zero length draws a line)
     limits          {"u_min": [wx, wy, wz, aT], "u_max": [...]} (rad/s, m/s^2), optionally
                     "safe_distance_m"; without it the paper's bounds (ImpcSettings::paper_hover() /
                     paper_avoid() in src/control/impc.hpp) are drawn, labelled as a fallback
@@ -91,8 +92,8 @@ EST_STYLE = {"linestyle": "--", "linewidth": 1.4}
 TRUE_STYLE = {"linestyle": "-", "linewidth": 1.2}
 LIMIT_STYLE = {"color": "#444444", "linestyle": ":", "linewidth": 1.4}
 MEASURED_COLOUR = "#9467bd"
-EVENT_COLOURS = {"throw": "#e45756", "push": "#f58518", "spin": "#b279a2", "dropout": "#9d9d9d",
-                 "wind": "#72b7b2"}
+EVENT_COLOURS = {"throw": "#e45756", "push": "#f58518", "spin": "#b279a2", "torque": "#ff9da6",
+                 "dropout": "#9d9d9d", "wind": "#72b7b2"}
 TRACKED_COLOUR = "#4c78a8"
 # The paper's input bounds (u_min, u_max) for (wx, wy, wz, aT): src/control/impc.cpp.
 PAPER_LIMITS = {
@@ -344,8 +345,10 @@ class Run:
             if not isinstance(e, dict) or not _numbers([e.get("t")], 1):
                 self.notes.append("summary.json: events[%d] has no numeric t; ignored" % i)
                 continue
-            d = e.get("duration", 0.0)
-            out.append((float(e["t"]), str(e.get("kind", "event")), float(d) if _numbers([d], 1) else 0.0))
+            t, d = float(e["t"]), e.get("duration")
+            if not _numbers([d], 1):
+                d = e["t_end"] - t if _numbers([e.get("t_end")], 1) else 0.0
+            out.append((t, str(e.get("kind", "event")), max(float(d), 0.0)))
         return out, (None if out else "no events in this run")
 
     def hover_goal(self):
