@@ -534,6 +534,9 @@ def fig_errors(run):
     ax_p.set_ylabel("position error (m)")
     ax_p.set_title("(a) position error $p - p_h$ of target $i$ in the body frame")
     shade_events(ax_p, events, seen)
+    tracked = run.tracked()
+    if tracked is not None and tracked.any():
+        strip_mask(ax_p, t, tracked, TRACKED_COLOUR, "obstacle tracked (estimator)")
 
     r = run.col("true_direction_error_rad")
     if r is not None:
