@@ -21,6 +21,6 @@ target_compile_definitions(rvs_engine PUBLIC RVS_SOURCE_DIR="${PROJECT_SOURCE_DI
 rvs_target_defaults(rvs_engine)
 
 # Subsystems, each adding its sources with target_sources().
-foreach(sub assets collision world vehicle sensors sim)
+foreach(sub assets collision world vehicle sensors sim scenario)
   add_subdirectory(${sub})
 endforeach()

@@ -71,6 +71,30 @@ struct CameraSpec {
   CameraIntrinsics intrinsics() const { return CameraIntrinsics::from_hfov(width, height, hfov_deg); }
 };
 
+/// One clause of a scenario's expect{}: what must hold, its bound, and the script line it came from.
+/// Times are measured from a reference: time zero, or the end of an event (a push ends when its
+/// force stops; a throw, spin or dropout at the moment it happens). Events are numbered 1, 2, …
+/// in the order they fire, or found by the name the script gave them.
+struct ExpectClause {
+  enum class Kind {
+    kNoCollision,       ///< no contact with any ball or target (limit unused)
+    kMinClearance,      ///< closest approach >= limit (m)
+    kMinAltitude,       ///< height above ground >= limit all run (m)
+    kPositionError,     ///< true position error < limit (m) from `after` s past the reference on
+    kOrientationError,  ///< true direction error ‖r ⊟ r_h‖ < limit (rad) from `after` s on
+    kRecovered,         ///< errors below the bounds for good within limit (s) of the reference
+    kMaxSolveTime,      ///< slowest iMPC solve <= limit (ms, wall clock: machine dependent)
+  };
+  Kind kind = Kind::kNoCollision;
+  double limit = 0.0;
+  double after = 0.0;             ///< s past the reference
+  int after_event = 0;            ///< 1-based; 0 with no name: time zero (kRecovered: the last event)
+  std::string after_event_name;   ///< the event's name instead of its number
+  double position_bound = -1.0;     ///< kRecovered: m (< 0: not checked)
+  double orientation_bound = -1.0;  ///< kRecovered: rad (< 0: not checked)
+  std::string where;              ///< "file:line" of the expect{} call
+};
+
 /// Pass/fail expectations of a run.
 struct ExpectationSpec {
   bool no_collision = true;
@@ -82,6 +106,8 @@ struct ExpectationSpec {
   /// recovered_error within recovered_within seconds (< 0: not checked).
   double recovered_error = -1.0;   ///< m
   double recovered_within = -1.0;  ///< s
+  /// The clauses of a script's expect{} calls, checked in addition to the fields above.
+  std::vector<ExpectClause> clauses;
 };
 
 struct ScenarioSpec {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -81,7 +82,7 @@ const std::vector<std::string>& telemetry_columns() {
 
 }  // namespace
 
-class Simulation {
+class Simulation final : public SimulationControl {
  public:
   explicit Simulation(const ScenarioSpec& spec)
       : spec_(spec), rng_(spec.seed), asset_(load_asset(resolve(spec.quadrotor_manifest))),
@@ -135,7 +136,6 @@ class Simulation {
     track_errors();
   }
 
-  double time() const { return tick_ * kPhysicsDt; }
   std::int64_t tick() const { return tick_; }
   int telemetry_every() const { return telemetry_every_; }
   double last_event_time() const { return last_event_t_; }
@@ -210,43 +210,33 @@ class Simulation {
     return truth;
   }
 
+  // The spec's own events, then the script's (which may fire more through SimulationControl).
   void fire_events(double t) {
     auto due = [&](double te) { return std::llround(te / kPhysicsDt) == tick_; };
     for (const auto& th : spec_.throws) {
-      if (!due(th.t)) continue;
-      BallSpec ball = th.ball;
-      ball.world_p = th.world_from;
-      if (th.at_drone) {
-        BallFlight f;
-        f.radius = ball.radius;
-        f.mass = ball.mass;
-        f.air_drag = ball.air_drag;
-        f.drag_coefficient = ball.drag_coefficient;
-        f.air_density = ball.air_density;
-        ball.world_v = aim_throw(th.world_from, world_.quadrotor_state().world_T_body.translation(), th.speed, f);
-      } else {
-        ball.world_v = th.world_velocity;
-      }
-      const int id = world_.spawn_ball(ball);
-      collision_.add_ball(id, ball.radius);
-      thrown_.push_back(id);
-      last_event_t_ = t;
+      if (due(th.t)) throw_ball(th, "");
     }
     for (const auto& p : spec_.pushes) {
-      if (!due(p.t)) continue;
-      world_.apply_force(p.force);
-      last_event_t_ = std::max(last_event_t_, t + p.force.duration);
+      if (due(p.t)) push(p.force, "");
     }
     for (const auto& s : spec_.spins) {
-      if (!due(s.t)) continue;
-      world_.apply_rate_impulse(s.body_delta_omega);
-      last_event_t_ = t;
+      if (due(s.t)) spin(s.body_delta_omega, "");
     }
+    if (script_) script_->on_tick(t, *this);
+  }
+
+  int record_event(const char* kind, const std::string& name, double t_end) {
+    const double t = time();
+    events_.push_back({static_cast<int>(events_.size()) + 1, kind, name, t, t_end});
+    last_event_t_ = std::max(last_event_t_, t_end);
+    return events_.back().index;
   }
 
   const std::vector<OracleObject>& visible_objects() {
     objects_.clear();
-    for (std::size_t i = 0; i < spec_.targets.size(); ++i) objects_.push_back({static_cast<int>(i), spec_.targets[i].world_p});
+    for (std::size_t i = 0; i < spec_.targets.size(); ++i) {
+      if (!target_hidden(static_cast<int>(i), time())) objects_.push_back({static_cast<int>(i), spec_.targets[i].world_p});
+    }
     if (!thrown_.empty()) {
       BallState b;
       if (world_.ball_state(thrown_.back(), &b)) objects_.push_back({kObstacleId, b.world_T_ball.translation()});
@@ -297,14 +287,24 @@ class Simulation {
     return st.goal_set ? (true_state()[Part::kP] - st.p_h).norm() : 0.0;
   }
 
+  double true_direction_error() const {
+    const auto& st = onboard_.status();
+    return st.goal_set && spec_.targets.size() == 2 ? s2::boxminus(true_state()[Part::kR], st.r_h).norm() : 0.0;
+  }
+
   void track_errors() {
     min_altitude_ = std::min(min_altitude_, -world_.quadrotor_state().world_T_body.translation().z());
     if (tick_ % telemetry_every_ != 0) return;
     const double e = true_position_error();
     max_error_ = std::max(max_error_, e);
     if (error_track_.size() < error_track_.capacity() || error_track_.capacity() == 0) {
-      if (error_track_.capacity() == 0) error_track_.reserve(static_cast<std::size_t>(spec_.duration * spec_.telemetry_rate_hz) + 16);
+      if (error_track_.capacity() == 0) {
+        const auto n = static_cast<std::size_t>(spec_.duration * spec_.telemetry_rate_hz) + 16;
+        error_track_.reserve(n);
+        direction_track_.reserve(n);
+      }
       error_track_.emplace_back(time(), e);
+      direction_track_.push_back(true_direction_error());
     }
   }
 
@@ -326,6 +326,10 @@ class Simulation {
   std::map<int, Eigen::Vector3d> last_ball_p_;
   std::vector<double> solve_us_;
   std::vector<std::pair<double, double>> error_track_;
+  std::vector<double> direction_track_;  // rad, at the times of error_track_
+  ScenarioScript* script_ = nullptr;
+  std::vector<EventRecord> events_;
+  std::vector<double> hidden_until_;     // s, per target: dropouts
   Eigen::Isometry3d prev_pose_ = Eigen::Isometry3d::Identity();
   double last_event_t_ = -1.0;
   double max_error_ = 0.0;
@@ -333,9 +337,218 @@ class Simulation {
 
  public:
   double min_altitude() const { return min_altitude_; }
+  const std::vector<double>& direction_track() const { return direction_track_; }
+  const std::vector<EventRecord>& events() const { return events_; }
+  void set_script(ScenarioScript* script) { script_ = script; }
+
+  /// Whether target `index` is hidden from the camera at time t (a dropout).
+  bool target_hidden(int index, double t) const {
+    return index >= 0 && static_cast<std::size_t>(index) < hidden_until_.size() && t < hidden_until_[index];
+  }
+
+  // SimulationControl: what the script sees.
+  double time() const override { return tick_ * kPhysicsDt; }
+  Eigen::Vector3d drone_position() const override { return world_.quadrotor_state().world_T_body.translation(); }
+  Eigen::Vector3d drone_velocity() const override { return world_.quadrotor_state().world_v; }
+  double clearance() const override {
+    double c = std::numeric_limits<double>::infinity();
+    for (const auto& b : collision_.balls()) c = std::min(c, b.clearance);
+    return c;
+  }
+
+  int throw_ball(const ThrowSpec& th, const std::string& name) override {
+    BallSpec ball = th.ball;
+    ball.world_p = th.world_from;
+    if (th.at_drone) {
+      BallFlight f;
+      f.radius = ball.radius;
+      f.mass = ball.mass;
+      f.air_drag = ball.air_drag;
+      f.drag_coefficient = ball.drag_coefficient;
+      f.air_density = ball.air_density;
+      ball.world_v = aim_throw(th.world_from, drone_position(), th.speed, f);
+    } else {
+      ball.world_v = th.world_velocity;
+    }
+    const int id = world_.spawn_ball(ball);
+    collision_.add_ball(id, ball.radius);
+    thrown_.push_back(id);
+    return record_event("throw", name, time());
+  }
+
+  int push(const ForceDisturbance& force, const std::string& name) override {
+    if (!world_.apply_force(force)) throw std::invalid_argument(too_many_disturbances());
+    return record_event("push", name, time() + force.duration);
+  }
+
+  int spin(const Eigen::Vector3d& body_delta_omega, const std::string& name) override {
+    world_.apply_rate_impulse(body_delta_omega);
+    return record_event("spin", name, time());
+  }
+
+  int torque(const TorqueDisturbance& torque, const std::string& name) override {
+    if (!world_.apply_torque(torque)) throw std::invalid_argument(too_many_disturbances());
+    return record_event("torque", name, time() + torque.duration);
+  }
+
+  int dropout(int index, double duration, const std::string& name) override {
+    hidden_until_.resize(spec_.targets.size(), 0.0);
+    for (std::size_t i = 0; i < hidden_until_.size(); ++i) {
+      if (index < 0 || static_cast<std::size_t>(index) == i) hidden_until_[i] = std::max(hidden_until_[i], time() + duration);
+    }
+    return record_event("dropout", name, time());
+  }
+
+  int wind(const Eigen::Vector3d& world_force, double duration, const std::string& name) override {
+    ForceDisturbance f;
+    f.force = world_force;
+    f.frame = Frame::kWorld;
+    f.duration = duration > 0.0 ? duration : spec_.duration - time() + 1.0;  // steady: past the end
+    if (!world_.apply_force(f)) throw std::invalid_argument(too_many_disturbances());
+    return record_event("wind", name, time() + std::min(f.duration, spec_.duration - time()));
+  }
+
+ private:
+  static std::string too_many_disturbances() {
+    return "more than " + std::to_string(PhysicsWorld::kMaxDisturbances) +
+           " pushes/torques/winds at once: let some end first";
+  }
 };
 
 namespace {
+
+std::string describe(const EventRecord& e) {
+  std::ostringstream s;
+  s << "event " << e.index << " (" << e.kind;
+  if (!e.name.empty()) s << " '" << e.name << "'";
+  s << " at " << e.t << " s)";
+  return s.str();
+}
+
+// The time a clause measures from (s): zero, or the end of the event it names. Empty `why` when
+// found; otherwise why not (an event that never happened is a script error, not a failed run).
+double reference_time(const ExpectClause& c, const Simulation& sim, std::string* why, std::string* label) {
+  const auto& events = sim.events();
+  auto never = [&](const std::string& which) {
+    std::ostringstream s;
+    s << "expect{} refers to " << which << ", which never happened (" << events.size() << " event"
+      << (events.size() == 1 ? "" : "s") << " fired";
+    for (const auto& e : events) s << (e.index == 1 ? ": " : ", ") << describe(e);
+    s << ")";
+    *why = s.str();
+    return 0.0;
+  };
+  if (!c.after_event_name.empty()) {
+    for (const auto& e : events) {
+      if (e.name == c.after_event_name) {
+        *label = describe(e);
+        return e.t_end;
+      }
+    }
+    return never("event '" + c.after_event_name + "'");
+  }
+  if (c.after_event > 0) {
+    if (static_cast<std::size_t>(c.after_event) > events.size()) return never("event " + std::to_string(c.after_event));
+    *label = describe(events[c.after_event - 1]);
+    return events[c.after_event - 1].t_end;
+  }
+  if (c.kind == ExpectClause::Kind::kRecovered) {
+    if (events.empty()) return never("the last event");
+    *label = "the last event";
+    return sim.last_event_time();
+  }
+  return 0.0;
+}
+
+// Time from t0 until both errors are below their bounds for good (s; +inf: never).
+double recovery_time(const Simulation& sim, double t0, double position_bound, double orientation_bound) {
+  const auto& track = sim.error_track();
+  const auto& dir = sim.direction_track();
+  double since = -1.0;
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    const double t = track[i].first;
+    if (t < t0) continue;
+    const bool inside = (position_bound < 0.0 || track[i].second < position_bound) &&
+                        (orientation_bound < 0.0 || (i < dir.size() && dir[i] < orientation_bound));
+    if (!inside) since = -1.0;
+    else if (since < 0.0) since = t;
+  }
+  return since < 0.0 ? std::numeric_limits<double>::infinity() : since - t0;
+}
+
+void evaluate_clause(const ExpectClause& c, const Simulation& sim, RunSummary* out) {
+  using Kind = ExpectClause::Kind;
+  std::string why, label;
+  const double t_ref = reference_time(c, sim, &why, &label);
+  std::ostringstream text;
+  ExpectationResult r;
+  r.where = c.where;
+  r.limit = c.limit;
+  auto from = [&] {
+    std::ostringstream f;
+    if (label.empty()) f << "from t = " << c.after << " s";
+    else if (c.after > 0.0) f << c.after << " s after " << label;
+    else f << "after " << label;
+    return f.str();
+  };
+  auto max_after = [&](bool direction) {
+    double worst = 0.0;
+    const auto& track = sim.error_track();
+    for (std::size_t i = 0; i < track.size(); ++i) {
+      if (track[i].first < t_ref + c.after) continue;
+      worst = std::max(worst, direction ? sim.direction_track()[i] : track[i].second);
+    }
+    return worst;
+  };
+  switch (c.kind) {
+    case Kind::kNoCollision:
+      text << "no collision";
+      r.value = static_cast<double>(out->collisions.size());
+      r.passed = out->collisions.empty();
+      break;
+    case Kind::kMinClearance:
+      text << "minimum clearance >= " << c.limit << " m";
+      r.value = out->min_clearance_m;
+      r.passed = r.value >= c.limit;
+      break;
+    case Kind::kMinAltitude:
+      text << "altitude >= " << c.limit << " m all run";
+      r.value = sim.min_altitude();
+      r.passed = r.value >= c.limit;
+      break;
+    case Kind::kPositionError:
+      text << "position error < " << c.limit << " m " << from();
+      r.value = max_after(false);
+      r.passed = r.value < c.limit;
+      break;
+    case Kind::kOrientationError:
+      text << "orientation error < " << c.limit << " rad " << from();
+      r.value = max_after(true);
+      r.passed = r.value < c.limit;
+      break;
+    case Kind::kRecovered:
+      text << "recovered (";
+      if (c.position_bound >= 0.0) text << "position error < " << c.position_bound << " m";
+      if (c.position_bound >= 0.0 && c.orientation_bound >= 0.0) text << ", ";
+      if (c.orientation_bound >= 0.0) text << "orientation error < " << c.orientation_bound << " rad";
+      text << ") within " << c.limit << " s of " << (label.empty() ? "the last event" : label);
+      r.value = recovery_time(sim, t_ref, c.position_bound, c.orientation_bound);
+      r.passed = r.value <= c.limit;
+      break;
+    case Kind::kMaxSolveTime:
+      text << "slowest iMPC solve <= " << c.limit << " ms";
+      r.value = out->solve_us_max * 1e-3;
+      r.passed = r.value <= c.limit;
+      break;
+  }
+  if (!why.empty()) {
+    r.passed = false;
+    text << " — " << why;
+    if (out->error.empty()) out->error = (c.where.empty() ? "" : c.where + ": ") + why;
+  }
+  r.text = text.str();
+  out->expectations.push_back(r);
+}
 
 void evaluate(const ScenarioSpec& spec, const Simulation& sim, RunSummary* out) {
   const auto& ex = spec.expect;
@@ -348,15 +561,15 @@ void evaluate(const ScenarioSpec& spec, const Simulation& sim, RunSummary* out) 
   }
   out->min_clearance_m = sim.collision().min_clearance();
   if (ex.no_collision) {
-    out->expectations.push_back({"no collision", events.empty(), static_cast<double>(events.size()), 0.0});
+    out->expectations.push_back({"no collision", events.empty(), static_cast<double>(events.size()), 0.0, ""});
   }
   if (ex.min_altitude >= 0.0) {
     out->expectations.push_back({"altitude >= " + std::to_string(ex.min_altitude).substr(0, 4) + " m all run",
-                                 sim.min_altitude() >= ex.min_altitude, sim.min_altitude(), ex.min_altitude});
+                                 sim.min_altitude() >= ex.min_altitude, sim.min_altitude(), ex.min_altitude, ""});
   }
   if (ex.min_clearance >= 0.0) {
     out->expectations.push_back({"minimum clearance >= " + std::to_string(ex.min_clearance) + " m",
-                                 out->min_clearance_m >= ex.min_clearance, out->min_clearance_m, ex.min_clearance});
+                                 out->min_clearance_m >= ex.min_clearance, out->min_clearance_m, ex.min_clearance, ""});
   }
   if (ex.recovered_error > 0.0 && ex.recovered_within > 0.0) {
     // Time after the last event until the true error falls below the bound for good.
@@ -370,8 +583,10 @@ void evaluate(const ScenarioSpec& spec, const Simulation& sim, RunSummary* out) 
     const double value = since < 0.0 ? 1e9 : since - te;
     std::ostringstream text;
     text << "position error < " << ex.recovered_error << " m within " << ex.recovered_within << " s of the last event";
-    out->expectations.push_back({text.str(), value <= ex.recovered_within, value, ex.recovered_within});
+    out->expectations.push_back({text.str(), value <= ex.recovered_within, value, ex.recovered_within, ""});
   }
+  for (const auto& c : ex.clauses) evaluate_clause(c, sim, out);
+  out->events = sim.events();
   out->passed = std::all_of(out->expectations.begin(), out->expectations.end(), [](const auto& e) { return e.passed; });
 }
 
@@ -380,6 +595,7 @@ void evaluate(const ScenarioSpec& spec, const Simulation& sim, RunSummary* out) 
 RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
   validate(spec);
   Simulation sim(spec);
+  sim.set_script(options.script);
   RunSummary summary;
   summary.scenario = spec.name;
   summary.source = spec.source;
@@ -442,6 +658,8 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
   return summary;
 }
 
+void validate_scenario(const ScenarioSpec& spec) { validate(spec); }
+
 void write_summary_json(const RunSummary& s, const std::string& path) {
   nlohmann::ordered_json j;
   j["scenario"] = s.scenario;
@@ -461,7 +679,13 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
   j["final_position_error_m"] = s.final_position_error_m;
   j["expectations"] = nlohmann::json::array();
   for (const auto& e : s.expectations) {
-    j["expectations"].push_back({{"text", e.text}, {"passed", e.passed}, {"value", e.value}, {"limit", e.limit}});
+    nlohmann::ordered_json x = {{"text", e.text}, {"passed", e.passed}, {"value", e.value}, {"limit", e.limit}};
+    if (!e.where.empty()) x["where"] = e.where;
+    j["expectations"].push_back(x);
+  }
+  j["events"] = nlohmann::json::array();
+  for (const auto& e : s.events) {
+    j["events"].push_back({{"index", e.index}, {"kind", e.kind}, {"name", e.name}, {"t", e.t}, {"t_end", e.t_end}});
   }
   j["impc_solve_us"] = {{"median", s.solve_us_median}, {"p99", s.solve_us_p99}, {"max", s.solve_us_max}};
   j["telemetry_rows"] = s.telemetry_rows;

@@ -19,6 +19,16 @@ struct ExpectationResult {
   bool passed = false;
   double value = 0.0;
   double limit = 0.0;
+  std::string where;  ///< "file:line" of the expect{} clause; empty for the built-in expectations
+};
+
+/// Something that happened to the drone during a run, numbered in firing order from 1.
+struct EventRecord {
+  int index = 0;
+  std::string kind;      ///< "throw", "push", "spin", "torque", "dropout", "wind"
+  std::string name;      ///< the script's name for it, if any
+  double t = 0.0;        ///< s, when it started
+  double t_end = 0.0;    ///< s, when it ended (a push: when the force stops)
 };
 
 struct CollisionRecord {
@@ -40,7 +50,39 @@ struct RunSummary {
   std::size_t telemetry_rows = 0;
   double max_position_error_m = 0.0, final_position_error_m = 0.0;
   std::string telemetry_path, summary_path;
+  std::vector<EventRecord> events;
   std::string error;  ///< set when the run stopped on a scenario error (e.g. an impossible throw)
+};
+
+/// What a scenario script may ask of and do to a running simulation: the whole surface Lua sees.
+/// Actions take effect now and return the event's index (1, 2, …); they throw
+/// std::invalid_argument with a message for the user when impossible (a throw that cannot reach).
+class SimulationControl {
+ public:
+  virtual ~SimulationControl() = default;
+  virtual double time() const = 0;                     ///< s
+  virtual Eigen::Vector3d drone_position() const = 0;  ///< m, W
+  virtual Eigen::Vector3d drone_velocity() const = 0;  ///< m/s, W
+  virtual double clearance() const = 0;                ///< m, to the closest ball or target now
+  /// Throws a ball now (spec.t is ignored); at_drone aims at where the drone is now.
+  virtual int throw_ball(const ThrowSpec& spec, const std::string& name) = 0;
+  virtual int push(const ForceDisturbance& force, const std::string& name) = 0;
+  /// Adds Δω (rad/s, B) to the drone's body rate now.
+  virtual int spin(const Eigen::Vector3d& body_delta_omega, const std::string& name) = 0;
+  virtual int torque(const TorqueDisturbance& torque, const std::string& name) = 0;
+  /// Hides target `index` (0-based; -1: all) from the camera for `duration` s.
+  virtual int dropout(int index, double duration, const std::string& name) = 0;
+  /// A force on the drone (N, W) for `duration` s; duration <= 0: until the end of the run.
+  virtual int wind(const Eigen::Vector3d& world_force, double duration, const std::string& name) = 0;
+};
+
+/// A scenario's run-time part (the Lua script's at/every/when events).
+class ScenarioScript {
+ public:
+  virtual ~ScenarioScript() = default;
+  /// Called at the start of every 1 kHz tick, t = tick · 1 ms. Throws std::invalid_argument (a
+  /// script error: the message names file:line) to stop the run.
+  virtual void on_tick(double t, SimulationControl& sim) = 0;
 };
 
 struct RunOptions {
@@ -49,6 +91,7 @@ struct RunOptions {
   double speed = 1.0;                   ///< with realtime: sim seconds per wall second
   const std::atomic<bool>* stop = nullptr;  ///< set (e.g. by SIGINT) to end the run early
   bool write_files = true;
+  ScenarioScript* script = nullptr;         ///< the scenario's run-time events, if any
 };
 
 class Simulation;
@@ -57,6 +100,10 @@ class Simulation;
 /// the end. Throws std::invalid_argument / AssetError / std::runtime_error for bad specs, assets
 /// or output paths — before any file is written where possible.
 RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options);
+
+/// Throws std::invalid_argument naming the parameter when the spec cannot be run (what
+/// run_scenario checks first; `rvs check` uses it without running).
+void validate_scenario(const ScenarioSpec& spec);
 
 /// Writes summary.json.
 void write_summary_json(const RunSummary& summary, const std::string& path);

@@ -1,22 +1,34 @@
-// rvs: the command-line entry point. Subcommands are added as the parts they drive exist.
+// rvs: the command-line entry point — run, check and test Lua scenarios, and model-sim.
 #include <CLI/CLI.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
 
 #include "engine/assets/mesh_loader.hpp"
+#include "engine/scenario/scenario_script.hpp"
 #include "engine/sim/simulation.hpp"
 #include "model_sim.hpp"
 
 namespace {
 
-// Exit codes: distinct per failure class so CI scripts can tell them apart.
+namespace fs = std::filesystem;
+using rvs::engine::ScenarioScriptLua;
+
+// Exit codes: distinct per failure class so CI scripts can tell them apart (README.md).
 constexpr int kExitOk = 0;
 constexpr int kExitFailedExpectation = 1;
-constexpr int kExitUsage = 2;
-constexpr int kExitScenario = 3;
+constexpr int kExitBadScenario = 2;  // the script, its --set overrides or the command line
 constexpr int kExitAsset = 4;
 constexpr int kExitIo = 5;
 constexpr int kExitInterrupted = 130;
@@ -24,30 +36,282 @@ constexpr int kExitInterrupted = 130;
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
 
-int run_command(rvs::engine::ScenarioSpec spec, rvs::engine::RunOptions options) {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  options.stop = &g_stop;
-  const rvs::engine::RunSummary s = rvs::engine::run_scenario(spec, options);
-  std::printf("scenario   %s (%s), seed %llu, task %s\n", s.scenario.c_str(), s.source.c_str(),
-              static_cast<unsigned long long>(s.seed), rvs::to_string(spec.onboard.task));
-  std::printf("simulated  %.2f s in %.2f s wall (%.0f× real time)%s\n", s.sim_time_s, s.wall_time_s,
-              s.real_time_factor, s.complete ? "" : " — INTERRUPTED");
-  std::printf("clearance  min %.3f m; collisions %zu\n", s.min_clearance_m, s.collisions.size());
+struct ScenarioArgs {
+  std::string file;
+  std::optional<std::uint64_t> seed;
+  std::string perception;  // empty: the scenario's own (ScenarioSpec's default unless it sets one)
+  std::vector<std::string> overrides;
+};
+
+std::string default_scenario() {
+  const std::string local = "scripts/default.lua";
+  return fs::exists(local) ? local : std::string(RVS_SOURCE_DIR) + "/" + local;
+}
+
+std::unique_ptr<ScenarioScriptLua> load(const ScenarioArgs& args) {
+  rvs::engine::ScenarioLoadOptions options;
+  options.overrides = args.overrides;
+  options.seed = args.seed;
+  auto script = ScenarioScriptLua::load_file(args.file.empty() ? default_scenario() : args.file, options);
+  if (!args.perception.empty()) {
+    if (args.perception != "camera" && args.perception != "oracle") {
+      throw std::invalid_argument("--perception " + args.perception + ": expected camera or oracle");
+    }
+    script->spec().perception =
+        args.perception == "camera" ? rvs::engine::PerceptionMode::kCamera : rvs::engine::PerceptionMode::kOracle;
+  }
+  return script;
+}
+
+const char* perception_name(rvs::engine::PerceptionMode p) {
+  return p == rvs::engine::PerceptionMode::kCamera ? "camera" : "oracle";
+}
+
+void print_summary(const rvs::engine::ScenarioSpec& spec, const rvs::engine::RunSummary& s) {
+  std::printf("scenario   %s (%s), seed %llu, task %s, perception %s\n", s.scenario.c_str(), s.source.c_str(),
+              static_cast<unsigned long long>(s.seed), rvs::to_string(spec.onboard.task), perception_name(spec.perception));
+  std::printf("simulated  %.2f s in %.2f s wall (%.1f× real time)%s\n", s.sim_time_s, s.wall_time_s, s.real_time_factor,
+              s.complete ? "" : " — STOPPED EARLY");
+  for (const auto& e : s.events) {
+    std::printf("event %-4d %s%s at %.3f s\n", e.index, e.kind.c_str(), e.name.empty() ? "" : (" '" + e.name + "'").c_str(), e.t);
+  }
+  std::printf("clearance  min %.3f m; %zu collision%s\n", s.min_clearance_m, s.collisions.size(), s.collisions.size() == 1 ? "" : "s");
   for (const auto& c : s.collisions) std::printf("           t = %.3f s with %s\n", c.t, c.object.c_str());
   std::printf("hover      max position error %.3f m, final %.3f m\n", s.max_position_error_m, s.final_position_error_m);
   std::printf("iMPC       solve median %.1f µs, p99 %.1f µs, max %.1f µs\n", s.solve_us_median, s.solve_us_p99, s.solve_us_max);
   for (const auto& e : s.expectations) {
-    std::printf("expect     %-4s %s (value %.4g, limit %.4g)\n", e.passed ? "ok" : "FAIL", e.text.c_str(), e.value, e.limit);
+    std::printf("expect     %-4s %s (value %.4g, limit %.4g)%s%s\n", e.passed ? "ok" : "FAIL", e.text.c_str(), e.value, e.limit,
+                e.where.empty() ? "" : "  ", e.where.c_str());
   }
-  std::printf("output     %s, %s\n", s.telemetry_path.c_str(), s.summary_path.c_str());
-  std::printf("verdict    %s\n", s.passed ? "PASSED" : (s.complete ? "FAILED" : "INCOMPLETE"));
+  if (!s.telemetry_path.empty()) std::printf("output     %s, %s\n", s.telemetry_path.c_str(), s.summary_path.c_str());
+  std::printf("verdict    %s\n", s.passed ? "PASSED" : (s.error.empty() && s.complete ? "FAILED" : "ERROR"));
+}
+
+int run_command(const ScenarioArgs& args, rvs::engine::RunOptions options) {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  options.stop = &g_stop;
+  auto script = load(args);
+  options.script = script.get();
+  const rvs::engine::RunSummary s = rvs::engine::run_scenario(script->spec(), options);
+  print_summary(script->spec(), s);
   if (!s.error.empty()) {
-    std::fprintf(stderr, "rvs: scenario '%s' (%s) stopped %s\n", s.scenario.c_str(), s.source.c_str(), s.error.c_str());
-    return kExitScenario;
+    std::fprintf(stderr, "rvs: scenario '%s' (%s): %s\n", s.scenario.c_str(), s.source.c_str(), s.error.c_str());
+    return kExitBadScenario;
   }
   if (!s.complete) return kExitInterrupted;
   return s.passed ? kExitOk : kExitFailedExpectation;
+}
+
+int check_command(const std::vector<std::string>& files, ScenarioArgs args) {
+  int bad = 0;
+  for (const auto& file : files) {
+    args.file = file;
+    try {
+      auto script = load(args);
+      const auto& spec = script->spec();
+      std::printf("ok    %s: '%s', %.3g s, %zu target%s, task %s, %zu expectation%s\n", file.c_str(), spec.name.c_str(),
+                  spec.duration, spec.targets.size(), spec.targets.size() == 1 ? "" : "s", rvs::to_string(spec.onboard.task),
+                  spec.expect.clauses.size(), spec.expect.clauses.size() == 1 ? "" : "s");
+    } catch (const std::exception& e) {
+      std::printf("error %s\n", e.what());
+      ++bad;
+    }
+  }
+  return bad == 0 ? kExitOk : kExitBadScenario;
+}
+
+// ---- rvs test: one child process per scenario ------------------------------------------------------
+
+struct TestCase {
+  std::string file, name, out_dir, log;
+  pid_t pid = -1;
+  int exit_code = -1;
+  double seconds = 0.0;
+  std::chrono::steady_clock::time_point start;
+};
+
+std::vector<std::string> collect_scenarios(const std::vector<std::string>& paths) {
+  std::vector<std::string> files;
+  for (const auto& p : paths) {
+    if (fs::is_directory(p)) {
+      std::vector<std::string> found;
+      for (const auto& e : fs::recursive_directory_iterator(p)) {
+        if (e.is_regular_file() && e.path().extension() == ".lua") found.push_back(e.path().string());
+      }
+      std::sort(found.begin(), found.end());
+      files.insert(files.end(), found.begin(), found.end());
+    } else if (fs::is_regular_file(p)) {
+      files.push_back(p);
+    } else {
+      throw std::invalid_argument("rvs test: '" + p + "' is neither a scenario file nor a folder");
+    }
+  }
+  return files;
+}
+
+std::string self_path(const char* argv0) {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(argv0) : exe.string();
+}
+
+pid_t spawn(const std::string& exe, const TestCase& t, const ScenarioArgs& args) {
+  std::vector<std::string> argv = {exe, "run", t.file, "--out", t.out_dir, "--no-video"};
+  if (args.seed) argv.insert(argv.end(), {"--seed", std::to_string(*args.seed)});
+  if (!args.perception.empty()) argv.insert(argv.end(), {"--perception", args.perception});
+  for (const auto& o : args.overrides) argv.insert(argv.end(), {"--set", o});
+  const pid_t pid = fork();
+  if (pid != 0) return pid;
+  // Child: output to the log, then become `rvs run`.
+  std::FILE* log = std::fopen(t.log.c_str(), "w");
+  if (log) {
+    dup2(fileno(log), STDOUT_FILENO);
+    dup2(fileno(log), STDERR_FILENO);
+  }
+  std::vector<char*> cargv;
+  for (auto& a : argv) cargv.push_back(a.data());
+  cargv.push_back(nullptr);
+  execv(exe.c_str(), cargv.data());
+  std::perror("rvs test: exec");
+  _exit(127);
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') out += ' ';
+        else out += c;
+    }
+  }
+  return out;
+}
+
+const char* verdict(int code) {
+  switch (code) {
+    case kExitOk: return "PASS";
+    case kExitFailedExpectation: return "FAIL";
+    case kExitInterrupted: return "STOP";
+    default: return "ERROR";
+  }
+}
+
+// The failed expectations of a run (from its summary.json), or the log's error lines.
+std::string failure_detail(const TestCase& t) {
+  std::string detail;
+  try {
+    const auto j = nlohmann::json::parse(read_text(t.out_dir + "/summary.json"));
+    for (const auto& e : j["expectations"]) {
+      if (!e["passed"].get<bool>()) {
+        std::ostringstream s;
+        s << e["text"].get<std::string>() << " (value " << e["value"] << ", limit " << e["limit"] << ")\n";
+        detail += s.str();
+      }
+    }
+  } catch (const std::exception&) {
+  }
+  std::istringstream log(read_text(t.log));
+  for (std::string line; std::getline(log, line);) {
+    if (line.rfind("rvs", 0) == 0 || line.rfind("error", 0) == 0) detail += line + "\n";
+  }
+  return detail;
+}
+
+void write_junit(const std::string& path, const std::vector<TestCase>& cases, double seconds) {
+  int failures = 0, errors = 0;
+  for (const auto& t : cases) {
+    failures += t.exit_code == kExitFailedExpectation;
+    errors += t.exit_code != kExitOk && t.exit_code != kExitFailedExpectation;
+  }
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write '" + path + "'");
+  out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  out << "<testsuites tests=\"" << cases.size() << "\" failures=\"" << failures << "\" errors=\"" << errors << "\" time=\""
+      << seconds << "\">\n";
+  out << "  <testsuite name=\"rvs scenarios\" tests=\"" << cases.size() << "\" failures=\"" << failures << "\" errors=\""
+      << errors << "\" time=\"" << seconds << "\">\n";
+  for (const auto& t : cases) {
+    out << "    <testcase classname=\"scenarios\" name=\"" << xml_escape(t.name) << "\" file=\"" << xml_escape(t.file)
+        << "\" time=\"" << t.seconds << "\"";
+    if (t.exit_code == kExitOk) {
+      out << "/>\n";
+      continue;
+    }
+    const std::string detail = xml_escape(failure_detail(t));
+    const bool failed = t.exit_code == kExitFailedExpectation;
+    out << ">\n      <" << (failed ? "failure" : "error") << " message=\"" << (failed ? "expectation failed" : "exit code ")
+        << (failed ? "" : std::to_string(t.exit_code)) << "\">" << detail << "</" << (failed ? "failure" : "error") << ">\n";
+    out << "      <system-out>" << xml_escape(read_text(t.log)) << "</system-out>\n    </testcase>\n";
+  }
+  out << "  </testsuite>\n</testsuites>\n";
+}
+
+int test_command(const std::string& exe, const std::vector<std::string>& paths, int jobs, const std::string& junit,
+                 const std::string& out_root, const ScenarioArgs& args) {
+  const std::vector<std::string> files = collect_scenarios(paths.empty() ? std::vector<std::string>{"scripts"} : paths);
+  if (files.empty()) throw std::invalid_argument("rvs test: no .lua scenarios found");
+  std::vector<TestCase> cases;
+  std::map<std::string, int> seen;
+  for (const auto& f : files) {
+    TestCase t;
+    t.file = f;
+    t.name = fs::path(f).stem().string();
+    if (seen[t.name]++) t.name += "_" + std::to_string(seen[t.name]);
+    t.out_dir = out_root + "/" + t.name;
+    fs::create_directories(t.out_dir);
+    t.log = t.out_dir + "/log.txt";
+    cases.push_back(t);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  std::size_t next = 0, done = 0;
+  int running = 0;
+  while (done < cases.size()) {
+    while (running < jobs && next < cases.size()) {
+      cases[next].start = std::chrono::steady_clock::now();
+      cases[next].pid = spawn(exe, cases[next], args);
+      ++next;
+      ++running;
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) break;
+    for (auto& t : cases) {
+      if (t.pid != pid) continue;
+      t.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t.start).count();
+      ++done;
+      --running;
+      std::fprintf(stderr, "[%zu/%zu] %-5s %s (%.1f s)\n", done, cases.size(), verdict(t.exit_code), t.name.c_str(), t.seconds);
+    }
+  }
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  int passed = 0, failed = 0, errors = 0;
+  std::printf("%-28s %-6s %5s %8s  %s\n", "scenario", "result", "exit", "time", "log");
+  for (const auto& t : cases) {
+    std::printf("%-28s %-6s %5d %7.1fs  %s\n", t.name.c_str(), verdict(t.exit_code), t.exit_code, t.seconds, t.log.c_str());
+    passed += t.exit_code == kExitOk;
+    failed += t.exit_code == kExitFailedExpectation;
+    errors += t.exit_code != kExitOk && t.exit_code != kExitFailedExpectation;
+  }
+  std::printf("%d passed, %d failed, %d errors of %zu in %.1f s\n", passed, failed, errors, cases.size(), total);
+  if (!junit.empty()) {
+    write_junit(junit, cases, total);
+    std::printf("junit      %s\n", junit.c_str());
+  }
+  return errors ? kExitBadScenario : failed ? kExitFailedExpectation : kExitOk;
 }
 
 int run_model_sim_command(const rvs::tools::ModelSimSpec& spec, const std::string& out_path, int stride) {
@@ -78,11 +342,21 @@ int run_model_sim_command(const rvs::tools::ModelSimSpec& spec, const std::strin
   return kExitOk;
 }
 
+// The options `run`, `check` and `test` share.
+void add_scenario_options(CLI::App* app, ScenarioArgs* args, std::uint64_t* seed) {
+  app->add_option("--seed", *seed, "Random seed (wins over scenario{seed = …})");
+  app->add_option("--perception", args->perception, "camera | oracle (default: the scenario's)");
+  app->add_option("--set", args->overrides, "Override a scenario value, e.g. --set controller.horizon=15 (repeatable)")
+      ->allow_extra_args(false);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"rvs — robocentric visual servoing quadrotor simulator"};
   app.require_subcommand(1);
+  app.footer("Exit codes: 0 passed, 1 an expectation failed, 2 bad script or arguments, 4 bad asset,\n"
+             "5 an output could not be written, 130 interrupted.");
 
   rvs::tools::ModelSimSpec spec;
   std::string case_name = "hover", out_path;
@@ -97,27 +371,51 @@ int main(int argc, char** argv) {
   model_sim->add_option("--out", out_path, "CSV file (default: standard output)");
   model_sim->add_option("--stride", stride, "Write every n-th 1 kHz step")->capture_default_str()->check(CLI::PositiveNumber);
 
-  rvs::engine::ScenarioSpec scenario;
+  ScenarioArgs run_args;
+  std::uint64_t run_seed = 0;
+  double run_duration = 0.0;
+  bool video = false, no_video = false;
   rvs::engine::RunOptions run_options;
-  std::string perception = "oracle", task_name = "avoid";
   CLI::App* run = app.add_subcommand("run", "Run a scenario headless: telemetry.csv + summary.json, verdict as exit code");
-  run->add_option("--duration", scenario.duration, "Simulated time (s)")->capture_default_str()->check(CLI::PositiveNumber);
-  run->add_option("--seed", scenario.seed, "Random seed")->capture_default_str();
+  run->footer("Examples:\n  rvs run                                   # scripts/default.lua\n"
+              "  rvs run scripts/default.lua --seed 3 --out runs/seed3\n"
+              "  rvs run my.lua --set controller.horizon=4 --set scenario.duration=12\n"
+              "  rvs run --realtime --speed 0.25           # paced to the wall clock, slow motion");
+  run->add_option("file", run_args.file, "Scenario (.lua); default scripts/default.lua");
   run->add_option("--out", run_options.out_dir, "Output directory")->capture_default_str();
-  run->add_option("--task", task_name, "avoid | hover | hover-one")->capture_default_str();
-  run->add_option("--perception", perception, "oracle (ground truth + noise); camera perception is not built yet")
-      ->capture_default_str();
-  int run_horizon = 0;
-  std::string terminal_name;
-  run->add_option("--horizon", run_horizon, "iMPC horizon N (0: the task's default)")->check(CLI::NonNegativeNumber);
-  run->add_option("--terminal", terminal_name, "iMPC terminal cost: weights (P_N = Q) | lqr");
+  add_scenario_options(run, &run_args, &run_seed);
+  run->add_option("--duration", run_duration, "Simulated time (s); the same as --set scenario.duration=…")->check(CLI::PositiveNumber);
   run->add_flag("--realtime", run_options.realtime, "Pace to the wall clock");
   run->add_option("--speed", run_options.speed, "With --realtime: speed factor")->capture_default_str()->check(CLI::PositiveNumber);
+  run->add_flag("--video", video, "Record a video (accepted; videos are not built yet)");
+  run->add_flag("--no-video", no_video, "Do not record a video");
+
+  ScenarioArgs check_args;
+  std::uint64_t check_seed = 0;
+  std::vector<std::string> check_files;
+  CLI::App* check = app.add_subcommand("check", "Validate scenarios without running them (exit 0 all good, 2 otherwise)");
+  check->footer("Example:\n  rvs check scripts/*.lua");
+  check->add_option("files", check_files, "Scenarios (.lua)")->required();
+  add_scenario_options(check, &check_args, &check_seed);
+
+  ScenarioArgs test_args;
+  std::uint64_t test_seed = 0;
+  std::vector<std::string> test_paths;
+  int jobs = 1;
+  std::string junit, test_out = "runs/test";
+  CLI::App* test = app.add_subcommand("test", "Run many scenarios, one process each: progress, table, JUnit XML");
+  test->footer("Examples:\n  rvs test                       # every scripts/*.lua\n"
+               "  rvs test scripts tests/more.lua -j 2 --junit results.xml");
+  test->add_option("paths", test_paths, "Folders (every .lua inside) and files; default scripts/");
+  test->add_option("-j,--jobs", jobs, "Scenarios run at once")->capture_default_str()->check(CLI::PositiveNumber);
+  test->add_option("--junit", junit, "Write JUnit XML here");
+  test->add_option("--out", test_out, "Outputs go to OUT/<scenario>/")->capture_default_str();
+  add_scenario_options(test, &test_args, &test_seed);
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    return app.exit(e) == 0 ? kExitOk : kExitBadScenario;
   }
   try {
     if (*model_sim) {
@@ -125,39 +423,30 @@ int main(int argc, char** argv) {
       return run_model_sim_command(spec, out_path, stride);
     }
     if (*run) {
-      if (perception != "oracle") {
-        std::cerr << "rvs run: --perception " << perception << " is not available yet; use --perception oracle\n";
-        return kExitUsage;
-      }
-      if (task_name == "avoid") scenario.onboard.task = rvs::Task::kAvoid;
-      else if (task_name == "hover") scenario.onboard.task = rvs::Task::kHoverTwoTargets;
-      else if (task_name == "hover-one") scenario.onboard.task = rvs::Task::kHoverOneTarget;
-      else {
-        std::cerr << "rvs run: unknown --task '" << task_name << "': expected avoid, hover or hover-one\n";
-        return kExitUsage;
-      }
-      for (rvs::ImpcSettings* m : {&scenario.onboard.hover_mpc, &scenario.onboard.avoid_mpc}) {
-        if (run_horizon > 0) m->horizon = run_horizon;
-        if (terminal_name == "weights") m->terminal = rvs::ImpcSettings::Terminal::kWeights;
-        else if (terminal_name == "lqr") m->terminal = rvs::ImpcSettings::Terminal::kLqr;
-        else if (!terminal_name.empty()) {
-          std::cerr << "rvs run: unknown --terminal '" << terminal_name << "': expected weights or lqr\n";
-          return kExitUsage;
-        }
-      }
-      if (scenario.onboard.task != rvs::Task::kAvoid) scenario.throws.clear();
-      if (scenario.onboard.task == rvs::Task::kHoverOneTarget) scenario.targets.resize(1);
-      return run_command(scenario, run_options);
+      if (run->count("--seed")) run_args.seed = run_seed;
+      if (run_duration > 0.0) run_args.overrides.push_back("scenario.duration=" + std::to_string(run_duration));
+      (void)video;
+      (void)no_video;
+      return run_command(run_args, run_options);
+    }
+    if (*check) {
+      if (check->count("--seed")) check_args.seed = check_seed;
+      return check_command(check_files, check_args);
+    }
+    if (*test) {
+      if (test->count("--seed")) test_args.seed = test_seed;
+      return test_command(self_path(argv[0]), test_paths, jobs, junit, test_out, test_args);
     }
   } catch (const rvs::engine::AssetError& e) {
     std::cerr << "rvs: asset error: " << e.what() << "\n";
     return kExitAsset;
   } catch (const std::invalid_argument& e) {
     std::cerr << "rvs: " << e.what() << "\n";
-    return *run ? kExitScenario : kExitUsage;
+    return kExitBadScenario;
   } catch (const std::runtime_error& e) {
     std::cerr << "rvs: " << e.what() << "\n";
-    return kExitIo;
+    // An unreadable scenario is a wrong argument; anything else here is an output problem.
+    return std::string(e.what()).rfind("cannot read scenario", 0) == 0 ? kExitBadScenario : kExitIo;
   }
   return kExitOk;
 }

@@ -1,0 +1,1044 @@
+// The scenario DSL on the sandboxed Lua state (see scenario_script.hpp and README.md). Each DSL
+// function is a C callback that reads its table through `Fields`, which checks every key against
+// the section's known keys (with a suggestion for a misspelt one), every type and every range.
+// Mistakes are C++ UserError exceptions inside a callback, turned into a Lua error that carries the
+// calling line (luaL_where) only after every C++ object of the callback is gone: Lua unwinds with
+// longjmp, which must not cross live destructors.
+#include "engine/scenario/scenario_script.hpp"
+
+#include <lua.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <tuple>
+
+#include "engine/core/random.hpp"
+#include "engine/sim/ballistics.hpp"
+
+namespace rvs::engine {
+namespace {
+
+constexpr double kTick = 1e-3;  // s: the simulation's step; events fire on whole ticks
+
+struct UserError {
+  std::string message;
+};
+
+[[noreturn]] void fail(const std::string& message) { throw UserError{message}; }
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::string join(const std::vector<std::string>& words) {
+  std::string out;
+  for (const auto& w : words) out += (out.empty() ? "" : ", ") + w;
+  return out;
+}
+
+// What a Lua value is, for "got …" in messages.
+std::string describe_value(lua_State* L, int index) {
+  switch (lua_type(L, index)) {
+    case LUA_TSTRING: return std::string("the string \"") + lua_tostring(L, index) + "\"";
+    case LUA_TNUMBER: return "the number " + fmt(lua_tonumber(L, index));
+    case LUA_TBOOLEAN: return lua_toboolean(L, index) ? "true" : "false";
+    case LUA_TNIL: return "nothing (nil)";
+    default: return std::string("a ") + luaL_typename(L, index);
+  }
+}
+
+enum class Range { kFinite, kPositive, kNonNegative };
+
+// The fields of one declaration table, e.g. drone{ position = {…}, yaw_deg = 0 }.
+class Fields {
+ public:
+  Fields(lua_State* L, int index, std::string section, std::vector<std::string> keys)
+      : L_(L), index_(lua_absindex(L, index)), section_(std::move(section)), keys_(std::move(keys)) {
+    if (lua_type(L_, index_) != LUA_TTABLE) {
+      fail(section_ + " expects a table of named values, e.g. " + example() + "; got " + describe_value(L_, index_));
+    }
+    check_keys();
+  }
+
+  const std::string& section() const { return section_; }
+
+  bool has(const char* key) {
+    push(key);
+    const bool present = !lua_isnil(L_, -1);
+    lua_pop(L_, 1);
+    return present;
+  }
+
+  double number(const char* key, double current, Range range = Range::kFinite, const char* unit = "") {
+    if (!has(key)) return current;
+    push(key);
+    const double v = checked_number(-1, key, unit);
+    lua_pop(L_, 1);
+    check_range(key, v, range, unit);
+    return v;
+  }
+
+  int integer(const char* key, int current, int min, int max) {
+    if (!has(key)) return current;
+    const double v = number(key, current);
+    if (v != std::floor(v) || v < min || v > max) {
+      fail(section_ + ": " + key + " = " + fmt(v) + ": must be a whole number from " + std::to_string(min) + " to " +
+           std::to_string(max));
+    }
+    return static_cast<int>(v);
+  }
+
+  bool boolean(const char* key, bool current) {
+    if (!has(key)) return current;
+    push(key);
+    if (lua_type(L_, -1) != LUA_TBOOLEAN) fail(section_ + ": " + key + " must be true or false; got " + describe_value(L_, -1));
+    const bool v = lua_toboolean(L_, -1);
+    lua_pop(L_, 1);
+    return v;
+  }
+
+  std::string string(const char* key, const std::string& current) {
+    if (!has(key)) return current;
+    push(key);
+    if (lua_type(L_, -1) != LUA_TSTRING) fail(section_ + ": " + key + " must be a string; got " + describe_value(L_, -1));
+    std::string v = lua_tostring(L_, -1);
+    lua_pop(L_, 1);
+    return v;
+  }
+
+  std::string choice(const char* key, const std::string& current, const std::vector<std::string>& options) {
+    const std::string v = string(key, current);
+    if (std::find(options.begin(), options.end(), v) == options.end()) {
+      fail(section_ + ": " + key + " = \"" + v + "\"" + did_you_mean(v, options) + ": must be one of " + join(options));
+    }
+    return v;
+  }
+
+  /// A list of n numbers, e.g. position = {x, y, z}.
+  Eigen::VectorXd vector(const char* key, const Eigen::VectorXd& current, const char* what) {
+    if (!has(key)) return current;
+    push(key);
+    Eigen::VectorXd v = list_at(-1, key, current.size(), what);
+    lua_pop(L_, 1);
+    return v;
+  }
+  Eigen::Vector3d vec3(const char* key, const Eigen::Vector3d& current, const char* what) {
+    return vector(key, current, what);
+  }
+
+  /// The value at key as a list of numbers of one of the given lengths (empty: absent/not a list).
+  Eigen::VectorXd list_at(int index, const char* key, Eigen::Index n, const char* what) {
+    index = lua_absindex(L_, index);
+    const auto len = lua_type(L_, index) == LUA_TTABLE ? static_cast<Eigen::Index>(lua_rawlen(L_, index)) : -1;
+    if (len != n) {
+      fail(section_ + ": " + key + " must be a list of " + std::to_string(n) + " numbers " + what + "; got " +
+           (len >= 0 ? "a list of " + std::to_string(len) : describe_value(L_, index)));
+    }
+    Eigen::VectorXd v(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      lua_rawgeti(L_, index, i + 1);
+      v[i] = checked_number(-1, (std::string(key) + "[" + std::to_string(i + 1) + "]").c_str(), "");
+      lua_pop(L_, 1);
+    }
+    return v;
+  }
+
+  /// Pushes the value at key (raw) and returns its Lua type.
+  int push(const char* key) {
+    lua_pushstring(L_, key);
+    return lua_rawget(L_, index_);
+  }
+
+  [[noreturn]] void bad(const char* key, const std::string& what) { fail(section_ + ": " + key + " " + what); }
+
+ private:
+  std::string example() const {
+    const std::string bare = section_.substr(0, section_.find('{'));
+    return bare + "{ " + (keys_.empty() ? "" : keys_.front() + " = … ") + "}";
+  }
+
+  void check_keys() {
+    std::vector<std::string> unknown;
+    lua_pushnil(L_);
+    while (lua_next(L_, index_)) {
+      lua_pop(L_, 1);
+      if (lua_type(L_, -1) != LUA_TSTRING) {
+        lua_pop(L_, 1);
+        fail(section_ + ": every value needs a name (key = value); found an unnamed entry");
+      }
+      const std::string key = lua_tostring(L_, -1);
+      if (std::find(keys_.begin(), keys_.end(), key) == keys_.end()) unknown.push_back(key);
+    }
+    if (unknown.empty()) return;
+    std::sort(unknown.begin(), unknown.end());  // table order is not deterministic
+    fail(section_ + ": unknown key '" + unknown.front() + "'" + did_you_mean(unknown.front(), keys_) +
+         "; known keys: " + join(keys_));
+  }
+
+  double checked_number(int index, const char* key, const char* unit) {
+    if (lua_type(L_, index) != LUA_TNUMBER) {
+      fail(section_ + ": " + key + " must be a number" + (*unit ? std::string(" (") + unit + ")" : "") + "; got " +
+           describe_value(L_, index));
+    }
+    const double v = lua_tonumber(L_, index);
+    if (!std::isfinite(v)) fail(section_ + ": " + key + " is " + fmt(v) + "; it must be a finite number");
+    return v;
+  }
+
+  void check_range(const char* key, double v, Range range, const char* unit) {
+    const std::string u = *unit ? std::string(" ") + unit : "";
+    if (range == Range::kPositive && !(v > 0.0)) fail(section_ + ": " + key + " = " + fmt(v) + u + ": must be positive");
+    if (range == Range::kNonNegative && !(v >= 0.0)) fail(section_ + ": " + key + " = " + fmt(v) + u + ": must not be negative");
+  }
+
+  lua_State* L_;
+  int index_;
+  std::string section_;
+  std::vector<std::string> keys_;
+};
+
+std::string trim_where(std::string where) {
+  while (!where.empty() && (where.back() == ' ' || where.back() == ':')) where.pop_back();
+  return where;
+}
+
+// "file:line" of the Lua code that called the running C function.
+std::string caller_where(lua_State* L) {
+  luaL_where(L, 1);
+  std::string w = lua_tostring(L, -1);
+  lua_pop(L, 1);
+  return trim_where(w);
+}
+
+const std::vector<std::string> kSections = {"scenario", "drone", "controller", "hover", "camera", "imu", "airframe"};
+
+}  // namespace
+
+struct ScenarioScriptLua::Impl {
+  explicit Impl(const ScenarioLoadOptions& o) : lua(o.limits), options(o) {}
+
+  struct Timed {
+    std::int64_t tick = 0;         // when it fires next
+    std::int64_t every_ticks = 0;  // 0: once (at)
+    int fn = LUA_NOREF;
+    std::string where;
+    bool done = false;
+  };
+  struct When {
+    int predicate = LUA_NOREF, fn = LUA_NOREF;
+    std::string where;
+    bool done = false;
+  };
+  struct Override {
+    std::string section, key, value, text;
+  };
+
+  LuaSandbox lua;
+  ScenarioLoadOptions options;
+  ScenarioSpec spec;
+  std::string chunk;
+  Random rng{0};
+  bool loading = true;
+  SimulationControl* sim = nullptr;  // set during event calls
+  std::vector<Timed> timed;
+  std::vector<When> whens;
+  std::vector<Override> overrides;
+
+  void load(const std::string& text, const std::string& chunk_name);
+  void install();
+  void parse_overrides();
+  void apply_overrides();
+  void check_after_load();
+  void call_event(int fn, int nresults, const std::string& where);
+  void reseed(std::uint64_t seed) { rng = Random(seed ^ 0x5c3e7a91d2b4f068ULL); }  // its own stream
+
+  SimulationControl& running(const char* what) {
+    if (!sim) fail(std::string(what) + " acts on the running simulation: call it inside an event, e.g. at(3.0, function() " + what + " end)");
+    return *sim;
+  }
+  void declaring(const char* what) {
+    if (!loading) fail(std::string(what) + " declares the scenario: call it at the top level of the script, not inside an event");
+  }
+};
+
+namespace {
+
+using Impl = ScenarioScriptLua::Impl;
+using Method = int (*)(Impl&, lua_State*);
+
+// The C boundary: runs a DSL function and turns a UserError (or an impossible action) into a Lua
+// error naming the calling line.
+template <Method M>
+int thunk(lua_State* L) {
+  Impl& self = *static_cast<Impl*>(lua_touserdata(L, lua_upvalueindex(1)));
+  char message[2048];
+  try {
+    return M(self, L);
+  } catch (const UserError& e) {
+    std::snprintf(message, sizeof message, "%s", e.message.c_str());
+  } catch (const std::invalid_argument& e) {
+    std::snprintf(message, sizeof message, "%s", e.what());
+  }
+  luaL_where(L, 1);
+  lua_pushstring(L, message);
+  lua_concat(L, 2);
+  return lua_error(L);
+}
+
+// ---- declarations -------------------------------------------------------------------------------
+
+void apply_scenario(Impl& self, Fields& f) {
+  ScenarioSpec& s = self.spec;
+  s.name = f.string("name", s.name);
+  f.string("description", "");
+  s.duration = f.number("duration", s.duration, Range::kPositive, "s");
+  if (f.has("seed")) {
+    const double seed = f.number("seed", 0.0, Range::kNonNegative);
+    if (seed != std::floor(seed) || seed > 9007199254740992.0) f.bad("seed", "= " + fmt(seed) + ": must be a whole number >= 0");
+    if (!self.options.seed) {
+      s.seed = static_cast<std::uint64_t>(seed);
+      self.reseed(s.seed);
+    }
+  }
+  const std::string p = f.choice("perception", s.perception == PerceptionMode::kCamera ? "camera" : "oracle", {"camera", "oracle"});
+  s.perception = p == "camera" ? PerceptionMode::kCamera : PerceptionMode::kOracle;
+  s.telemetry_rate_hz = f.number("telemetry_rate_hz", s.telemetry_rate_hz, Range::kPositive, "Hz");
+}
+
+void apply_drone(Impl& self, Fields& f) {
+  ScenarioSpec& s = self.spec;
+  s.drone_world_p = f.vec3("position", s.drone_world_p, "{x, y, z} (m, world NED: z < 0 is up)");
+  if (!(s.drone_world_p.z() < 0.0)) {
+    f.bad("position", "z = " + fmt(s.drone_world_p.z()) + " m is not above the ground: NED has z down, so use z < 0 (e.g. -1.5)");
+  }
+  s.drone_yaw_deg = f.number("yaw_deg", s.drone_yaw_deg, Range::kFinite, "deg");
+}
+
+void apply_camera(Impl& self, Fields& f) {
+  CameraSpec& c = self.spec.camera;
+  c.width = f.integer("width", c.width, 16, 8192);
+  c.height = f.integer("height", c.height, 16, 8192);
+  c.hfov_deg = f.number("hfov_deg", c.hfov_deg, Range::kPositive, "deg");
+  if (c.hfov_deg >= 180.0) f.bad("hfov_deg", "= " + fmt(c.hfov_deg) + " deg: must be below 180");
+  c.rate_hz = f.number("rate_hz", c.rate_hz, Range::kPositive, "Hz");
+  c.latency = f.number("latency", c.latency, Range::kNonNegative, "s");
+  c.min_range = f.number("min_range", c.min_range, Range::kNonNegative, "m");
+  c.max_range = f.number("max_range", c.max_range, Range::kPositive, "m");
+  if (c.max_range <= c.min_range) f.bad("max_range", "= " + fmt(c.max_range) + " m: must exceed min_range = " + fmt(c.min_range) + " m");
+  c.disparity_sigma = f.number("disparity_sigma", c.disparity_sigma, Range::kNonNegative, "px");
+  c.baseline = f.number("baseline", c.baseline, Range::kPositive, "m");
+  c.speckle = f.number("speckle", c.speckle, Range::kNonNegative);
+  if (c.speckle > 1.0) f.bad("speckle", "= " + fmt(c.speckle) + ": a fraction, from 0 to 1");
+  c.pixel_sigma = f.number("pixel_sigma", c.pixel_sigma, Range::kNonNegative, "px");
+  self.spec.onboard.body_p_camera = f.vec3("position", self.spec.onboard.body_p_camera, "{x, y, z} (m, body FRD, from the CoM)");
+}
+
+void apply_imu(Impl& self, Fields& f) {
+  ImuSpec& m = self.spec.imu;
+  m.rate_hz = f.number("rate_hz", m.rate_hz, Range::kPositive, "Hz");
+  m.gyro_noise_density = f.number("gyro_noise_density", m.gyro_noise_density, Range::kNonNegative, "rad/s/sqrt(Hz)");
+  m.accel_noise_density = f.number("accel_noise_density", m.accel_noise_density, Range::kNonNegative, "m/s^2/sqrt(Hz)");
+  m.gyro_random_walk = f.number("gyro_random_walk", m.gyro_random_walk, Range::kNonNegative, "rad/s^2/sqrt(Hz)");
+  m.accel_random_walk = f.number("accel_random_walk", m.accel_random_walk, Range::kNonNegative, "m/s^3/sqrt(Hz)");
+  m.gyro_turn_on_bias = f.number("gyro_turn_on_bias", m.gyro_turn_on_bias, Range::kNonNegative, "rad/s");
+  m.accel_turn_on_bias = f.number("accel_turn_on_bias", m.accel_turn_on_bias, Range::kNonNegative, "m/s^2");
+  m.gyro_range = f.number("gyro_range", m.gyro_range, Range::kPositive, "rad/s");
+  m.accel_range = f.number("accel_range", m.accel_range, Range::kPositive, "m/s^2");
+}
+
+void apply_airframe(Impl& self, Fields& f) {
+  QuadrotorParams& a = self.spec.airframe;
+  a.motor.time_constant = f.number("motor_time_constant", a.motor.time_constant, Range::kPositive, "s");
+  a.motor.max_thrust = f.number("motor_max_thrust", a.motor.max_thrust, Range::kPositive, "N");
+  a.yaw_moment_coefficient = f.number("yaw_moment_coefficient", a.yaw_moment_coefficient, Range::kNonNegative, "m");
+  a.linear_drag = f.vec3("linear_drag", a.linear_drag, "{x, y, z} (N per m/s, body)");
+  if ((a.linear_drag.array() < 0.0).any()) f.bad("linear_drag", "must not be negative");
+  a.controller_gyro_noise = f.number("controller_gyro_noise", a.controller_gyro_noise, Range::kNonNegative, "rad/s");
+}
+
+void apply_controller(Impl& self, Fields& f, lua_State* L) {
+  FlightComputerSettings& fc = self.spec.onboard;
+  const char* current = fc.task == Task::kAvoid ? "avoid" : fc.task == Task::kHoverTwoTargets ? "hover" : "hover-one";
+  const std::string task = f.choice("task", current, {"avoid", "hover", "hover-one"});
+  fc.task = task == "avoid" ? Task::kAvoid : task == "hover" ? Task::kHoverTwoTargets : Task::kHoverOneTarget;
+  // The MPC parameters belong to the task's controller (hover and avoid keep separate settings).
+  ImpcSettings& m = fc.task == Task::kAvoid ? fc.avoid_mpc : fc.hover_mpc;
+  m.horizon = f.integer("horizon", m.horizon, 1, 200);
+  m.max_iterations = f.integer("iterations", m.max_iterations, 1, 100);
+  m.dt = f.number("dt", m.dt, Range::kPositive, "s");
+  m.tolerance = f.number("tolerance", m.tolerance, Range::kNonNegative);
+  m.safe_distance = f.number("safe_distance", m.safe_distance, Range::kPositive, "m");
+  m.obstacle_weight = f.number("obstacle_weight", m.obstacle_weight, Range::kNonNegative);
+  const std::string terminal = f.choice("terminal", m.terminal == ImpcSettings::Terminal::kLqr ? "lqr" : "weights", {"lqr", "weights"});
+  m.terminal = terminal == "lqr" ? ImpcSettings::Terminal::kLqr : ImpcSettings::Terminal::kWeights;
+  const std::string reference =
+      f.choice("reference", m.reference == ImpcSettings::Reference::kRollout ? "rollout" : "hover-point", {"rollout", "hover-point"});
+  m.reference = reference == "rollout" ? ImpcSettings::Reference::kRollout : ImpcSettings::Reference::kHoverPoint;
+  // Q and P_N: the paper's diagonal as one list (p, v, g, r: 3 + 3 + 2 + 2 = 10; one target: 8),
+  // or by part, e.g. Q = { p = {125, 40, 45} }.
+  for (const char* key : {"Q", "P_N"}) {
+    TaskWeights& w = std::string(key) == "Q" ? m.Q : m.P_N;
+    if (!f.has(key)) continue;
+    f.push(key);
+    const bool list = lua_type(L, -1) == LUA_TTABLE && lua_rawlen(L, -1) > 0;
+    if (list) {
+      const auto n = static_cast<Eigen::Index>(lua_rawlen(L, -1));
+      if (n != 10 && n != 8) {
+        f.bad(key, "must list the diagonal (p, v, g, r: 3 + 3 + 2 + 2 = 10 numbers; 8 without r), or name parts: " +
+                       std::string(key) + " = { p = {…}, v = {…}, g = {…}, r = {…} }; got " + std::to_string(n) + " numbers");
+      }
+      const Eigen::VectorXd d = f.list_at(-1, key, n, "(the diagonal)");
+      w.p = d.segment<3>(0);
+      w.v = d.segment<3>(3);
+      w.g = d.segment<2>(6);
+      if (n == 10) w.r = d.segment<2>(8);
+    } else {
+      Fields parts(L, -1, f.section() + " " + key, {"p", "v", "g", "r"});
+      w.p = parts.vec3("p", w.p, "(weights on the target position, B)");
+      w.v = parts.vec3("v", w.v, "(weights on the velocity, B)");
+      w.g = parts.vector("g", Eigen::VectorXd(w.g), "(weights on the gravity direction, tangent)");
+      w.r = parts.vector("r", Eigen::VectorXd(w.r), "(weights on the target direction, tangent)");
+    }
+    lua_pop(L, 1);
+    const bool negative = (w.p.array() < 0).any() || (w.v.array() < 0).any() || (w.g.array() < 0).any() || (w.r.array() < 0).any();
+    if (negative) f.bad(key, "weights must not be negative");
+  }
+  m.R = f.vector("R", Eigen::VectorXd(m.R), "(omega_x, omega_y, omega_z, a_T)");
+  if ((m.R.array() <= 0).any()) f.bad("R", "input weights must be positive (the QP needs R > 0)");
+  m.u_min = f.vector("u_min", Eigen::VectorXd(m.u_min), "(rad/s, rad/s, rad/s, m/s^2)");
+  m.u_max = f.vector("u_max", Eigen::VectorXd(m.u_max), "(rad/s, rad/s, rad/s, m/s^2)");
+  if ((m.u_min.array() > m.u_max.array()).any()) f.bad("u_min", "must not exceed u_max in any component");
+  fc.goal_delay = f.number("goal_delay", fc.goal_delay, Range::kNonNegative, "s");
+  fc.actuation_delay = f.number("actuation_delay", fc.actuation_delay, Range::kNonNegative, "s");
+  if (std::string e = m.validate(); !e.empty()) fail(f.section() + ": " + e);
+}
+
+const std::vector<std::string> kControllerKeys = {"task", "horizon", "iterations", "dt", "tolerance", "safe_distance",
+                                                  "obstacle_weight", "terminal", "reference", "Q", "P_N", "R",
+                                                  "u_min", "u_max", "goal_delay", "actuation_delay"};
+
+void apply_hover(Impl& self, Fields& f) {
+  self.spec.onboard.hover_offset = f.vec3("offset", self.spec.onboard.hover_offset, "{x, y, z} (m, body: p_h = p0 + offset)");
+  self.spec.onboard.goal_delay = f.number("delay", self.spec.onboard.goal_delay, Range::kNonNegative, "s");
+}
+
+const std::vector<std::string>& section_keys(const std::string& section) {
+  static const std::vector<std::string> scenario = {"name", "description", "duration", "seed", "perception", "telemetry_rate_hz"};
+  static const std::vector<std::string> drone = {"position", "yaw_deg"};
+  static const std::vector<std::string> camera = {"width", "height", "hfov_deg", "rate_hz", "latency", "min_range", "max_range",
+                                                  "disparity_sigma", "baseline", "speckle", "pixel_sigma", "position"};
+  static const std::vector<std::string> imu = {"rate_hz", "gyro_noise_density", "accel_noise_density", "gyro_random_walk",
+                                               "accel_random_walk", "gyro_turn_on_bias", "accel_turn_on_bias", "gyro_range",
+                                               "accel_range"};
+  static const std::vector<std::string> airframe = {"motor_time_constant", "motor_max_thrust", "yaw_moment_coefficient",
+                                                    "linear_drag", "controller_gyro_noise"};
+  static const std::vector<std::string> hover = {"offset", "delay"};
+  if (section == "scenario") return scenario;
+  if (section == "drone") return drone;
+  if (section == "camera") return camera;
+  if (section == "imu") return imu;
+  if (section == "airframe") return airframe;
+  if (section == "hover") return hover;
+  return kControllerKeys;
+}
+
+// Reads the table at `index` as section{…} into the spec.
+void apply_section(Impl& self, lua_State* L, const std::string& section, int index) {
+  Fields f(L, index, section + "{}", section_keys(section));
+  if (section == "scenario") apply_scenario(self, f);
+  else if (section == "drone") apply_drone(self, f);
+  else if (section == "camera") apply_camera(self, f);
+  else if (section == "imu") apply_imu(self, f);
+  else if (section == "airframe") apply_airframe(self, f);
+  else if (section == "hover") apply_hover(self, f);
+  else apply_controller(self, f, L);
+}
+
+template <const char* kName>
+int l_section(Impl& self, lua_State* L) {
+  self.declaring((std::string(kName) + "{}").c_str());
+  apply_section(self, L, kName, 1);
+  return 0;
+}
+constexpr char kScenario[] = "scenario", kController[] = "controller", kHover[] = "hover", kCamera[] = "camera",
+               kImu[] = "imu", kAirframe[] = "airframe";
+
+int l_drone_call(Impl& self, lua_State* L) {  // drone{…}: drone is a table with a __call
+  self.declaring("drone{}");
+  apply_section(self, L, "drone", 2);
+  return 0;
+}
+
+int l_targets(Impl& self, lua_State* L) {
+  self.declaring("targets{}");
+  if (lua_type(L, 1) != LUA_TTABLE) fail("targets{} expects a list of targets, e.g. targets{ {position = {3, -0.25, -1.5}}, {position = {3, 0.25, -1.5}} }");
+  const auto n = static_cast<int>(lua_rawlen(L, 1));
+  lua_pushnil(L);
+  int entries = 0;
+  while (lua_next(L, 1)) {
+    lua_pop(L, 1);
+    ++entries;
+  }
+  if (entries != n) fail("targets{} expects a plain list of targets {…}, {…}; found named keys");
+  if (n < 1 || n > 2) fail("targets{}: " + std::to_string(n) + " targets given; 1 or 2 are supported (task hover-one needs 1, hover and avoid 2)");
+  std::vector<TargetLayout> targets;
+  for (int i = 1; i <= n; ++i) {
+    lua_rawgeti(L, 1, i);
+    Fields f(L, -1, "targets{} entry " + std::to_string(i), {"position", "radius"});
+    if (!f.has("position")) fail(f.section() + ": needs a position = {x, y, z} (m, world NED)");
+    TargetLayout t;
+    t.world_p = f.vec3("position", t.world_p, "{x, y, z} (m, world NED)");
+    t.radius = f.number("radius", t.radius, Range::kPositive, "m");
+    targets.push_back(t);
+    lua_pop(L, 1);
+  }
+  self.spec.targets = targets;
+  return 0;
+}
+
+// after_event = 2 or after_event = "shove"
+void read_event_reference(Fields& f, lua_State* L, ExpectClause* c) {
+  if (!f.has("after_event")) return;
+  const int type = f.push("after_event");
+  if (type == LUA_TSTRING) {
+    c->after_event_name = lua_tostring(L, -1);
+    lua_pop(L, 1);
+    return;
+  }
+  lua_pop(L, 1);
+  if (type != LUA_TNUMBER) f.bad("after_event", "must be an event number (1 for the first event that fires) or an event's name");
+  c->after_event = f.integer("after_event", 0, 1, 1000000);
+}
+
+int l_expect(Impl& self, lua_State* L) {
+  self.declaring("expect{}");
+  Fields f(L, 1, "expect{}",
+           {"no_collision", "min_clearance", "min_altitude", "position_error", "orientation_error", "recovered", "max_solve_ms"});
+  ExpectClause base;
+  base.where = caller_where(L);
+  std::vector<ExpectClause>& out = self.spec.expect.clauses;
+  using Kind = ExpectClause::Kind;
+  if (f.has("no_collision")) {
+    if (!f.boolean("no_collision", true)) f.bad("no_collision", "= false checks nothing; leave it out, or write no_collision = true");
+    ExpectClause c = base;
+    c.kind = Kind::kNoCollision;
+    out.push_back(c);
+  }
+  for (auto [key, kind, unit] : {std::tuple{"min_clearance", Kind::kMinClearance, "m"}, std::tuple{"min_altitude", Kind::kMinAltitude, "m"},
+                                 std::tuple{"max_solve_ms", Kind::kMaxSolveTime, "ms"}}) {
+    if (!f.has(key)) continue;
+    ExpectClause c = base;
+    c.kind = kind;
+    c.limit = f.number(key, 0.0, kind == Kind::kMaxSolveTime ? Range::kPositive : Range::kNonNegative, unit);
+    out.push_back(c);
+  }
+  for (auto [key, kind, unit] : {std::tuple{"position_error", Kind::kPositionError, "m"},
+                                 std::tuple{"orientation_error", Kind::kOrientationError, "rad"}}) {
+    if (!f.has(key)) continue;
+    ExpectClause c = base;
+    c.kind = kind;
+    if (f.push(key) == LUA_TNUMBER) {  // position_error = 0.3: the whole run
+      lua_pop(L, 1);
+      c.limit = f.number(key, 0.0, Range::kPositive, unit);
+    } else {
+      Fields g(L, -1, std::string("expect{} ") + key, {"below", "after", "after_event"});
+      if (!g.has("below")) g.bad("below", std::string("is missing: the bound, e.g. ") + key + " = {below = 0.15, after = 2.5}");
+      c.limit = g.number("below", 0.0, Range::kPositive, unit);
+      c.after = g.number("after", 0.0, Range::kNonNegative, "s");
+      read_event_reference(g, L, &c);
+      lua_pop(L, 1);
+    }
+    out.push_back(c);
+  }
+  if (f.has("recovered")) {
+    f.push("recovered");
+    Fields g(L, -1, "expect{} recovered", {"position_error", "orientation_error", "within", "after_event"});
+    ExpectClause c = base;
+    c.kind = Kind::kRecovered;
+    if (!g.has("within")) g.bad("within", "is missing: the time allowed (s), e.g. recovered = {position_error = 0.3, within = 5}");
+    c.limit = g.number("within", 0.0, Range::kPositive, "s");
+    c.position_bound = g.number("position_error", -1.0, Range::kPositive, "m");
+    c.orientation_bound = g.number("orientation_error", -1.0, Range::kPositive, "rad");
+    if (c.position_bound < 0.0 && c.orientation_bound < 0.0) {
+      g.bad("position_error", "or orientation_error is needed: the bound to recover to");
+    }
+    read_event_reference(g, L, &c);
+    lua_pop(L, 1);
+    out.push_back(c);
+  }
+  return 0;
+}
+
+// ---- scheduling ---------------------------------------------------------------------------------
+
+std::int64_t now_tick(const Impl& self) { return self.sim ? std::llround(self.sim->time() / kTick) : 0; }
+
+int function_ref(lua_State* L, int index, const char* what) {
+  if (lua_type(L, index) != LUA_TFUNCTION) {
+    fail(std::string(what) + " must be a function, e.g. function() throw{…} end; got " + describe_value(L, index));
+  }
+  lua_pushvalue(L, index);
+  return luaL_ref(L, LUA_REGISTRYINDEX);
+}
+
+double time_argument(lua_State* L, int index, const char* call) {
+  if (lua_type(L, index) != LUA_TNUMBER) fail(std::string(call) + ": the first argument must be a time in seconds; got " + describe_value(L, index));
+  const double t = lua_tonumber(L, index);
+  if (!std::isfinite(t)) fail(std::string(call) + ": the time is " + fmt(t) + "; it must be a finite number of seconds");
+  return t;
+}
+
+int l_at(Impl& self, lua_State* L) {
+  const double t = time_argument(L, 1, "at(t, fn)");
+  const std::int64_t tick = std::llround(t / kTick);
+  if (t < 0.0 || tick < now_tick(self)) {
+    fail("at(" + fmt(t) + ", …) is in the past (now t = " + fmt(now_tick(self) * kTick) +
+         " s): events run forward in time; use at(sim.time() + dt, …) inside an event");
+  }
+  Impl::Timed e;
+  e.tick = tick;
+  e.where = caller_where(L);
+  e.fn = function_ref(L, 2, "at(t, fn): fn");
+  self.timed.push_back(e);
+  return 0;
+}
+
+int l_every(Impl& self, lua_State* L) {
+  const double dt = time_argument(L, 1, "every(dt, fn)");
+  if (dt < kTick) fail("every(" + fmt(dt) + ", …): the period must be at least the simulation step, 0.001 s");
+  Impl::Timed e;
+  e.every_ticks = std::llround(dt / kTick);
+  e.tick = now_tick(self) + e.every_ticks;
+  e.where = caller_where(L);
+  e.fn = function_ref(L, 2, "every(dt, fn): fn");
+  self.timed.push_back(e);
+  return 0;
+}
+
+int l_when(Impl& self, lua_State* L) {
+  Impl::When w;
+  w.where = caller_where(L);
+  w.predicate = function_ref(L, 1, "when(predicate, fn): predicate");
+  w.fn = function_ref(L, 2, "when(predicate, fn): fn");
+  self.whens.push_back(w);
+  return 0;
+}
+
+// ---- actions --------------------------------------------------------------------------------------
+
+std::string event_name(Fields& f) { return f.string("name", ""); }
+
+int l_throw(Impl& self, lua_State* L) {
+  SimulationControl& sim = self.running("throw{…}");
+  Fields f(L, 1, "throw{}", {"from", "at", "speed", "velocity", "radius", "mass", "drag", "drag_coefficient", "restitution", "name"});
+  ThrowSpec th;
+  if (!f.has("from")) f.bad("from", "is missing: the launch point {x, y, z} (m, world NED)");
+  th.world_from = f.vec3("from", th.world_from, "{x, y, z} (m, world NED)");
+  th.ball.radius = f.number("radius", th.ball.radius, Range::kPositive, "m");
+  th.ball.mass = f.number("mass", th.ball.mass, Range::kPositive, "kg");
+  th.ball.air_drag = f.boolean("drag", th.ball.air_drag);
+  th.ball.drag_coefficient = f.number("drag_coefficient", th.ball.drag_coefficient, Range::kNonNegative);
+  th.ball.restitution = f.number("restitution", th.ball.restitution, Range::kNonNegative);
+  if (f.has("velocity")) {
+    if (f.has("at") || f.has("speed")) f.bad("velocity", "and at/speed both given: give either velocity = {vx, vy, vz} or at = \"drone\" with a speed");
+    th.at_drone = false;
+    th.world_velocity = f.vec3("velocity", th.world_velocity, "{vx, vy, vz} (m/s, world NED)");
+  } else {
+    if (!f.has("speed")) f.bad("speed", "is missing: throw{ from = {…}, at = \"drone\", speed = 7.4 } (m/s), or give velocity = {vx, vy, vz}");
+    th.speed = f.number("speed", th.speed, Range::kPositive, "m/s");
+    if (f.push("at") == LUA_TTABLE) {  // at a fixed point: aim here, the same way as at the drone
+      lua_pop(L, 1);
+      const Eigen::Vector3d to = f.vec3("at", Eigen::Vector3d::Zero(), "{x, y, z} (m, world NED), or \"drone\"");
+      BallFlight flight;
+      flight.radius = th.ball.radius;
+      flight.mass = th.ball.mass;
+      flight.air_drag = th.ball.air_drag;
+      flight.drag_coefficient = th.ball.drag_coefficient;
+      flight.air_density = th.ball.air_density;
+      th.at_drone = false;
+      th.world_velocity = aim_throw(th.world_from, to, th.speed, flight);
+    } else {
+      lua_pop(L, 1);
+      f.choice("at", "drone", {"drone"});
+      th.at_drone = true;
+    }
+  }
+  lua_pushinteger(L, sim.throw_ball(th, event_name(f)));
+  return 1;
+}
+
+int l_push(Impl& self, lua_State* L) {
+  SimulationControl& sim = self.running("push{…}");
+  Fields f(L, 1, "push{}", {"force", "frame", "point", "duration", "name"});
+  if (!f.has("force")) f.bad("force", "is missing: {fx, fy, fz} (N)");
+  if (!f.has("duration")) f.bad("duration", "is missing: how long the force acts (s)");
+  ForceDisturbance d;
+  d.force = f.vec3("force", d.force, "{fx, fy, fz} (N)");
+  d.frame = f.choice("frame", "world", {"world", "body"}) == "world" ? Frame::kWorld : Frame::kBody;
+  d.body_point = f.vec3("point", d.body_point, "{x, y, z} (m, body, from the CoM)");
+  d.duration = f.number("duration", 0.0, Range::kPositive, "s");
+  lua_pushinteger(L, sim.push(d, event_name(f)));
+  return 1;
+}
+
+int l_spin(Impl& self, lua_State* L) {
+  SimulationControl& sim = self.running("spin{…}");
+  Fields f(L, 1, "spin{}", {"rate", "rate_deg", "torque", "frame", "duration", "name"});
+  const int given = f.has("rate") + f.has("rate_deg") + f.has("torque");
+  if (given != 1) {
+    fail("spin{} needs exactly one of rate = {…} (rad/s added to the body rate), rate_deg = {…} (deg/s), or torque = {…} "
+         "(N m, with a duration)");
+  }
+  if (f.has("torque")) {
+    if (!f.has("duration")) f.bad("duration", "is missing: how long the torque acts (s)");
+    TorqueDisturbance d;
+    d.torque = f.vec3("torque", d.torque, "{tx, ty, tz} (N m)");
+    d.frame = f.choice("frame", "body", {"world", "body"}) == "world" ? Frame::kWorld : Frame::kBody;
+    d.duration = f.number("duration", 0.0, Range::kPositive, "s");
+    lua_pushinteger(L, sim.torque(d, event_name(f)));
+    return 1;
+  }
+  if (f.has("duration") || f.has("frame")) fail("spin{}: duration and frame go with torque; a rate impulse is instantaneous and in the body frame");
+  const Eigen::Vector3d rate = f.has("rate") ? f.vec3("rate", Eigen::Vector3d::Zero(), "{wx, wy, wz} (rad/s, body)")
+                                             : Eigen::Vector3d(f.vec3("rate_deg", Eigen::Vector3d::Zero(), "{wx, wy, wz} (deg/s, body)") * M_PI / 180.0);
+  lua_pushinteger(L, sim.spin(rate, event_name(f)));
+  return 1;
+}
+
+int l_dropout(Impl& self, lua_State* L) {
+  SimulationControl& sim = self.running("dropout{…}");
+  Fields f(L, 1, "dropout{}", {"target", "duration", "name"});
+  if (!f.has("duration")) f.bad("duration", "is missing: how long the target stays hidden (s)");
+  int index = -1;
+  if (f.has("target")) {
+    if (f.push("target") == LUA_TSTRING) {
+      lua_pop(L, 1);
+      f.choice("target", "all", {"all"});
+    } else {
+      lua_pop(L, 1);
+      const int n = static_cast<int>(self.spec.targets.size());
+      index = f.integer("target", 1, 1, n) - 1;
+    }
+  }
+  const double duration = f.number("duration", 0.0, Range::kPositive, "s");
+  lua_pushinteger(L, sim.dropout(index, duration, event_name(f)));
+  return 1;
+}
+
+int l_wind(Impl& self, lua_State* L) {
+  SimulationControl& sim = self.running("wind{…}");
+  Fields f(L, 1, "wind{}", {"force", "duration", "name"});
+  if (!f.has("force")) f.bad("force", "is missing: {fx, fy, fz} (N on the drone, world NED)");
+  const Eigen::Vector3d force = f.vec3("force", Eigen::Vector3d::Zero(), "{fx, fy, fz} (N, world NED)");
+  const double duration = f.number("duration", 0.0, Range::kPositive, "s");  // absent: steady
+  lua_pushinteger(L, sim.wind(force, duration, event_name(f)));
+  return 1;
+}
+
+// ---- queries and random ---------------------------------------------------------------------------
+
+void push_vec3(lua_State* L, const Eigen::Vector3d& v) {
+  lua_createtable(L, 3, 0);
+  for (int i = 0; i < 3; ++i) {
+    lua_pushnumber(L, v[i]);
+    lua_rawseti(L, -2, i + 1);
+  }
+}
+
+int l_time(Impl& self, lua_State* L) {
+  lua_pushnumber(L, self.running("sim.time()").time());
+  return 1;
+}
+int l_position(Impl& self, lua_State* L) {
+  push_vec3(L, self.running("drone.position()").drone_position());
+  return 1;
+}
+int l_velocity(Impl& self, lua_State* L) {
+  push_vec3(L, self.running("drone.velocity()").drone_velocity());
+  return 1;
+}
+int l_clearance(Impl& self, lua_State* L) {
+  lua_pushnumber(L, self.running("clearance()").clearance());
+  return 1;
+}
+
+double number_argument(lua_State* L, int index, const char* call) {
+  if (lua_type(L, index) != LUA_TNUMBER || !std::isfinite(lua_tonumber(L, index))) {
+    fail(std::string(call) + ": argument " + std::to_string(index) + " must be a finite number; got " + describe_value(L, index));
+  }
+  return lua_tonumber(L, index);
+}
+
+int l_uniform(Impl& self, lua_State* L) {
+  const double lo = number_argument(L, 1, "random.uniform(lo, hi)"), hi = number_argument(L, 2, "random.uniform(lo, hi)");
+  if (hi < lo) fail("random.uniform(" + fmt(lo) + ", " + fmt(hi) + "): need lo <= hi");
+  lua_pushnumber(L, self.rng.uniform(lo, hi));
+  return 1;
+}
+
+int l_normal(Impl& self, lua_State* L) {
+  const double mean = number_argument(L, 1, "random.normal(mean, sigma)"), sigma = number_argument(L, 2, "random.normal(mean, sigma)");
+  if (sigma < 0.0) fail("random.normal(" + fmt(mean) + ", " + fmt(sigma) + "): sigma must not be negative");
+  lua_pushnumber(L, self.rng.normal(mean, sigma));
+  return 1;
+}
+
+// A whole number in [lo, hi], uniformly (rejection keeps it unbiased).
+lua_Integer draw_integer(Random& rng, lua_Integer lo, lua_Integer hi) {
+  const std::uint64_t span = static_cast<std::uint64_t>(hi) - static_cast<std::uint64_t>(lo) + 1;
+  if (span == 0) return static_cast<lua_Integer>(rng.next_u64());
+  const std::uint64_t limit = UINT64_MAX - UINT64_MAX % span;
+  std::uint64_t x;
+  do x = rng.next_u64();
+  while (x >= limit);
+  return static_cast<lua_Integer>(static_cast<std::uint64_t>(lo) + x % span);
+}
+
+lua_Integer integer_argument(lua_State* L, int index, const char* call) {
+  if (!lua_isinteger(L, index)) {
+    const double v = number_argument(L, index, call);
+    if (v != std::floor(v)) fail(std::string(call) + ": argument " + std::to_string(index) + " = " + fmt(v) + " must be a whole number");
+    return static_cast<lua_Integer>(v);
+  }
+  return lua_tointeger(L, index);
+}
+
+int l_integer(Impl& self, lua_State* L) {
+  const lua_Integer lo = integer_argument(L, 1, "random.integer(lo, hi)"), hi = integer_argument(L, 2, "random.integer(lo, hi)");
+  if (hi < lo) fail("random.integer(" + std::to_string(lo) + ", " + std::to_string(hi) + "): need lo <= hi");
+  lua_pushinteger(L, draw_integer(self.rng, lo, hi));
+  return 1;
+}
+
+// math.random with Lua's signature, drawn from the scenario's seeded generator.
+int l_math_random(Impl& self, lua_State* L) {
+  const int n = lua_gettop(L);
+  if (n == 0) {
+    lua_pushnumber(L, self.rng.uniform());
+    return 1;
+  }
+  const lua_Integer lo = n >= 2 ? integer_argument(L, 1, "math.random(m, n)") : 1;
+  const lua_Integer hi = integer_argument(L, n >= 2 ? 2 : 1, "math.random(m, n)");
+  if (hi < lo) fail("math.random: interval is empty");
+  lua_pushinteger(L, draw_integer(self.rng, lo, hi));
+  return 1;
+}
+
+// (section, value table, "--set text") → the section's checks, with the override named.
+int l_apply_override(Impl& self, lua_State* L) {
+  const std::string section = lua_tostring(L, 1), text = lua_tostring(L, 3);
+  try {
+    apply_section(self, L, section, 2);
+  } catch (const UserError& e) {
+    fail("--set " + text + ": " + e.message);
+  }
+  return 0;
+}
+
+void set_function(lua_State* L, Impl& self, const char* name, lua_CFunction f) {
+  lua_pushlightuserdata(L, &self);
+  lua_pushcclosure(L, f, 1);
+  lua_setfield(L, -2, name);
+}
+
+}  // namespace
+
+void Impl::install() {
+  lua_State* L = lua.state();
+  lua_pushglobaltable(L);
+  set_function(L, *this, "scenario", thunk<l_section<kScenario>>);
+  set_function(L, *this, "controller", thunk<l_section<kController>>);
+  set_function(L, *this, "hover", thunk<l_section<kHover>>);
+  set_function(L, *this, "camera", thunk<l_section<kCamera>>);
+  set_function(L, *this, "imu", thunk<l_section<kImu>>);
+  set_function(L, *this, "airframe", thunk<l_section<kAirframe>>);
+  set_function(L, *this, "targets", thunk<l_targets>);
+  set_function(L, *this, "expect", thunk<l_expect>);
+  set_function(L, *this, "at", thunk<l_at>);
+  set_function(L, *this, "every", thunk<l_every>);
+  set_function(L, *this, "when", thunk<l_when>);
+  set_function(L, *this, "throw", thunk<l_throw>);
+  set_function(L, *this, "push", thunk<l_push>);
+  set_function(L, *this, "spin", thunk<l_spin>);
+  set_function(L, *this, "dropout", thunk<l_dropout>);
+  set_function(L, *this, "wind", thunk<l_wind>);
+  set_function(L, *this, "clearance", thunk<l_clearance>);
+  // drone{…} declares the start; drone.position() / drone.velocity() query the running drone.
+  lua_newtable(L);
+  set_function(L, *this, "position", thunk<l_position>);
+  set_function(L, *this, "velocity", thunk<l_velocity>);
+  lua_newtable(L);
+  set_function(L, *this, "__call", thunk<l_drone_call>);
+  lua_setmetatable(L, -2);
+  lua_setfield(L, -2, "drone");
+  lua_newtable(L);
+  set_function(L, *this, "time", thunk<l_time>);
+  lua_setfield(L, -2, "sim");
+  lua_newtable(L);
+  set_function(L, *this, "uniform", thunk<l_uniform>);
+  set_function(L, *this, "normal", thunk<l_normal>);
+  set_function(L, *this, "integer", thunk<l_integer>);
+  lua_setfield(L, -2, "random");
+  lua_getfield(L, -1, LUA_MATHLIBNAME);
+  set_function(L, *this, "random", thunk<l_math_random>);
+  lua_pop(L, 1);
+  lua_pop(L, 1);
+  for (const char* name : {"scenario", "controller", "hover", "camera", "imu", "airframe", "targets", "expect", "at", "every",
+                           "when", "throw", "push", "spin", "dropout", "wind", "clearance", "drone", "sim", "random"}) {
+    lua.add_known_global(name);
+  }
+}
+
+void Impl::parse_overrides() {
+  for (const std::string& text : options.overrides) {
+    const auto eq = text.find('='), dot = text.find('.');
+    if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0 || dot + 1 == eq) {
+      throw ScenarioError("--set " + text + ": expected section.key=value, e.g. --set controller.horizon=15");
+    }
+    Override o{text.substr(0, dot), text.substr(dot + 1, eq - dot - 1), text.substr(eq + 1), text};
+    if (std::find(kSections.begin(), kSections.end(), o.section) == kSections.end()) {
+      throw ScenarioError("--set " + text + ": unknown section '" + o.section + "'" + did_you_mean(o.section, kSections) +
+                          "; --set works on " + join(kSections));
+    }
+    if (o.section == "scenario" && o.key == "seed" && !options.seed) {
+      char* end = nullptr;
+      const unsigned long long seed = std::strtoull(o.value.c_str(), &end, 10);
+      if (end && *end == '\0' && !o.value.empty()) options.seed = seed;
+    }
+    overrides.push_back(o);
+  }
+}
+
+void Impl::apply_overrides() {
+  lua_State* L = lua.state();
+  for (const Override& o : overrides) {
+    if (o.section == "scenario" && o.key == "seed" && options.seed) continue;  // seeded before the script ran
+    lua_pushlightuserdata(L, this);
+    lua_pushcclosure(L, thunk<l_apply_override>, 1);
+    lua_pushstring(L, o.section.c_str());
+    lua_newtable(L);
+    // The value: a number, true/false, a Lua table/string literal ({0, 0, -2}, "x"), else a bare word.
+    char* end = nullptr;
+    const double number = std::strtod(o.value.c_str(), &end);
+    if (!o.value.empty() && end && *end == '\0') {
+      lua_pushnumber(L, number);
+    } else if (o.value == "true" || o.value == "false") {
+      lua_pushboolean(L, o.value == "true");
+    } else if (!o.value.empty() && (o.value[0] == '{' || o.value[0] == '"' || o.value[0] == '\'')) {
+      lua.load_text("return " + o.value, "--set " + o.text);
+      const std::string err = lua.protected_call(0, 1, lua.limits().callback_instructions);
+      if (!err.empty()) throw ScenarioError("--set " + o.text + ": the value is not valid: " + err);
+    } else {
+      lua_pushstring(L, o.value.c_str());
+    }
+    lua_setfield(L, -2, o.key.c_str());
+    lua_pushstring(L, o.text.c_str());
+    const std::string err = lua.protected_call(3, 0, lua.limits().callback_instructions);
+    if (!err.empty()) throw ScenarioError(err);
+  }
+}
+
+void Impl::check_after_load() {
+  const std::int64_t end = std::llround(spec.duration / kTick);
+  for (const Timed& e : timed) {
+    if (e.every_ticks == 0 && e.tick > end) {
+      throw ScenarioError(e.where + ": at(" + fmt(e.tick * kTick) + ", …) is after the end of the run (duration " +
+                          fmt(spec.duration) + " s): it would never fire; move it earlier or lengthen scenario{duration}");
+    }
+  }
+  try {
+    validate_scenario(spec);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(chunk + ": " + e.what());
+  }
+}
+
+void Impl::load(const std::string& text, const std::string& chunk_name) {
+  chunk = chunk_name;
+  spec = ScenarioSpec{};
+  spec.source = chunk_name;
+  spec.throws.clear();  // a script's events are its own
+  spec.expect.no_collision = false;  // and so are its expectations
+  spec.expect.min_altitude = -1.0;
+  parse_overrides();
+  if (options.seed) spec.seed = *options.seed;
+  reseed(spec.seed);
+  install();
+  lua.load_text(text, chunk_name);
+  const std::string err = lua.protected_call(0, 0, lua.limits().load_instructions);
+  if (!err.empty()) throw ScenarioError(err);
+  apply_overrides();
+  loading = false;
+  check_after_load();
+}
+
+void Impl::call_event(int fn, int nresults, const std::string& where) {
+  lua_rawgeti(lua.state(), LUA_REGISTRYINDEX, fn);
+  const std::string err = lua.protected_call(0, nresults, lua.limits().callback_instructions);
+  if (!err.empty()) throw ScenarioError(err + " (in the event scheduled at " + where + ")");
+}
+
+ScenarioScriptLua::ScenarioScriptLua() = default;
+ScenarioScriptLua::~ScenarioScriptLua() = default;
+
+std::unique_ptr<ScenarioScriptLua> ScenarioScriptLua::load_string(const std::string& text, const std::string& chunk_name,
+                                                                  const ScenarioLoadOptions& options) {
+  std::unique_ptr<ScenarioScriptLua> s(new ScenarioScriptLua());
+  s->impl_ = std::make_unique<Impl>(options);
+  s->impl_->load(text, chunk_name);
+  return s;
+}
+
+std::unique_ptr<ScenarioScriptLua> ScenarioScriptLua::load_file(const std::string& path, const ScenarioLoadOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read scenario '" + path + "' (check the path)");
+  std::stringstream text;
+  text << in.rdbuf();
+  return load_string(text.str(), path, options);
+}
+
+const ScenarioSpec& ScenarioScriptLua::spec() const { return impl_->spec; }
+ScenarioSpec& ScenarioScriptLua::spec() { return impl_->spec; }
+
+void ScenarioScriptLua::on_tick(double t, SimulationControl& sim) {
+  Impl& self = *impl_;
+  if (self.timed.empty() && self.whens.empty()) return;
+  struct Running {  // the actions see the simulation only during the call
+    Impl& self;
+    ~Running() { self.sim = nullptr; }
+  } running{self};
+  self.sim = &sim;
+  lua_State* L = self.lua.state();
+  const std::int64_t tick = std::llround(t / kTick);
+  // By index: an event may schedule more (at(sim.time(), …) fires in this same tick).
+  for (std::size_t i = 0; i < self.timed.size(); ++i) {
+    if (self.timed[i].done || self.timed[i].tick != tick) continue;
+    const Impl::Timed e = self.timed[i];
+    if (e.every_ticks == 0) self.timed[i].done = true;
+    self.call_event(e.fn, 1, e.where);
+    const bool stop = lua_type(L, -1) == LUA_TBOOLEAN && !lua_toboolean(L, -1);  // every: return false to stop
+    lua_pop(L, 1);
+    if (e.every_ticks > 0) {
+      if (stop) self.timed[i].done = true;
+      else self.timed[i].tick += e.every_ticks;
+    }
+  }
+  for (std::size_t i = 0; i < self.whens.size(); ++i) {
+    if (self.whens[i].done) continue;
+    const Impl::When w = self.whens[i];
+    self.call_event(w.predicate, 1, w.where);
+    const bool fire = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    if (!fire) continue;
+    self.whens[i].done = true;
+    self.call_event(w.fn, 0, w.where);
+  }
+}
+
+}  // namespace rvs::engine

@@ -1,0 +1,21 @@
+-- The built-in default (what `rvs run` flies without a file): the paper's avoidance experiment,
+-- episode 1 (Sec. IV-F). The drone hovers in front of two target balls 2.5 m ahead; a tennis ball
+-- is thrown at it from the front at 7.4 m/s and it must dodge without touching it or the ground.
+-- engine/sim/scenario_spec.hpp keeps the same values as ScenarioSpec's defaults.
+
+scenario{ name = "avoid-backward", duration = 8, seed = 7 }   -- camera perception (the default)
+
+drone{ position = {0, 0, -1.5}, yaw_deg = 0 }                       -- NED: z = -1.5 is 1.5 m up
+targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }   -- balls on a bracket
+
+-- The paper's avoidance weights and limits (d = 2 m, Q_obs = 600) with rvs's horizon N = 15 and
+-- the LQR terminal cost: with N = 4 the full simulation tumbles the drone (see flight_computer.hpp).
+controller{ task = "avoid", horizon = 15, iterations = 3, safe_distance = 2.0, obstacle_weight = 600 }
+hover{ offset = {-0.5, 0, 0} }                                      -- p_h = p0 - 0.5 e1
+
+at(3.0, function()
+  throw{ from = {5, 0, -1.6}, at = "drone", speed = 7.4, name = "ball" }
+end)
+
+expect{ no_collision = true }
+expect{ min_altitude = 0.3 }          -- a dodge that ends on the ground is not a dodge

@@ -1,0 +1,17 @@
+# Lua scenarios: the DSL, the sandbox, the broken-script corpus (bad/), runs end to end (good/).
+rvs_add_test(NAME scenario_script_test SOURCES scenario_script_test.cpp LIBS rvs_engine)
+
+# The command line through the built binary: exit codes, rvs check, rvs test --junit.
+rvs_add_test(NAME rvs_cli_test SOURCES rvs_cli_test.cpp)
+target_compile_definitions(rvs_cli_test PRIVATE RVS_BINARY="$<TARGET_FILE:rvs>" RVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(rvs_cli_test rvs)
+
+# Every scripts/*.lua is a scenario test: `rvs run FILE` must exit 0.
+file(GLOB rvs_scripts CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/*.lua)
+foreach(script ${rvs_scripts})
+  get_filename_component(stem ${script} NAME_WE)
+  add_test(NAME script.${stem}
+    COMMAND rvs run ${script} --out ${CMAKE_BINARY_DIR}/scenario_runs/${stem} --no-video
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(script.${stem} PROPERTIES LABELS scenario)
+endforeach()

@@ -1,0 +1,3 @@
+-- error: 'io' is not available in scenarios
+-- line: 3
+local f = io.open("/etc/passwd")

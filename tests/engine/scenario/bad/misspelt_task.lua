@@ -1,0 +1,3 @@
+-- error: controller{}: task = "hovr" (did you mean 'hover'?): must be one of avoid, hover, hover-one
+-- line: 3
+controller{ task = "hovr" }

@@ -1,0 +1,3 @@
+-- error: 'os' is not available in scenarios
+-- line: 3
+os.execute("touch /tmp/rvs_sandbox_escaped")

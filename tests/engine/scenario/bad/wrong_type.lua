@@ -1,0 +1,3 @@
+-- error: drone{}: position must be a list of 3 numbers
+-- line: 3
+drone{ position = "up there" }

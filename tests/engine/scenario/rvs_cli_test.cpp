@@ -1,0 +1,115 @@
+// The rvs command line, run as a process: exit codes (0 passed, 1 failed, 2 bad script or
+// arguments), `rvs check`, and `rvs test --junit` with its XML.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kGood = std::string(RVS_SOURCE_DIR) + "/tests/engine/scenario/good/";
+const std::string kBad = std::string(RVS_SOURCE_DIR) + "/tests/engine/scenario/bad/";
+
+std::string temp_dir(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("rvs_cli_test_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Result {
+  int code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result rvs(const std::string& args, const std::string& name) {
+  const std::string log = temp_dir("log_" + name) + "/out.txt";
+  const int status = std::system((std::string(RVS_BINARY) + " " + args + " > " + log + " 2>&1").c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(log)};
+}
+
+TEST(RvsCli, RunExitCodesAreTheVerdict) {
+  const Result pass = rvs("run " + kGood + "hover_push_passes.lua --out " + temp_dir("pass"), "pass");
+  EXPECT_EQ(pass.code, 0) << pass.output;
+  EXPECT_NE(pass.output.find("verdict    PASSED"), std::string::npos) << pass.output;
+  EXPECT_NE(pass.output.find("hover_push_passes.lua:14"), std::string::npos) << "expectations name their line";
+  EXPECT_NE(pass.output.find("real time"), std::string::npos);
+
+  const Result fail = rvs("run " + kGood + "clearance_fails.lua --out " + temp_dir("fail"), "fail");
+  EXPECT_EQ(fail.code, 1) << fail.output;
+  EXPECT_NE(fail.output.find("FAIL minimum clearance >= 100 m"), std::string::npos) << fail.output;
+
+  const Result bad = rvs("run " + kBad + "misspelt_key.lua --out " + temp_dir("bad"), "bad");
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("misspelt_key.lua:4: drone{}: unknown key 'postion' (did you mean 'position'?)"), std::string::npos)
+      << bad.output;
+
+  const Result runtime = rvs("run " + kGood + "script_error_at_run_time.lua --out " + temp_dir("rt"), "rt");
+  EXPECT_EQ(runtime.code, 2) << runtime.output;
+  EXPECT_NE(runtime.output.find("script_error_at_run_time.lua:6:"), std::string::npos) << runtime.output;
+}
+
+TEST(RvsCli, BadArgumentsExitWithTwo) {
+  EXPECT_EQ(rvs("run --no-such-flag", "flag").code, 2);
+  EXPECT_EQ(rvs("run /no/such/file.lua", "nofile").code, 2);
+  const Result set = rvs("run " + kGood + "clearance_fails.lua --set controller.horizn=3", "set");
+  EXPECT_EQ(set.code, 2) << set.output;
+  EXPECT_NE(set.output.find("did you mean 'horizon'?"), std::string::npos) << set.output;
+  const Result perception = rvs("run " + kGood + "clearance_fails.lua --perception lidar", "perception");
+  EXPECT_EQ(perception.code, 2) << perception.output;
+}
+
+TEST(RvsCli, SetOverridesAndSeedReachTheRun) {
+  const std::string out = temp_dir("override");
+  const Result r = rvs("run " + kGood + "clearance_fails.lua --out " + out +
+                           " --set scenario.duration=0.5 --set scenario.name=renamed --seed 9 --no-video",
+                       "override");
+  EXPECT_EQ(r.code, 1) << r.output;
+  const std::string summary = read_file(out + "/summary.json");
+  EXPECT_NE(summary.find("\"scenario\": \"renamed\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"seed\": 9"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"sim_time_s\": 0.5"), std::string::npos) << summary;
+}
+
+TEST(RvsCli, CheckValidatesWithoutRunning) {
+  const Result ok = rvs("check " + kGood + "hover_push_passes.lua " + kGood + "clearance_fails.lua", "check_ok");
+  EXPECT_EQ(ok.code, 0) << ok.output;
+  EXPECT_NE(ok.output.find("ok    "), std::string::npos);
+  const Result bad = rvs("check " + kGood + "hover_push_passes.lua " + kBad + "negative_radius.lua", "check_bad");
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("negative_radius.lua:3: targets{} entry 2: radius = -0.1 m: must be positive"), std::string::npos)
+      << bad.output;
+}
+
+TEST(RvsCli, TestRunsEachScenarioAndWritesJUnit) {
+  const std::string dir = temp_dir("suite"), out = temp_dir("suite_out");
+  fs::copy_file(kGood + "hover_push_passes.lua", dir + "/a_pass.lua");
+  fs::copy_file(kGood + "clearance_fails.lua", dir + "/b_fail.lua");
+  fs::copy_file(kBad + "wrong_type.lua", dir + "/c_error.lua");
+  const std::string junit = out + "/junit.xml";
+  const Result r = rvs("test " + dir + " -j 2 --junit " + junit + " --out " + out, "suite");
+  EXPECT_EQ(r.code, 2) << "an erroring scenario makes the suite an error\n" << r.output;
+  EXPECT_NE(r.output.find("1 passed, 1 failed, 1 errors of 3"), std::string::npos) << r.output;
+  const std::string xml = read_file(junit);
+  EXPECT_NE(xml.find("<testsuite name=\"rvs scenarios\" tests=\"3\" failures=\"1\" errors=\"1\""), std::string::npos) << xml;
+  EXPECT_NE(xml.find("name=\"a_pass\""), std::string::npos);
+  EXPECT_NE(xml.find("minimum clearance &gt;= 100 m"), std::string::npos) << xml;
+  // Well-formed XML (xmllint ships with libxml2-utils; skip the check where it is missing).
+  if (std::system("command -v xmllint > /dev/null 2>&1") == 0) {
+    EXPECT_EQ(std::system(("xmllint --noout " + junit).c_str()), 0) << xml;
+  }
+}
+
+}  // namespace

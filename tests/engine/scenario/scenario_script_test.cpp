@@ -1,0 +1,469 @@
+// Lua scenarios: DSL → spec mapping, events on simulated time, the sandbox, the corpus of broken
+// scripts with their messages, and runs end to end with oracle perception.
+#include "engine/scenario/scenario_script.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace rvs::engine {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kHere = std::string(RVS_SOURCE_DIR) + "/tests/engine/scenario";
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::unique_ptr<ScenarioScriptLua> load(const std::string& text, ScenarioLoadOptions options = {}) {
+  return ScenarioScriptLua::load_string(text, "test.lua", options);
+}
+
+// The message of the ScenarioError that loading throws ("" if it loads).
+std::string load_error(const std::string& text, ScenarioLoadOptions options = {}) {
+  try {
+    load(text, options);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Records what a script does to the simulation; time advances by tick().
+class FakeSim final : public SimulationControl {
+ public:
+  double t = 0.0;
+  std::vector<std::pair<std::string, double>> calls;
+  std::vector<ThrowSpec> throws;
+  std::vector<ForceDisturbance> pushes;
+  double time() const override { return t; }
+  Eigen::Vector3d drone_position() const override { return Eigen::Vector3d(0.0, 0.0, -1.5 - t); }
+  Eigen::Vector3d drone_velocity() const override { return Eigen::Vector3d(0.0, 0.0, -1.0); }
+  double clearance() const override { return 2.0 - t; }
+  int throw_ball(const ThrowSpec& s, const std::string& name) override {
+    throws.push_back(s);
+    return record("throw " + name);
+  }
+  int push(const ForceDisturbance& f, const std::string& name) override {
+    pushes.push_back(f);
+    return record("push " + name);
+  }
+  int spin(const Eigen::Vector3d&, const std::string& name) override { return record("spin " + name); }
+  int torque(const TorqueDisturbance&, const std::string& name) override { return record("torque " + name); }
+  int dropout(int index, double duration, const std::string&) override {
+    return record("dropout " + std::to_string(index) + " " + std::to_string(duration).substr(0, 3));
+  }
+  int wind(const Eigen::Vector3d&, double duration, const std::string&) override {
+    return record("wind " + std::to_string(duration).substr(0, 3));
+  }
+  int record(const std::string& what) {
+    calls.emplace_back(what, t);
+    return static_cast<int>(calls.size());
+  }
+  // Drives the script tick by tick up to `until` seconds, as the Simulation does.
+  void run(ScenarioScriptLua& script, double until) {
+    for (std::int64_t tick = 0; tick * 1e-3 <= until + 1e-9; ++tick) {
+      t = static_cast<double>(tick) * 1e-3;
+      script.on_tick(t, *this);
+    }
+  }
+};
+
+TEST(ScenarioDsl, DeclarationsFillTheSpec) {
+  const auto s = load(R"(
+    scenario{ name = "mapped", duration = 12, seed = 42, perception = "oracle", telemetry_rate_hz = 50 }
+    drone{ position = {0.5, -0.2, -2}, yaw_deg = 30 }
+    targets{ {position = {3, -0.25, -1.5}, radius = 0.05}, {position = {3, 0.25, -1.5}} }
+    controller{ task = "avoid", horizon = 4, iterations = 2, safe_distance = 1.5, obstacle_weight = 300,
+                terminal = "weights", Q = {80, 30, 30, 30, 5, 5, 10, 10, 40, 15}, R = {0.6, 0.6, 0.4, 0.1},
+                u_min = {-7, -7, -5, 2}, u_max = {7, 7, 5, 16} }
+    hover{ offset = {-0.4, 0.1, 0} }
+    camera{ rate_hz = 30, latency = 0.04, hfov_deg = 90 }
+    imu{ rate_hz = 200 }
+    airframe{ motor_time_constant = 0.02 }
+  )")->spec();
+  EXPECT_EQ(s.name, "mapped");
+  EXPECT_EQ(s.source, "test.lua");
+  EXPECT_DOUBLE_EQ(s.duration, 12.0);
+  EXPECT_EQ(s.seed, 42u);
+  EXPECT_EQ(s.perception, PerceptionMode::kOracle);
+  EXPECT_DOUBLE_EQ(s.telemetry_rate_hz, 50.0);
+  EXPECT_TRUE(s.drone_world_p.isApprox(Eigen::Vector3d(0.5, -0.2, -2.0)));
+  EXPECT_DOUBLE_EQ(s.drone_yaw_deg, 30.0);
+  ASSERT_EQ(s.targets.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.targets[0].radius, 0.05);
+  EXPECT_DOUBLE_EQ(s.targets[1].world_p.y(), 0.25);
+  EXPECT_EQ(s.onboard.task, Task::kAvoid);
+  const ImpcSettings& m = s.onboard.avoid_mpc;
+  EXPECT_EQ(m.horizon, 4);
+  EXPECT_EQ(m.max_iterations, 2);
+  EXPECT_DOUBLE_EQ(m.safe_distance, 1.5);
+  EXPECT_DOUBLE_EQ(m.obstacle_weight, 300.0);
+  EXPECT_EQ(m.terminal, ImpcSettings::Terminal::kWeights);
+  EXPECT_TRUE(m.Q.p.isApprox(Vec3(80, 30, 30)));
+  EXPECT_TRUE(m.Q.r.isApprox(Vec2(40, 15)));
+  EXPECT_TRUE(m.R.isApprox(Vec4(0.6, 0.6, 0.4, 0.1)));
+  EXPECT_TRUE(m.u_max.isApprox(Vec4(7, 7, 5, 16)));
+  EXPECT_TRUE(s.onboard.hover_offset.isApprox(Vec3(-0.4, 0.1, 0.0)));
+  EXPECT_DOUBLE_EQ(s.camera.rate_hz, 30.0);
+  EXPECT_DOUBLE_EQ(s.camera.latency, 0.04);
+  EXPECT_DOUBLE_EQ(s.imu.rate_hz, 200.0);
+  EXPECT_DOUBLE_EQ(s.airframe.motor.time_constant, 0.02);
+  EXPECT_TRUE(s.throws.empty()) << "a script's events are its own";
+}
+
+TEST(ScenarioDsl, ControllerParametersGoToTheTasksOwnSettings) {
+  const auto s = load(R"(controller{ task = "hover", horizon = 20, Q = { p = {1, 2, 3} } })")->spec();
+  EXPECT_EQ(s.onboard.task, Task::kHoverTwoTargets);
+  EXPECT_EQ(s.onboard.hover_mpc.horizon, 20);
+  EXPECT_TRUE(s.onboard.hover_mpc.Q.p.isApprox(Vec3(1, 2, 3)));
+  EXPECT_EQ(s.onboard.avoid_mpc.horizon, ScenarioSpec{}.onboard.avoid_mpc.horizon);
+}
+
+TEST(ScenarioDsl, ExpectClausesKeepTheirLineAndBounds) {
+  const auto s = load("expect{ no_collision = true }\n"
+                      "expect{ recovered = {position_error = 0.3, orientation_error = 0.05, within = 5, after_event = 1} }\n"
+                      "expect{ position_error = {below = 0.07, after = 2.5}, max_solve_ms = 25 }\n"
+                      "expect{ orientation_error = {below = 0.1, after_event = \"shove\"} }\n")
+                     ->spec();
+  const auto& c = s.expect.clauses;
+  ASSERT_EQ(c.size(), 5u);
+  EXPECT_EQ(c[0].kind, ExpectClause::Kind::kNoCollision);
+  EXPECT_EQ(c[0].where, "test.lua:1");
+  EXPECT_EQ(c[1].kind, ExpectClause::Kind::kRecovered);
+  EXPECT_DOUBLE_EQ(c[1].limit, 5.0);
+  EXPECT_DOUBLE_EQ(c[1].position_bound, 0.3);
+  EXPECT_DOUBLE_EQ(c[1].orientation_bound, 0.05);
+  EXPECT_EQ(c[1].after_event, 1);
+  EXPECT_EQ(c[1].where, "test.lua:2");
+  EXPECT_EQ(c[2].kind, ExpectClause::Kind::kMaxSolveTime);  // single keys first, then the error bounds
+  EXPECT_EQ(c[3].kind, ExpectClause::Kind::kPositionError);
+  EXPECT_DOUBLE_EQ(c[3].after, 2.5);
+  EXPECT_EQ(c[4].after_event_name, "shove");
+  EXPECT_FALSE(s.expect.no_collision) << "a script's verdict is its own expect{} clauses";
+}
+
+TEST(ScenarioDsl, DefaultScriptMatchesTheBuiltInSpec) {
+  const auto script = ScenarioScriptLua::load_file(std::string(RVS_SOURCE_DIR) + "/scripts/default.lua");
+  const ScenarioSpec& s = script->spec();
+  const ScenarioSpec d;
+  EXPECT_EQ(s.name, d.name);
+  EXPECT_EQ(s.seed, d.seed);
+  EXPECT_DOUBLE_EQ(s.duration, d.duration);
+  EXPECT_EQ(s.perception, d.perception);
+  EXPECT_TRUE(s.drone_world_p.isApprox(d.drone_world_p));
+  ASSERT_EQ(s.targets.size(), d.targets.size());
+  for (std::size_t i = 0; i < d.targets.size(); ++i) EXPECT_TRUE(s.targets[i].world_p.isApprox(d.targets[i].world_p));
+  EXPECT_EQ(s.onboard.task, d.onboard.task);
+  EXPECT_EQ(s.onboard.avoid_mpc.horizon, d.onboard.avoid_mpc.horizon);
+  EXPECT_EQ(s.onboard.avoid_mpc.max_iterations, d.onboard.avoid_mpc.max_iterations);
+  EXPECT_TRUE(s.onboard.hover_offset.isApprox(d.onboard.hover_offset));
+  // Its one event is the spec's default throw.
+  FakeSim sim;
+  sim.run(*const_cast<ScenarioScriptLua*>(script.get()), 4.0);
+  ASSERT_EQ(sim.throws.size(), 1u);
+  EXPECT_DOUBLE_EQ(sim.calls[0].second, d.throws[0].t);
+  EXPECT_TRUE(sim.throws[0].world_from.isApprox(d.throws[0].world_from));
+  EXPECT_DOUBLE_EQ(sim.throws[0].speed, d.throws[0].speed);
+  EXPECT_TRUE(sim.throws[0].at_drone);
+}
+
+TEST(ScenarioEvents, AtEveryAndWhenFireOnTheirTicks) {
+  auto script = load(R"(
+    at(0.5, function() push{ force = {0, 3, 0}, duration = 1.5, name = "a" } end)
+    local n = 0
+    every(0.25, function()
+      n = n + 1
+      spin{ rate = {0, 0, 1} }
+      return n < 3          -- false stops it
+    end)
+    when(function() return sim.time() >= 0.7 end, function()
+      dropout{ target = 2, duration = 2 }
+      at(sim.time() + 0.1, function() wind{ force = {1, 0, 0} } end)
+    end)
+    at(0, function() throw{ from = {5, 0, -1.6}, velocity = {-7, 0, 0}, name = "early" } end)
+  )");
+  FakeSim sim;
+  sim.run(*script, 2.0);
+  const std::vector<std::pair<std::string, double>> expected = {
+      {"throw early", 0.0}, {"spin ", 0.25}, {"push a", 0.5}, {"spin ", 0.5}, {"dropout 1 2.0", 0.7},
+      {"spin ", 0.75},      {"wind 0.0", 0.8}};
+  ASSERT_EQ(sim.calls.size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ(sim.calls[i].first, expected[i].first) << i;
+    EXPECT_NEAR(sim.calls[i].second, expected[i].second, 1e-12) << i;
+  }
+  EXPECT_EQ(sim.pushes[0].frame, Frame::kWorld);
+  EXPECT_DOUBLE_EQ(sim.pushes[0].duration, 1.5);
+  EXPECT_FALSE(sim.throws[0].at_drone);
+}
+
+TEST(ScenarioEvents, QueriesSeeTheRunningSimulation) {
+  auto script = load(R"(
+    at(0.2, function()
+      local p, v = drone.position(), drone.velocity()
+      if p[3] < -1.6 and v[3] == -1 and clearance() < 1.9 and math.abs(sim.time() - 0.2) < 1e-12 then
+        spin{ rate_deg = {0, 0, 90} }
+      end
+    end)
+  )");
+  FakeSim sim;
+  sim.run(*script, 0.3);
+  ASSERT_EQ(sim.calls.size(), 1u);
+}
+
+TEST(ScenarioEvents, AnEventInThePastFromACallbackStopsTheRunWithItsLine) {
+  auto script = load("at(1, function()\n  at(0.5, function() end)\nend)\n");
+  FakeSim sim;
+  try {
+    sim.run(*script, 1.5);
+    ADD_FAILURE() << "accepted an event in the past";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("test.lua:2: at(0.5, …) is in the past (now t = 1 s)"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ScenarioRandom, SeededFromTheRunAndDeterministic) {
+  const std::string text = R"(
+    scenario{ seed = 5 }
+    local a, b, c = random.uniform(4, 12), random.normal(0, 1), math.random(1, 6)
+    scenario{ name = string.format("%.17g %.17g %d", a, b, c) })";
+  const std::string first = load(text)->spec().name;
+  EXPECT_EQ(first, load(text)->spec().name);
+  ScenarioLoadOptions other;
+  other.seed = 6;  // --seed wins over scenario{seed}
+  EXPECT_NE(first, load(text, other)->spec().name);
+  EXPECT_EQ(load(text, other)->spec().seed, 6u);
+  const double speed = std::stod(first);
+  EXPECT_GE(speed, 4.0);
+  EXPECT_LT(speed, 12.0);
+}
+
+TEST(ScenarioOverrides, SetChangesValuesWithTheSameChecks) {
+  ScenarioLoadOptions o;
+  o.overrides = {"controller.horizon=7", "drone.position={0, 0, -2}", "scenario.name=swept", "controller.terminal=weights"};
+  const auto s = load("controller{ task = \"avoid\", horizon = 15 }", o)->spec();
+  EXPECT_EQ(s.onboard.avoid_mpc.horizon, 7);
+  EXPECT_DOUBLE_EQ(s.drone_world_p.z(), -2.0);
+  EXPECT_EQ(s.name, "swept");
+  EXPECT_EQ(s.onboard.avoid_mpc.terminal, ImpcSettings::Terminal::kWeights);
+
+  o.overrides = {"controller.horizn=7"};
+  EXPECT_NE(load_error("", o).find("--set controller.horizn=7: controller{}: unknown key 'horizn' (did you mean 'horizon'?)"),
+            std::string::npos)
+      << load_error("", o);
+  o.overrides = {"contoller.horizon=7"};
+  EXPECT_NE(load_error("", o).find("unknown section 'contoller' (did you mean 'controller'?)"), std::string::npos);
+  o.overrides = {"scenario.duration=-3"};
+  EXPECT_NE(load_error("", o).find("--set scenario.duration=-3: scenario{}: duration = -3 s: must be positive"), std::string::npos)
+      << load_error("", o);
+  o.overrides = {"horizon"};
+  EXPECT_NE(load_error("", o).find("expected section.key=value"), std::string::npos);
+  o.overrides = {"scenario.seed=11"};
+  EXPECT_EQ(load("", o)->spec().seed, 11u);
+}
+
+// Each bad script says what its message must contain and on which line (its first two lines).
+TEST(ScenarioErrors, EveryBadScriptGivesItsMessageWithFileAndLine) {
+  int checked = 0;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(kHere + "/bad")) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  for (const auto& path : files) {
+    const std::string text = read_file(path.string());
+    std::istringstream lines(text);
+    std::string error_line, line_line;
+    std::getline(lines, error_line);
+    std::getline(lines, line_line);
+    ASSERT_EQ(error_line.rfind("-- error: ", 0), 0u) << path;
+    ASSERT_EQ(line_line.rfind("-- line: ", 0), 0u) << path;
+    const std::string fragment = error_line.substr(10), where = path.filename().string() + ":" + line_line.substr(9) + ":";
+    std::string message;
+    try {
+      ScenarioScriptLua::load_string(text, path.filename().string());
+    } catch (const ScenarioError& e) {
+      message = e.what();
+    }
+    EXPECT_NE(message.find(fragment), std::string::npos) << path.filename() << "\n  got: " << message;
+    EXPECT_EQ(message.rfind(where, 0), 0u) << path.filename() << " must start with " << where << "\n  got: " << message;
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
+}
+
+TEST(ScenarioSandbox, NothingOutsideTheFourLibrariesIsReachable) {
+  for (const char* name : {"io", "os", "package", "debug", "require", "dofile", "loadfile", "collectgarbage", "coroutine"}) {
+    EXPECT_NE(load_error(std::string("local x = ") + name).find("not available in scenarios"), std::string::npos) << name;
+  }
+  EXPECT_EQ(load_error("assert(string.format and math.sqrt and table.insert and pairs and load)"), "");
+  // load takes text chunks from the scenario itself and runs them in the sandbox.
+  EXPECT_EQ(load_error("local f = assert(load('return 1 + 1')); assert(f() == 2)"), "");
+  EXPECT_NE(load_error("local f = assert(load('return os'))\nf()").find("'os' is not available"), std::string::npos);
+  EXPECT_NE(load_error("local f = load(string.dump(print))").find("string.dump is not available"), std::string::npos);
+  EXPECT_FALSE(fs::exists("/tmp/rvs_sandbox_escaped"));
+}
+
+TEST(ScenarioSandbox, BudgetAndMemoryCapApplyToEachEventCall) {
+  ScenarioLoadOptions o;
+  o.limits.callback_instructions = 100'000;
+  auto script = load("at(0.1, function() while true do end end)", o);
+  FakeSim sim;
+  try {
+    sim.run(*script, 0.2);
+    ADD_FAILURE() << "a runaway event was not stopped";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("test.lua:1: instruction budget exceeded"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("in the event scheduled at test.lua:1"), std::string::npos) << e.what();
+  }
+  o.limits.memory_bytes = 8u << 20;
+  auto hungry = load("local keep = {}\nevery(0.01, function()\n  keep[#keep + 1] = string.rep('x', 1 << 20)\nend)", o);
+  try {
+    sim.run(*hungry, 1.0);
+    ADD_FAILURE() << "the memory cap did not hold";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("test.lua:3: memory cap of 8 MiB exceeded"), std::string::npos) << e.what();
+  }
+}
+
+// ---- whole runs, oracle perception ----------------------------------------------------------------
+
+RunSummary run_file(const std::string& file, const std::string& out_dir) {
+  auto script = ScenarioScriptLua::load_file(file);
+  RunOptions options;
+  options.out_dir = out_dir;
+  options.script = script.get();
+  return run_scenario(script->spec(), options);
+}
+
+std::string temp_dir(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("rvs_scenario_test_" + name);
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+TEST(ScenarioRun, APassingScenarioPassesAndAFailingOneFails) {
+  const RunSummary ok = run_file(kHere + "/good/hover_push_passes.lua", temp_dir("pass"));
+  EXPECT_TRUE(ok.complete);
+  EXPECT_TRUE(ok.error.empty()) << ok.error;
+  ASSERT_EQ(ok.events.size(), 1u);
+  EXPECT_EQ(ok.events[0].kind, "push");
+  EXPECT_EQ(ok.events[0].name, "shove");
+  EXPECT_NEAR(ok.events[0].t, 2.0, 1e-12);
+  EXPECT_NEAR(ok.events[0].t_end, 2.5, 1e-12);
+  ASSERT_EQ(ok.expectations.size(), 3u);
+  for (const auto& e : ok.expectations) EXPECT_TRUE(e.passed) << e.text << " value " << e.value;
+  EXPECT_TRUE(ok.passed);
+  EXPECT_NE(ok.expectations[2].where.find("hover_push_passes.lua:14"), std::string::npos);
+
+  const RunSummary bad = run_file(kHere + "/good/clearance_fails.lua", temp_dir("fail"));
+  EXPECT_TRUE(bad.complete);
+  EXPECT_FALSE(bad.passed);
+  ASSERT_EQ(bad.expectations.size(), 1u);
+  EXPECT_DOUBLE_EQ(bad.expectations[0].limit, 100.0);
+  EXPECT_LT(bad.expectations[0].value, 100.0);
+}
+
+TEST(ScenarioRun, ErrorsFoundWhileRunningNameTheLineAndKeepTheTelemetry) {
+  const std::string out = temp_dir("runtime");
+  const RunSummary s = run_file(kHere + "/good/script_error_at_run_time.lua", out);
+  EXPECT_FALSE(s.complete);
+  EXPECT_FALSE(s.passed);
+  EXPECT_NE(s.error.find("script_error_at_run_time.lua:6: attempt to index"), std::string::npos) << s.error;
+  EXPECT_NE(s.error.find("t = 0.5"), std::string::npos) << s.error;
+  EXPECT_NE(read_file(out + "/telemetry.csv").find("t_s,"), std::string::npos);
+
+  // A throw too slow to reach the drone: the message names the throw{} line.
+  auto script = load("scenario{ duration = 1 }\ncontroller{ task = \"hover\" }\n"
+                     "at(0.2, function()\n  throw{ from = {5, 0, -1.6}, at = \"drone\", speed = 1 }\nend)");
+  RunOptions options;
+  options.write_files = false;
+  options.script = script.get();
+  const RunSummary slow = run_scenario(script->spec(), options);
+  EXPECT_NE(slow.error.find("test.lua:4: "), std::string::npos) << slow.error;
+  EXPECT_NE(slow.error.find("need at least"), std::string::npos) << slow.error;
+}
+
+TEST(ScenarioRun, AnExpectationOnAnEventThatNeverHappensIsAnError) {
+  auto script = load("scenario{ duration = 1 }\ncontroller{ task = \"hover\" }\n"
+                     "at(0.5, function() spin{ rate = {0, 0, 0.1} } end)\n"
+                     "expect{ recovered = {position_error = 0.5, within = 1, after_event = 2} }\n");
+  RunOptions options;
+  options.write_files = false;
+  options.script = script.get();
+  const RunSummary s = run_scenario(script->spec(), options);
+  EXPECT_FALSE(s.passed);
+  EXPECT_NE(s.error.find("test.lua:4: expect{} refers to event 2, which never happened (1 event fired: event 1 (spin at 0.5 s))"),
+            std::string::npos)
+      << s.error;
+}
+
+TEST(ScenarioRun, DropoutHidesTargetsFromTheOracle) {
+  // Both targets hidden from t = 1 s to the end: compared with the same run without the dropout,
+  // the telemetry is identical up to t = 1 s and differs after (the filter predicts without
+  // measurements). The dropout uses no random numbers, so nothing else can make them differ.
+  auto hidden = load("scenario{ duration = 2 }\ncontroller{ task = \"hover\" }\n"
+                     "at(1, function() dropout{ duration = 5 } end)\n");
+  auto seen = load("scenario{ duration = 2 }\ncontroller{ task = \"hover\" }\n");
+  RunOptions a, b;
+  a.out_dir = temp_dir("dropout_a");
+  b.out_dir = temp_dir("dropout_b");
+  a.script = hidden.get();
+  b.script = seen.get();
+  const RunSummary ha = run_scenario(hidden->spec(), a), hb = run_scenario(seen->spec(), b);
+  ASSERT_TRUE(ha.complete && hb.complete);
+  ASSERT_EQ(ha.events.size(), 1u);
+  EXPECT_EQ(ha.events[0].kind, "dropout");
+  // Up to t = 1 s (+ camera latency) the two runs are the same; after it they differ.
+  const std::string ta = read_file(a.out_dir + "/telemetry.csv"), tb = read_file(b.out_dir + "/telemetry.csv");
+  const auto row_at = [](const std::string& csv, const std::string& t) { return csv.find("\n" + t + ","); };
+  ASSERT_NE(row_at(ta, "1"), std::string::npos);
+  EXPECT_EQ(ta.substr(0, row_at(ta, "1")), tb.substr(0, row_at(tb, "1")));
+  EXPECT_NE(ta, tb);
+}
+
+TEST(ScenarioRun, SameScriptAndSeedGiveByteIdenticalTelemetry) {
+  const std::string text = R"(
+    scenario{ name = "determinism", duration = 3, seed = 11 }
+    local push_t = random.uniform(0.8, 1.2)
+    at(push_t, function() push{ force = {0, random.normal(1.0, 0.2), 0}, duration = 0.3 } end)
+    every(0.5, function() if clearance() < 0.5 then wind{ force = {0.1, 0, 0}, duration = 0.1 } end end)
+    at(1.5, function() throw{ from = {5, 0, -1.6}, at = "drone", speed = 8 } end)
+  )";
+  std::string csv[3];
+  for (int i = 0; i < 3; ++i) {
+    ScenarioLoadOptions o;
+    if (i == 2) o.seed = 12;
+    auto script = load(text, o);
+    RunOptions options;
+    options.out_dir = temp_dir("det" + std::to_string(i));
+    options.script = script.get();
+    run_scenario(script->spec(), options);
+    csv[i] = read_file(options.out_dir + "/telemetry.csv");
+  }
+  EXPECT_GT(csv[0].size(), 10000u);
+  EXPECT_EQ(csv[0], csv[1]);
+  EXPECT_NE(csv[0], csv[2]);
+}
+
+TEST(ScenarioRun, DefaultScriptFliesExactlyTheBuiltInDefault) {
+  auto script = ScenarioScriptLua::load_file(std::string(RVS_SOURCE_DIR) + "/scripts/default.lua");
+  script->spec().duration = 4.0;  // enough to include the throw at 3 s
+  RunOptions a, b;
+  a.out_dir = temp_dir("default_script");
+  a.script = script.get();
+  b.out_dir = temp_dir("default_spec");
+  ScenarioSpec spec;
+  spec.duration = 4.0;
+  run_scenario(script->spec(), a);
+  run_scenario(spec, b);
+  EXPECT_EQ(read_file(a.out_dir + "/telemetry.csv"), read_file(b.out_dir + "/telemetry.csv"));
+}
+
+}  // namespace
+}  // namespace rvs::engine
