@@ -12,7 +12,7 @@ rvs_add_test(NAME perception_test SOURCES perception/perception_test.cpp LIBS rv
 rvs_add_test(NAME box_qp_test SOURCES control/box_qp_test.cpp LIBS rvs_onboard rvs_test_support)
 
 # Engine tests: one folder per subsystem.
-foreach(sub assets collision world vehicle sensors sim scenario)
+foreach(sub assets collision world vehicle sensors render sim scenario)
   add_subdirectory(engine/${sub})
 endforeach()
 rvs_add_test(NAME estimation_test SOURCES estimation/iterated_ekf_test.cpp LIBS rvs_onboard rvs_test_support)

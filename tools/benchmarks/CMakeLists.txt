@@ -2,6 +2,7 @@
 add_executable(rvs_bench
   box_qp_bench.cpp
   onboard_bench.cpp
+  render_bench.cpp
   scenario_bench.cpp
 )
 # rvs_model_sim: the closed loops whose states the onboard benchmarks replay; rvs_engine: the game

@@ -15,3 +15,12 @@ foreach(script ${rvs_scripts})
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(script.${stem} PROPERTIES LABELS scenario)
 endforeach()
+
+# libFuzzer harness for the loader (clang only; not part of the test run).
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_executable(scenario_loader_fuzz scenario_loader_fuzz.cpp)
+  rvs_target_defaults(scenario_loader_fuzz)
+  target_compile_options(scenario_loader_fuzz PRIVATE -fsanitize=fuzzer)
+  target_link_options(scenario_loader_fuzz PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(scenario_loader_fuzz PRIVATE rvs_engine)
+endif()

@@ -379,7 +379,7 @@ TEST(ScenarioRun, ErrorsFoundWhileRunningNameTheLineAndKeepTheTelemetry) {
   EXPECT_NE(read_file(out + "/telemetry.csv").find("t_s,"), std::string::npos);
 
   // A throw too slow to reach the drone: the message names the throw{} line.
-  auto script = load("scenario{ duration = 1 }\ncontroller{ task = \"hover\" }\n"
+  auto script = load("scenario{ duration = 1, perception = \"oracle\" }\ncontroller{ task = \"hover\" }\n"
                      "at(0.2, function()\n  throw{ from = {5, 0, -1.6}, at = \"drone\", speed = 1 }\nend)");
   RunOptions options;
   options.write_files = false;
@@ -390,7 +390,7 @@ TEST(ScenarioRun, ErrorsFoundWhileRunningNameTheLineAndKeepTheTelemetry) {
 }
 
 TEST(ScenarioRun, AnExpectationOnAnEventThatNeverHappensIsAnError) {
-  auto script = load("scenario{ duration = 1 }\ncontroller{ task = \"hover\" }\n"
+  auto script = load("scenario{ duration = 1, perception = \"oracle\" }\ncontroller{ task = \"hover\" }\n"
                      "at(0.5, function() spin{ rate = {0, 0, 0.1} } end)\n"
                      "expect{ recovered = {position_error = 0.5, within = 1, after_event = 2} }\n");
   RunOptions options;
@@ -407,9 +407,9 @@ TEST(ScenarioRun, DropoutHidesTargetsFromTheOracle) {
   // Both targets hidden from t = 1 s to the end: compared with the same run without the dropout,
   // the telemetry is identical up to t = 1 s and differs after (the filter predicts without
   // measurements). The dropout uses no random numbers, so nothing else can make them differ.
-  auto hidden = load("scenario{ duration = 2 }\ncontroller{ task = \"hover\" }\n"
+  auto hidden = load("scenario{ duration = 2, perception = \"oracle\" }\ncontroller{ task = \"hover\" }\n"
                      "at(1, function() dropout{ duration = 5 } end)\n");
-  auto seen = load("scenario{ duration = 2 }\ncontroller{ task = \"hover\" }\n");
+  auto seen = load("scenario{ duration = 2, perception = \"oracle\" }\ncontroller{ task = \"hover\" }\n");
   RunOptions a, b;
   a.out_dir = temp_dir("dropout_a");
   b.out_dir = temp_dir("dropout_b");
@@ -429,7 +429,7 @@ TEST(ScenarioRun, DropoutHidesTargetsFromTheOracle) {
 
 TEST(ScenarioRun, SameScriptAndSeedGiveByteIdenticalTelemetry) {
   const std::string text = R"(
-    scenario{ name = "determinism", duration = 3, seed = 11 }
+    scenario{ name = "determinism", duration = 3, seed = 11, perception = "oracle" }
     local push_t = random.uniform(0.8, 1.2)
     at(push_t, function() push{ force = {0, random.normal(1.0, 0.2), 0}, duration = 0.3 } end)
     every(0.5, function() if clearance() < 0.5 then wind{ force = {0.1, 0, 0}, duration = 0.1 } end end)
@@ -454,12 +454,14 @@ TEST(ScenarioRun, SameScriptAndSeedGiveByteIdenticalTelemetry) {
 TEST(ScenarioRun, DefaultScriptFliesExactlyTheBuiltInDefault) {
   auto script = ScenarioScriptLua::load_file(std::string(RVS_SOURCE_DIR) + "/scripts/default.lua");
   script->spec().duration = 4.0;  // enough to include the throw at 3 s
+  script->spec().perception = PerceptionMode::kOracle;  // fast; the comparison holds for either
   RunOptions a, b;
   a.out_dir = temp_dir("default_script");
   a.script = script.get();
   b.out_dir = temp_dir("default_spec");
   ScenarioSpec spec;
   spec.duration = 4.0;
+  spec.perception = PerceptionMode::kOracle;
   run_scenario(script->spec(), a);
   run_scenario(spec, b);
   EXPECT_EQ(read_file(a.out_dir + "/telemetry.csv"), read_file(b.out_dir + "/telemetry.csv"));
