@@ -249,6 +249,12 @@ struct ScenarioScriptLua::Impl {
   std::vector<Timed> timed;
   std::vector<When> whens;
   std::vector<Override> overrides;
+  std::vector<RandomDraw> draws;
+
+  double drawn(lua_State* L, const char* call, double value) {
+    if (loading) draws.push_back({caller_where(L), call, value});
+    return value;
+  }
 
   void load(const std::string& text, const std::string& chunk_name);
   void install();
@@ -282,7 +288,7 @@ int thunk(lua_State* L) {
     return M(self, L);
   } catch (const UserError& e) {
     std::snprintf(message, sizeof message, "%s", e.message.c_str());
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::exception& e) {  // an impossible action (a throw that cannot reach), …
     std::snprintf(message, sizeof message, "%s", e.what());
   }
   luaL_where(L, 1);
@@ -778,14 +784,14 @@ double number_argument(lua_State* L, int index, const char* call) {
 int l_uniform(Impl& self, lua_State* L) {
   const double lo = number_argument(L, 1, "random.uniform(lo, hi)"), hi = number_argument(L, 2, "random.uniform(lo, hi)");
   if (hi < lo) fail("random.uniform(" + fmt(lo) + ", " + fmt(hi) + "): need lo <= hi");
-  lua_pushnumber(L, self.rng.uniform(lo, hi));
+  lua_pushnumber(L, self.drawn(L, "random.uniform", self.rng.uniform(lo, hi)));
   return 1;
 }
 
 int l_normal(Impl& self, lua_State* L) {
   const double mean = number_argument(L, 1, "random.normal(mean, sigma)"), sigma = number_argument(L, 2, "random.normal(mean, sigma)");
   if (sigma < 0.0) fail("random.normal(" + fmt(mean) + ", " + fmt(sigma) + "): sigma must not be negative");
-  lua_pushnumber(L, self.rng.normal(mean, sigma));
+  lua_pushnumber(L, self.drawn(L, "random.normal", self.rng.normal(mean, sigma)));
   return 1;
 }
 
@@ -812,7 +818,7 @@ lua_Integer integer_argument(lua_State* L, int index, const char* call) {
 int l_integer(Impl& self, lua_State* L) {
   const lua_Integer lo = integer_argument(L, 1, "random.integer(lo, hi)"), hi = integer_argument(L, 2, "random.integer(lo, hi)");
   if (hi < lo) fail("random.integer(" + std::to_string(lo) + ", " + std::to_string(hi) + "): need lo <= hi");
-  lua_pushinteger(L, draw_integer(self.rng, lo, hi));
+  lua_pushinteger(L, static_cast<lua_Integer>(self.drawn(L, "random.integer", static_cast<double>(draw_integer(self.rng, lo, hi)))));
   return 1;
 }
 
@@ -820,13 +826,13 @@ int l_integer(Impl& self, lua_State* L) {
 int l_math_random(Impl& self, lua_State* L) {
   const int n = lua_gettop(L);
   if (n == 0) {
-    lua_pushnumber(L, self.rng.uniform());
+    lua_pushnumber(L, self.drawn(L, "math.random", self.rng.uniform()));
     return 1;
   }
   const lua_Integer lo = n >= 2 ? integer_argument(L, 1, "math.random(m, n)") : 1;
   const lua_Integer hi = integer_argument(L, n >= 2 ? 2 : 1, "math.random(m, n)");
   if (hi < lo) fail("math.random: interval is empty");
-  lua_pushinteger(L, draw_integer(self.rng, lo, hi));
+  lua_pushinteger(L, static_cast<lua_Integer>(self.drawn(L, "math.random", static_cast<double>(draw_integer(self.rng, lo, hi)))));
   return 1;
 }
 
@@ -1005,6 +1011,7 @@ std::unique_ptr<ScenarioScriptLua> ScenarioScriptLua::load_file(const std::strin
 
 const ScenarioSpec& ScenarioScriptLua::spec() const { return impl_->spec; }
 ScenarioSpec& ScenarioScriptLua::spec() { return impl_->spec; }
+const std::vector<RandomDraw>& ScenarioScriptLua::draws() const { return impl_->draws; }
 
 void ScenarioScriptLua::on_tick(double t, SimulationControl& sim) {
   Impl& self = *impl_;

@@ -24,6 +24,13 @@ struct ScenarioLoadOptions {
   LuaLimits limits;
 };
 
+/// A random number the script drew while loading (a sweep's parameters): where, which call, value.
+struct RandomDraw {
+  std::string where;  ///< "file:line"
+  std::string call;   ///< "random.uniform", "random.normal", "random.integer", "math.random"
+  double value = 0.0;
+};
+
 /// A loaded scenario: the spec its declarations describe, and its run-time events. Pass it as
 /// RunOptions::script to run_scenario(spec(), …). Not copyable (it owns the Lua state).
 class ScenarioScriptLua final : public ScenarioScript {
@@ -38,6 +45,8 @@ class ScenarioScriptLua final : public ScenarioScript {
 
   const ScenarioSpec& spec() const;
   ScenarioSpec& spec();
+  /// The random numbers drawn at load time, in order (what a sweep reports per run).
+  const std::vector<RandomDraw>& draws() const;
 
   void on_tick(double t, SimulationControl& sim) override;
 

@@ -67,7 +67,8 @@ const char* perception_name(rvs::engine::PerceptionMode p) {
   return p == rvs::engine::PerceptionMode::kCamera ? "camera" : "oracle";
 }
 
-void print_summary(const rvs::engine::ScenarioSpec& spec, const rvs::engine::RunSummary& s) {
+void print_summary(const ScenarioScriptLua& script, const rvs::engine::RunSummary& s) {
+  const rvs::engine::ScenarioSpec& spec = script.spec();
   std::printf("scenario   %s (%s), seed %llu, task %s, perception %s\n", s.scenario.c_str(), s.source.c_str(),
               static_cast<unsigned long long>(s.seed), rvs::to_string(spec.onboard.task), perception_name(spec.perception));
   std::printf("simulated  %.2f s in %.2f s wall (%.1f× real time)%s\n", s.sim_time_s, s.wall_time_s, s.real_time_factor,
@@ -75,6 +76,7 @@ void print_summary(const rvs::engine::ScenarioSpec& spec, const rvs::engine::Run
   for (const auto& e : s.events) {
     std::printf("event %-4d %s%s at %.3f s\n", e.index, e.kind.c_str(), e.name.empty() ? "" : (" '" + e.name + "'").c_str(), e.t);
   }
+  for (const auto& d : script.draws()) std::printf("drawn      %s = %.6g  %s\n", d.call.c_str(), d.value, d.where.c_str());
   std::printf("clearance  min %.3f m; %zu collision%s\n", s.min_clearance_m, s.collisions.size(), s.collisions.size() == 1 ? "" : "s");
   for (const auto& c : s.collisions) std::printf("           t = %.3f s with %s\n", c.t, c.object.c_str());
   std::printf("hover      max position error %.3f m, final %.3f m\n", s.max_position_error_m, s.final_position_error_m);
@@ -94,7 +96,7 @@ int run_command(const ScenarioArgs& args, rvs::engine::RunOptions options) {
   auto script = load(args);
   options.script = script.get();
   const rvs::engine::RunSummary s = rvs::engine::run_scenario(script->spec(), options);
-  print_summary(script->spec(), s);
+  print_summary(*script, s);
   if (!s.error.empty()) {
     std::fprintf(stderr, "rvs: scenario '%s' (%s): %s\n", s.scenario.c_str(), s.source.c_str(), s.error.c_str());
     return kExitBadScenario;

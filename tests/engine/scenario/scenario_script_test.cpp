@@ -243,6 +243,13 @@ TEST(ScenarioRandom, SeededFromTheRunAndDeterministic) {
   const double speed = std::stod(first);
   EXPECT_GE(speed, 4.0);
   EXPECT_LT(speed, 12.0);
+  // The draws are kept for sweeps to report: where, which call, what came out.
+  const auto script = load(text);
+  ASSERT_EQ(script->draws().size(), 3u);
+  EXPECT_EQ(script->draws()[0].where, "test.lua:3");
+  EXPECT_EQ(script->draws()[0].call, "random.uniform");
+  EXPECT_DOUBLE_EQ(script->draws()[0].value, speed);
+  EXPECT_EQ(script->draws()[2].call, "math.random");
 }
 
 TEST(ScenarioOverrides, SetChangesValuesWithTheSameChecks) {
