@@ -166,6 +166,7 @@ EglContext::EglContext(RenderPlatform platform) {
   if (name.empty()) {
     std::string message = "no EGL platform could make an OpenGL 3.3 core context:";
     for (const auto& f : failures) message += "\n  " + f;
+    message += "\n(on a CPU machine install Mesa's EGL: libegl-mesa0 and libgl1-mesa-dri; on a GPU machine its driver's EGL)";
     throw RenderError(message);
   }
   display_ = created.display;

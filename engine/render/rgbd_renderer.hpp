@@ -17,6 +17,8 @@ namespace rvs::engine {
 
 /// What to render and how the scene looks. Scene colours are linear RGB, muted greys and a pale
 /// blue, far from the tennis ball's yellow-green (0.78, 0.88, 0.18) that a ball detector looks for.
+/// Colours reach the image as they are (× 255, no sRGB encoding): an unlit ground square or a
+/// surface facing the camera shows exactly its colour.
 struct RendererSettings {
   CameraIntrinsics intrinsics;               ///< image size and pinhole (OpenCV convention)
   double min_range = 0.33, max_range = 6.0;  ///< m along the optical axis; depth outside → 0

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <opencv2/calib3d.hpp>
 #include <string>
@@ -407,6 +409,26 @@ TEST(RgbdRendererPlatform, SurfacelessNamesItselfAndTheDriver) {
   const RgbdRenderer r(s);
   EXPECT_EQ(r.platform_description().rfind("EGL surfaceless (", 0), 0u) << r.platform_description();
   EXPECT_NE(r.platform_description().find("OpenGL "), std::string::npos) << r.platform_description();
+}
+
+// With no EGL vendor library at all (GLVND finds none), kAuto fails naming both platforms and
+// why. Run in a fresh process: GLVND reads its vendor list once, at the first EGL call.
+TEST(RgbdRendererPlatform, WithoutAnyEglDriverTheErrorNamesEveryPlatformTried) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        setenv("__EGL_VENDOR_LIBRARY_FILENAMES", "/nonexistent/rvs_no_such_vendor.json", 1);
+        RendererSettings s;
+        s.intrinsics = CameraIntrinsics::from_hfov(64, 48, 87.0);
+        try {
+          RgbdRenderer r(s);
+        } catch (const RenderError& e) {
+          std::fprintf(stderr, "%s\n", e.what());
+          std::exit(3);
+        }
+        std::exit(0);
+      },
+      ::testing::ExitedWithCode(3), "EGL device platform \\(EGL_EXT_platform_device\\).*\n.*EGL surfaceless platform");
 }
 
 TEST(RgbdRendererPlatform, BadSettingsAreErrors) {
