@@ -434,6 +434,35 @@ TEST(ScenarioRun, DropoutHidesTargetsFromTheOracle) {
   EXPECT_NE(ta, tb);
 }
 
+TEST(ScenarioRun, EveryActionReachesTheSimulationAndIsRecorded) {
+  auto script = load(R"(
+    scenario{ duration = 2, perception = "oracle" }
+    controller{ task = "hover" }
+    at(0.5, function() spin{ rate_deg = {0, 0, 20}, name = "twist" } end)
+    at(0.6, function() spin{ torque = {0, 0, 0.01}, duration = 0.2 } end)
+    at(0.7, function() wind{ force = {0.2, 0, 0} } end)
+    at(0.8, function() dropout{ target = 1, duration = 0.3 } end)
+    at(0.9, function() push{ force = {0, 0.5, 0}, frame = "body", point = {0, 0, -0.02}, duration = 0.1 } end)
+    at(1.0, function() throw{ from = {3, 3, -1.5}, velocity = {0, -1, 0}, drag = false } end)
+  )");
+  RunOptions options;
+  options.write_files = false;
+  options.script = script.get();
+  const RunSummary s = run_scenario(script->spec(), options);
+  ASSERT_TRUE(s.complete) << s.error;
+  const std::vector<std::string> kinds = {"spin", "torque", "wind", "dropout", "push", "throw"};
+  ASSERT_EQ(s.events.size(), kinds.size());
+  for (std::size_t i = 0; i < kinds.size(); ++i) {
+    EXPECT_EQ(s.events[i].kind, kinds[i]);
+    EXPECT_EQ(s.events[i].index, static_cast<int>(i) + 1);
+    EXPECT_NEAR(s.events[i].t, 0.5 + 0.1 * static_cast<double>(i), 1e-12);
+  }
+  EXPECT_EQ(s.events[0].name, "twist");
+  EXPECT_NEAR(s.events[1].t_end, 0.8, 1e-12);
+  EXPECT_NEAR(s.events[2].t_end, 2.0, 1e-12) << "a steady wind lasts to the end of the run";
+  EXPECT_NEAR(s.events[4].t_end, 1.0, 1e-12);
+}
+
 TEST(ScenarioRun, SameScriptAndSeedGiveByteIdenticalTelemetry) {
   const std::string text = R"(
     scenario{ name = "determinism", duration = 3, seed = 11, perception = "oracle" }
