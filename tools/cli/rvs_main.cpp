@@ -427,8 +427,7 @@ int main(int argc, char** argv) {
     if (*run) {
       if (run->count("--seed")) run_args.seed = run_seed;
       if (run_duration > 0.0) run_args.overrides.push_back("scenario.duration=" + std::to_string(run_duration));
-      (void)video;
-      (void)no_video;
+      if (video && !no_video) std::fprintf(stderr, "rvs: --video: videos are not built yet; running without one\n");
       return run_command(run_args, run_options);
     }
     if (*check) {
