@@ -907,8 +907,8 @@ def fig_trajectory(run):
         ax.set_xlim(ch - half, ch + half)
         ax.set_ylim(cv - half, cv + half)
         if v == 2 and cv - half < 0:
-            ax.axhspan(cv - half, 0, color="#8c6d46", alpha=0.15, lw=0, label="ground")
-        ax.set_aspect("equal", adjustable="box")
+            ax.axhspan(-1e4, 0, color="#8c6d46", alpha=0.15, lw=0, label="ground")
+        ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
         ax.set_title(ttl)
