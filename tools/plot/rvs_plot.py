@@ -570,7 +570,10 @@ def fig_obstacle(run):
                            run, 2, 1, sharex=True)
     ax_d, ax_v = axes[0, 0], axes[1, 0]
     tracked = run.tracked()
+    events, why = run.events()
+    seen = set()
     for ax in (ax_d, ax_v):
+        shade_events(ax, events, seen)
         if tracked is not None and tracked.any():
             strip_mask(ax, t, tracked, TRACKED_COLOUR, "obstacle tracked (estimator)")
     if true_p is not None:
@@ -636,10 +639,6 @@ def fig_obstacle(run):
     ax_v.set_ylim(bottom=0)
     legend_right(ax_v)
     xlim_all(axes, t)
-    events, why = run.events()
-    seen = set()
-    for ax in (ax_d, ax_v):
-        shade_events(ax, events, seen)
     caption(fig, ["events: " + why if why else None, "blue bar at the bottom: obstacle_tracked = 1", how,
                   "true speed: |d/dt p_obs + ω × p_obs|", "clearance: mesh to the nearest ball, targets included"])
     finish(fig)
@@ -662,7 +661,10 @@ def fig_inputs(run):
     colours = [AXIS_COLOURS["x"], AXIS_COLOURS["y"], AXIS_COLOURS["z"], NORM_COLOUR]
     at_bound = []
     legend_done = False
+    events, why = run.events()
+    seen = set()
     for i, (name, ax) in enumerate(zip(names, axes[:, 0])):
+        shade_events(ax, events, seen)
         ax.set_ylabel(labels[i])
         if name not in run.cols:
             ax.text(0.5, 0.5, "telemetry has no %s" % name, transform=ax.transAxes, ha="center", color="#777777")
@@ -684,11 +686,7 @@ def fig_inputs(run):
     axes[0, 0].set_title("body-rate commands $\\omega$ and collective thrust acceleration $a_T$")
     axes[-1, 0].set_xlabel("time (s)")
     xlim_all(axes, t)
-    events, _ = run.events()
-    seen = set()
-    for ax in axes[:, 0]:
-        shade_events(ax, events, seen)
-    caption(fig, [lim_note, "time at a bound: " + ", ".join(at_bound) if at_bound else None])
+    caption(fig, [lim_note, "events: " + why if why else None, "time at a bound: " + ", ".join(at_bound) if at_bound else None])
     finish(fig)
     return fig
 
