@@ -212,6 +212,7 @@ class PlotTest(unittest.TestCase):
         rc, out, err = run_script(self.dir)
         self.assertEqual(rc, 0, err)
         self.assertNotIn("Traceback", err)
+        self.assertNotIn("Warning", err)  # numpy / matplotlib warnings mean an unhandled corner
         written = out.split()
         names = list(self.module.FIGURES)
         self.assertEqual(written, [os.path.join(self.dir, "plots", n + ".png") for n in names])
@@ -240,6 +241,7 @@ class PlotTest(unittest.TestCase):
         rc, out, err = run_script(self.dir)
         self.assertEqual(rc, 0, err)
         self.assertNotIn("Traceback", err)
+        self.assertNotIn("Warning", err)
         for name in ("errors", "obstacle", "inputs", "state", "trajectory"):
             path = os.path.join(self.dir, "plots", name + ".png")
             self.assertIn(path, out.split())
@@ -252,6 +254,7 @@ class PlotTest(unittest.TestCase):
         self.assertEqual(out.split(), [])
         self.assertIn("errors: skipped", err)
         self.assertNotIn("Traceback", err)
+        self.assertNotIn("Warning", err)
 
     def test_hover_run_without_obstacle(self):
         summary = {"scenario": "hover", "impc_solve_us": {"median": 100.0, "p99": 150.0, "max": 200.0}}

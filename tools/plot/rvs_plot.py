@@ -459,6 +459,8 @@ def strip_mask(ax, t, mask, colour, label):
 
 def legend_right(ax, **kw):
     """Legend outside the axes on the right, so that it hides no data."""
+    if not ax.get_legend_handles_labels()[0]:
+        return
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, **kw)
 
 
