@@ -12,12 +12,17 @@ namespace {
 
 constexpr int kHookEvery = 1000;  // instructions between budget checks
 
+// Where the memory cap was hit is read from the allocator by walking the call stack. Up to Lua
+// 5.4.4 the stack is consistent whenever the allocator runs; from 5.4.5 a stack reallocation turns
+// its pointers into offsets first, so there only the count hook's last sample is used.
+constexpr bool kWhereFromAllocator = LUA_VERSION_RELEASE_NUM <= 50404;
+
 // Names a scenario may not use, with the reason; reading them is an error (see strict_index).
 const char* const kForbidden[] = {"io", "os", "package", "debug", "require", "dofile", "loadfile",
                                   "collectgarbage", "loadstring", "module", "coroutine", "utf8"};
 
 // "src:line" of the innermost Lua function on the stack ("" if none). Allocation-free: it is also
-// called from the allocator when the memory cap refuses a block.
+// called from the allocator when the memory cap refuses a block (see kWhereFromAllocator).
 void innermost_lua_where(lua_State* L, char* out, std::size_t size) {
   out[0] = '\0';
   lua_Debug ar;
@@ -56,15 +61,15 @@ int sandbox_load(lua_State* L) {
   return lua_gettop(L);
 }
 
-// pcall/xpcall that cannot swallow the instruction budget or the memory cap: after the inner
-// call, a spent budget is raised again.
+// pcall/xpcall that cannot swallow the instruction budget or the memory cap: when the inner call
+// failed on one of them, it is raised again.
 int sandbox_guarded_call(lua_State* L) {
   const int n = lua_gettop(L);
   lua_pushvalue(L, lua_upvalueindex(1));  // the original pcall or xpcall
   lua_insert(L, 1);
   lua_call(L, n, LUA_MULTRET);
   LuaSandbox* self = LuaSandbox::from(L);
-  if (self->out_of_budget() || self->out_of_memory()) {
+  if (!lua_toboolean(L, 1) && (self->out_of_budget() || self->out_of_memory())) {
     lua_pushstring(L, self->limit_message().c_str());
     return lua_error(L);
   }
@@ -127,20 +132,27 @@ void* LuaSandbox::allocate(void* ud, void* ptr, std::size_t old_size, std::size_
     return nullptr;
   }
   if (new_size > old_real && self->used_bytes_ - old_real + new_size > self->limits_.memory_bytes) {
-    if (!self->out_of_memory_ && self->L_) {
-      innermost_lua_where(self->L_, self->memory_where_, sizeof self->memory_where_);
+    if (!self->out_of_memory_) {
+      if (kWhereFromAllocator && self->L_) innermost_lua_where(self->L_, self->memory_where_, sizeof self->memory_where_);
+      else std::snprintf(self->memory_where_, sizeof self->memory_where_, "%s", self->sampled_where_);
     }
     self->out_of_memory_ = true;
-    return nullptr;  // Lua raises its memory error
+    return nullptr;  // Lua collects garbage and retries once, then raises its memory error
   }
   void* p = std::realloc(ptr, new_size);
-  if (p) self->used_bytes_ = self->used_bytes_ - old_real + new_size;
+  if (p) {
+    self->used_bytes_ = self->used_bytes_ - old_real + new_size;
+    self->out_of_memory_ = false;  // the retry after the emergency collection fitted
+  }
   return p;
 }
 
 void LuaSandbox::count_hook(lua_State* L, lua_Debug* ar) {
   LuaSandbox* self = from(L);
   self->remaining_ -= kHookEvery;
+  if (!kWhereFromAllocator && lua_getinfo(L, "Sl", ar) && ar->currentline > 0) {
+    std::snprintf(self->sampled_where_, sizeof self->sampled_where_, "%s:%d", ar->short_src, ar->currentline);
+  }
   if (self->remaining_ > 0 && !self->out_of_budget_) return;
   if (!self->out_of_budget_) {
     self->out_of_budget_ = true;

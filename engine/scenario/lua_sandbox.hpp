@@ -68,6 +68,7 @@ class LuaSandbox {
   std::int64_t remaining_ = 0;
   bool out_of_budget_ = false, out_of_memory_ = false;
   char budget_where_[256] = "", memory_where_[256] = "";  // "src:line" where a limit was hit
+  char sampled_where_[256] = "";  // the count hook's last "src:line" (see kWhereFromAllocator)
   std::vector<std::string> known_globals_;
 };
 

@@ -314,6 +314,17 @@ TEST(ScenarioSandbox, NothingOutsideTheFourLibrariesIsReachable) {
   EXPECT_NE(load_error("local f = assert(load('return os'))\nf()").find("'os' is not available"), std::string::npos);
   EXPECT_NE(load_error("local f = load(string.dump(print))").find("string.dump is not available"), std::string::npos);
   EXPECT_FALSE(fs::exists("/tmp/rvs_sandbox_escaped"));
+  // pcall still catches ordinary errors; only the limits go through it.
+  EXPECT_EQ(load_error("local ok, err = pcall(error, 'expected')\nassert(not ok and err == 'expected')"), "");
+}
+
+TEST(ScenarioSandbox, GarbageNearTheMemoryCapIsCollectedNotFatal) {
+  ScenarioLoadOptions o;
+  o.limits.memory_bytes = 8u << 20;
+  // 200 MiB allocated in 1 MiB strings that die at once: emergency collections keep it under 8 MiB.
+  EXPECT_EQ(load_error("for i = 1, 200 do local s = string.rep('x', 1 << 20) .. i end\n"
+                       "local ok = pcall(function() return 1 end)\nassert(ok)", o),
+            "");
 }
 
 TEST(ScenarioSandbox, BudgetAndMemoryCapApplyToEachEventCall) {
