@@ -175,7 +175,7 @@ EglContext::EglContext(RenderPlatform platform) {
 }
 
 EglContext::~EglContext() {
-  if (eglGetCurrentContext() == context_) release();
+  release();
   eglDestroyContext(display_, context_);
 }
 
@@ -185,6 +185,8 @@ void EglContext::make_current() {
     throw RenderError("EGL: " + egl_failure("eglMakeCurrent") + " (is the context current on another thread?)");
 }
 
-void EglContext::release() { eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT); }
+void EglContext::release() {
+  if (eglGetCurrentContext() == context_) eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+}
 
 }  // namespace rvs::engine

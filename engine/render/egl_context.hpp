@@ -33,7 +33,8 @@ class EglContext {
 
   /// Makes the context current on this thread (a no-op when it already is).
   void make_current();
-  /// Detaches the context from this thread so that another thread may take it.
+  /// Detaches the context from this thread (if it is current here) so that another thread may
+  /// take it.
   void release();
   /// E.g. "EGL surfaceless (llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5 (Core Profile) Mesa 22.3.6)".
   const std::string& description() const { return description_; }

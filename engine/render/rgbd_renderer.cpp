@@ -224,7 +224,8 @@ struct RgbdRenderer::Impl {
     const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE)
       throw RenderError("offscreen framebuffer " + std::to_string(w) + "x" + std::to_string(h) +
-                        " (RGBA8 + R32F + depth24) is incomplete (status 0x" + std::to_string(status) + ")");
+                        " (RGBA8 + R32F + depth24) is incomplete (glCheckFramebufferStatus " +
+                        std::to_string(status) + ")");
     check_gl("building the framebuffer");
   }
 
@@ -394,6 +395,8 @@ void RgbdRenderer::render(const SceneSnapshot& scene, cv::Mat* bgr, cv::Mat* dep
   if (depth) r.read_attachment(GL_COLOR_ATTACHMENT1, GL_RED, GL_FLOAT, CV_32F, depth);
   check_gl("rendering a frame");
 }
+
+void RgbdRenderer::release_context() { impl_->egl.release(); }
 
 std::string RgbdRenderer::platform_description() const { return impl_->egl.description(); }
 

@@ -38,8 +38,9 @@ struct Lighting {
   static constexpr float kSun = 0.25f;
 };
 
-/// Renders RGB-D frames headless. Not copyable. Use from one thread at a time (any thread: each
-/// call makes the renderer's GL context current on the calling thread).
+/// Renders RGB-D frames headless. Not copyable. Use from one thread at a time. The constructor
+/// leaves the GL context free, so any one thread may render; to hand the renderer to another
+/// thread later, call release_context() on the thread that last used it.
 class RgbdRenderer {
  public:
   /// Opens EGL on settings.platform and builds the framebuffer. Throws RenderError naming every
@@ -59,6 +60,10 @@ class RgbdRenderer {
   /// after the first), so a frame kept across renders must be cloned or given its own Mats.
   /// Throws RenderError for an unknown model handle or a GL error.
   void render(const SceneSnapshot& scene, cv::Mat* bgr, cv::Mat* depth);
+
+  /// Detaches the GL context from the calling thread (a GL context is current on one thread at a
+  /// time), so that another thread may render next. A no-op where it is not current.
+  void release_context();
 
   /// Which platform and driver draw, e.g. "EGL surfaceless (llvmpipe (LLVM 15.0.6, 256 bits),
   /// OpenGL 4.5 (Core Profile) Mesa 22.3.6)".

@@ -11,6 +11,7 @@
 #include <memory>
 #include <opencv2/calib3d.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "engine/assets/asset_manifest.hpp"
@@ -366,6 +367,26 @@ TEST_F(RgbdRendererTest, SameSceneGivesIdenticalFramesAndReusesTheBuffers) {
   EXPECT_EQ(bgr.type(), CV_8UC3);
   EXPECT_EQ(depth.type(), CV_32F);
   EXPECT_EQ(bgr.size(), cv::Size(k().width, k().height));
+}
+
+TEST_F(RgbdRendererTest, RendersFromAnotherThreadAfterReleaseContext) {
+  cv::Mat bgr, depth, main_depth;
+  render_ball(Eigen::Vector3d(0, 0, 2.0), &bgr, &main_depth);
+  renderer_->release_context();
+  std::string error;
+  std::thread worker([&] {
+    try {
+      render_ball(Eigen::Vector3d(0, 0, 2.0), &bgr, &depth);
+      renderer_->release_context();
+    } catch (const RenderError& e) {
+      error = e.what();
+    }
+  });
+  worker.join();
+  EXPECT_EQ(error, "");
+  EXPECT_EQ(cv::norm(depth, main_depth, cv::NORM_INF), 0.0);
+  render_ball(Eigen::Vector3d(0, 0, 2.0), &bgr, &depth);  // and back on this thread
+  EXPECT_EQ(cv::norm(depth, main_depth, cv::NORM_INF), 0.0);
 }
 
 TEST_F(RgbdRendererTest, UnknownModelHandleIsAnError) {
