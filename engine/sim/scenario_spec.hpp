@@ -122,7 +122,7 @@ struct ScenarioSpec {
   std::vector<ThrowSpec> throws{ThrowSpec{}};
   std::vector<PushSpec> pushes;
   std::vector<SpinSpec> spins;
-  PerceptionMode perception = PerceptionMode::kOracle;  // kCamera once the camera loop lands
+  PerceptionMode perception = PerceptionMode::kCamera;
   CameraSpec camera;
   ImuSpec imu;
   QuadrotorParams airframe;

@@ -18,6 +18,7 @@
 #include "engine/collision/collision_checker.hpp"
 #include "engine/core/random.hpp"
 #include "engine/sensors/imu_model.hpp"
+#include "engine/sensors/rgbd_camera.hpp"
 #include "engine/sim/ballistics.hpp"
 #include "engine/sim/oracle_camera.hpp"
 #include "engine/sim/telemetry.hpp"
@@ -76,7 +77,8 @@ const std::vector<std::string>& telemetry_columns() {
       "cmd_rate_x_radps", "cmd_rate_y_radps", "cmd_rate_z_radps", "cmd_thrust_mps2",
       "motor_0_N", "motor_1_N", "motor_2_N", "motor_3_N",
       "true_position_error_m", "true_direction_error_rad", "clearance_m", "min_clearance_m",
-      "impc_iterations", "impc_qp_iterations", "impc_cost", "obstacle_tracked"};
+      "impc_iterations", "impc_qp_iterations", "impc_cost", "obstacle_tracked",
+      "goal_p_x_m", "goal_p_y_m", "goal_p_z_m", "targets_seen", "obstacle_seen"};
   return columns;
 }
 
@@ -108,15 +110,14 @@ class Simulation final : public SimulationControl {
     objects_.reserve(spec_.targets.size() + 4);
     motions_.reserve(spec_.targets.size() + 8);
     prev_pose_ = start;
+    if (spec_.perception == PerceptionMode::kCamera) setup_camera();
   }
 
   /// One 1 kHz tick.
   void step() {
     const double t = tick_ * kPhysicsDt;
     fire_events(t);
-    if (tick_ % camera_every_ == 0) oracle_.capture(t, world_.quadrotor_state().world_T_body, visible_objects());
-    TargetMeasurements z;
-    while (oracle_.deliver(t, &z)) onboard_.on_measurements(z);
+    sense(t);
     if (tick_ % control_every_ == 0) {
       const auto start = std::chrono::steady_clock::now();
       const RateThrustCommand cmd = onboard_.compute_command(t);
@@ -176,6 +177,16 @@ class Simulation final : public SimulationControl {
     row->push_back(st.mpc.qp_iterations);
     row->push_back(st.mpc.cost);
     row->push_back(st.obstacle_tracked ? 1.0 : 0.0);
+    push3(st.p_h);
+    // What the last delivered frame showed (camera or oracle): targets measured, obstacle measured.
+    int targets_seen = 0, obstacle_seen = 0;
+    for (int i = 0; i < st.last_observations.count; ++i) {
+      const int id = st.last_observations.observations[i].id;
+      targets_seen += id == 0 || id == 1;
+      obstacle_seen += id == 2;
+    }
+    row->push_back(targets_seen);
+    row->push_back(obstacle_seen);
   }
 
  private:
@@ -200,6 +211,72 @@ class Simulation final : public SimulationControl {
     T.translation() = spec_.drone_world_p;
     return T;
   }
+  // The rendered camera: the ball model is uploaded once; scene_ is refilled each frame.
+  void setup_camera() {
+    camera_ = std::make_unique<RgbdCamera>(spec_.camera, body_T_camera(spec_.onboard), rng_.fork());
+    ball_asset_ = load_asset(resolve("assets/ball/manifest.json")).model;
+    scene_.items.reserve(spec_.targets.size() + 8);
+    const auto frames = static_cast<std::size_t>(spec_.duration * spec_.camera.rate_hz) + 4;
+    render_ms_.reserve(frames);
+    perception_ms_.reserve(frames);
+  }
+
+  // Perception at the camera rate: capture now, deliver after the latency (DESIGN §6).
+  void sense(double t) {
+    if (!camera_) {
+      if (tick_ % camera_every_ == 0) oracle_.capture(t, world_.quadrotor_state().world_T_body, visible_objects());
+      TargetMeasurements z;
+      while (oracle_.deliver(t, &z)) onboard_.on_measurements(z);
+      return;
+    }
+    if (tick_ % camera_every_ == 0) {
+      fill_scene();
+      camera_->capture(t, world_.quadrotor_state().world_T_body, &scene_);
+      render_ms_.push_back(camera_->last_render_ms());
+    }
+    while (const RgbdFrame* frame = camera_->deliver(t)) {
+      const auto start = std::chrono::steady_clock::now();
+      onboard_.on_rgbd_frame(*frame);
+      perception_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    }
+  }
+
+  // What the onboard camera can see: the targets (unless hidden by a dropout) and the thrown balls.
+  // The drone's own airframe is behind the camera and not drawn.
+  void fill_scene() {
+    scene_.items.clear();
+    for (std::size_t i = 0; i < spec_.targets.size(); ++i) {
+      if (target_hidden(static_cast<int>(i), time())) continue;
+      SceneItem item;
+      item.model = ball_model(spec_.targets[i].radius);
+      item.world_T_item.translation() = spec_.targets[i].world_p;
+      scene_.items.push_back(item);
+    }
+    for (int id : thrown_) {
+      BallState b;
+      if (!world_.ball_state(id, &b)) continue;
+      SceneItem item;
+      item.model = ball_model(ball_radius_.at(id));
+      item.world_T_item = b.world_T_ball;
+      scene_.items.push_back(item);
+    }
+  }
+
+  // The ball mesh scaled to a radius, uploaded the first time that radius is drawn.
+  int ball_model(double radius) {
+    for (const auto& [r, handle] : ball_models_)
+      if (r == radius) return handle;
+    Model m = ball_asset_;
+    double model_radius = 0.0;
+    for (const auto& part : m.parts)
+      for (const auto& v : part.vertices) model_radius = std::max(model_radius, v.norm());
+    const double scale = radius / model_radius;
+    for (auto& part : m.parts)
+      for (auto& v : part.vertices) v *= scale;
+    ball_models_.emplace_back(radius, camera_->add_model(m));
+    return ball_models_.back().second;
+  }
+
   ImuTruth imu_truth() const {
     const QuadrotorState q = world_.quadrotor_state();
     ImuTruth truth;
@@ -316,6 +393,12 @@ class Simulation final : public SimulationControl {
   QuadrotorPlant plant_;
   ImuModel imu_;
   OracleCamera oracle_;
+  std::unique_ptr<RgbdCamera> camera_;  // null with oracle perception
+  SceneSnapshot scene_;
+  Model ball_asset_;
+  std::vector<std::pair<double, int>> ball_models_;  // radius (m) → renderer handle
+  std::map<int, double> ball_radius_;                // thrown ball id → radius (m)
+  std::vector<double> render_ms_, perception_ms_;
   CollisionChecker collision_;
   FlightComputer onboard_;
   std::int64_t tick_ = 0;
@@ -340,6 +423,9 @@ class Simulation final : public SimulationControl {
   const std::vector<double>& direction_track() const { return direction_track_; }
   const std::vector<EventRecord>& events() const { return events_; }
   void set_script(ScenarioScript* script) { script_ = script; }
+  const std::vector<double>& render_ms() const { return render_ms_; }
+  const std::vector<double>& perception_ms() const { return perception_ms_; }
+  std::string camera_platform() const { return camera_ ? camera_->platform_description() : std::string(); }
 
   /// Whether target `index` is hidden from the camera at time t (a dropout).
   bool target_hidden(int index, double t) const {
@@ -373,6 +459,7 @@ class Simulation final : public SimulationControl {
     const int id = world_.spawn_ball(ball);
     collision_.add_ball(id, ball.radius);
     thrown_.push_back(id);
+    ball_radius_[id] = ball.radius;
     return record_event("throw", name, time());
   }
 
@@ -647,6 +734,10 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   summary.real_time_factor = summary.wall_time_s > 0.0 ? summary.sim_time_s / summary.wall_time_s : 0.0;
   summary.solve_us_median = percentile(sim.solve_us(), 0.5);
+  summary.perception = spec.perception == PerceptionMode::kCamera ? "camera" : "oracle";
+  summary.camera_platform = sim.camera_platform();
+  summary.render_ms_median = percentile(sim.render_ms(), 0.5);
+  summary.perception_ms_median = percentile(sim.perception_ms(), 0.5);
   summary.solve_us_p99 = percentile(sim.solve_us(), 0.99);
   summary.solve_us_max = sim.solve_us().empty() ? 0.0 : *std::max_element(sim.solve_us().begin(), sim.solve_us().end());
   summary.telemetry_rows = telemetry ? telemetry->rows() : 0;
@@ -688,6 +779,11 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
     j["events"].push_back({{"index", e.index}, {"kind", e.kind}, {"name", e.name}, {"t", e.t}, {"t_end", e.t_end}});
   }
   j["impc_solve_us"] = {{"median", s.solve_us_median}, {"p99", s.solve_us_p99}, {"max", s.solve_us_max}};
+  j["perception"] = s.perception;
+  if (s.perception == "camera") {
+    j["camera"] = {{"platform", s.camera_platform}, {"render_ms_median", s.render_ms_median},
+                   {"perception_ms_median", s.perception_ms_median}};
+  }
   j["telemetry_rows"] = s.telemetry_rows;
   if (!s.error.empty()) j["error"] = s.error;
   std::ofstream out(path);

@@ -47,6 +47,9 @@ struct RunSummary {
   double min_clearance_m = 0.0;
   std::vector<ExpectationResult> expectations;
   double solve_us_median = 0.0, solve_us_p99 = 0.0, solve_us_max = 0.0;
+  std::string perception;       ///< "camera" or "oracle"
+  std::string camera_platform;  ///< the EGL platform that rendered (camera perception)
+  double render_ms_median = 0.0, perception_ms_median = 0.0;  ///< per frame (camera perception)
   std::size_t telemetry_rows = 0;
   double max_position_error_m = 0.0, final_position_error_m = 0.0;
   std::string telemetry_path, summary_path;

@@ -152,6 +152,7 @@ FlightComputer::~FlightComputer() = default;
 void FlightComputer::on_imu(const ImuSample& imu) { pipeline_->imu(imu); }
 
 void FlightComputer::on_measurements(const TargetMeasurements& z) {
+  if (&z != &status_.last_observations) status_.last_observations = z;
   TaskMeasurement m;
   m.t_capture = z.t_capture;
   Vec3 body_p_j = Vec3::Zero();

@@ -2,6 +2,7 @@
 add_executable(rvs_bench
   box_qp_bench.cpp
   onboard_bench.cpp
+  perception_bench.cpp
   render_bench.cpp
   scenario_bench.cpp
 )

@@ -1,4 +1,4 @@
-// The game loop end to end with oracle perception: determinism, the first flights (hover in front
+// The game loop end to end with oracle perception (camera_loop_test.cpp flies on rendered frames): determinism, the first flights (hover in front
 // of two targets; dodging a 7.4 m/s throw), and the telemetry/summary files.
 #include "engine/sim/simulation.hpp"
 
@@ -27,6 +27,7 @@ std::string temp_dir(const std::string& name) {
 
 ScenarioSpec short_avoid() {
   ScenarioSpec s;
+  s.perception = PerceptionMode::kOracle;
   s.duration = 4.0;
   s.throws[0].t = 2.0;
   return s;
@@ -50,6 +51,7 @@ TEST(Simulation, SameSeedGivesByteIdenticalTelemetryAndADifferentSeedDoesNot) {
 
 TEST(Simulation, HoversInFrontOfTwoTargetsWithOraclePerception) {
   ScenarioSpec spec;
+  spec.perception = PerceptionMode::kOracle;
   spec.name = "hover-two-targets";
   spec.onboard.task = Task::kHoverTwoTargets;
   spec.throws.clear();
@@ -78,6 +80,7 @@ DodgeStats fly_seeds(Task task) {
   DodgeStats stats;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     ScenarioSpec spec;
+    spec.perception = PerceptionMode::kOracle;
     spec.onboard.task = task;
     spec.seed = seed;
     spec.duration = 6.0;
@@ -151,6 +154,7 @@ TEST(Simulation, BadSpecsAreRejectedWithTheParameterNamed) {
     EXPECT_NE(std::string(e.what()).find("duration"), std::string::npos) << e.what();
   }
   s = ScenarioSpec{};
+  s.perception = PerceptionMode::kOracle;
   s.throws[0].speed = 1.0;  // cannot reach the drone 5 m away: found when the throw happens
   const RunSummary r = run_scenario(s, options);
   EXPECT_FALSE(r.complete);

@@ -1,0 +1,83 @@
+// The whole loop on rendered pixels: EGL RGB-D frames → onboard blob detection → filter → iMPC →
+// flight controller. Same claims as the oracle runs in simulation_test.cpp, now with real
+// perception in the loop, plus byte-identical replays (rendering included).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "engine/sim/simulation.hpp"
+
+namespace rvs::engine {
+namespace {
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("rvs_camera_loop_" + name);
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+TEST(CameraLoop, HoversInFrontOfTwoTargetsOnRenderedFrames) {
+  ScenarioSpec spec;
+  ASSERT_EQ(spec.perception, PerceptionMode::kCamera) << "camera perception is the default";
+  spec.name = "hover-two-targets-camera";
+  spec.onboard.task = Task::kHoverTwoTargets;
+  spec.throws.clear();
+  spec.duration = 8.0;
+  RunOptions options;
+  options.write_files = false;
+  const RunSummary s = run_scenario(spec, options);
+  EXPECT_TRUE(s.complete) << s.error;
+  EXPECT_TRUE(s.collisions.empty());
+  EXPECT_NE(s.camera_platform.find("EGL"), std::string::npos) << s.camera_platform;
+  // The bounds of the oracle hover (simulation_test.cpp): the 0.5 m excitation shows, then the
+  // pitch limit cycle of the full simulation, not yet the paper's 0.07 m.
+  EXPECT_GT(s.max_position_error_m, 0.4);
+  EXPECT_LT(s.final_position_error_m, 0.5);
+  EXPECT_LT(s.max_position_error_m, 1.2);
+}
+
+TEST(CameraLoop, DodgesThe74MetrePerSecondThrowOnRenderedFrames) {
+  // Six seeds of the paper's episode 1, as in simulation_test.cpp. Measured on rendered frames:
+  // 6/6 without contact, 5/6 airborne (seed 5 ends on the ground after the dodge).
+  int no_contact = 0, airborne = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    ScenarioSpec spec;
+    spec.seed = seed;
+    RunOptions options;
+    options.write_files = false;
+    const RunSummary s = run_scenario(spec, options);
+    ASSERT_TRUE(s.complete) << s.error;
+    no_contact += s.collisions.empty();
+    bool high = true;
+    for (const auto& e : s.expectations)
+      if (e.text.find("altitude") != std::string::npos) high = e.passed;
+    airborne += high;
+  }
+  EXPECT_GE(no_contact, 5);
+  EXPECT_GE(airborne, 4);
+}
+
+TEST(CameraLoop, RenderedRunsReplayByteForByte) {
+  ScenarioSpec spec;
+  spec.duration = 3.5;  // through the throw at 3 s: the ball is rendered too
+  RunOptions a, b;
+  a.out_dir = temp_dir("a");
+  b.out_dir = temp_dir("b");
+  run_scenario(spec, a);
+  run_scenario(spec, b);
+  const std::string ta = read_file(a.out_dir + "/telemetry.csv");
+  EXPECT_GT(ta.size(), 10000u);
+  EXPECT_EQ(ta, read_file(b.out_dir + "/telemetry.csv"));
+}
+
+}  // namespace
+}  // namespace rvs::engine
