@@ -78,7 +78,7 @@ const std::vector<std::string>& telemetry_columns() {
       "motor_0_N", "motor_1_N", "motor_2_N", "motor_3_N",
       "true_position_error_m", "true_direction_error_rad", "clearance_m", "min_clearance_m",
       "impc_iterations", "impc_qp_iterations", "impc_cost", "obstacle_tracked",
-      "goal_p_x_m", "goal_p_y_m", "goal_p_z_m", "targets_seen", "obstacle_seen"};
+      "p_h_x_m", "p_h_y_m", "p_h_z_m", "targets_seen", "obstacle_seen"};
   return columns;
 }
 
@@ -687,6 +687,12 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
   summary.scenario = spec.name;
   summary.source = spec.source;
   summary.seed = spec.seed;
+  summary.task = to_string(spec.onboard.task);
+  for (const auto& t : spec.targets) summary.targets.push_back(t.world_p);
+  const ImpcSettings& mpc = spec.onboard.task == Task::kAvoid ? spec.onboard.avoid_mpc : spec.onboard.hover_mpc;
+  summary.u_min = mpc.u_min;
+  summary.u_max = mpc.u_max;
+  summary.safe_distance_m = spec.onboard.task == Task::kAvoid ? mpc.safe_distance : 0.0;
   std::unique_ptr<TelemetryWriter> telemetry;
   if (options.write_files) {
     std::error_code ec;
@@ -779,6 +785,12 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
     j["events"].push_back({{"index", e.index}, {"kind", e.kind}, {"name", e.name}, {"t", e.t}, {"t_end", e.t_end}});
   }
   j["impc_solve_us"] = {{"median", s.solve_us_median}, {"p99", s.solve_us_p99}, {"max", s.solve_us_max}};
+  j["task"] = s.task;
+  j["targets"] = nlohmann::json::array();
+  for (const auto& p : s.targets) j["targets"].push_back({p.x(), p.y(), p.z()});
+  auto vec4 = [](const Vec4& v) { return nlohmann::json{v[0], v[1], v[2], v[3]}; };
+  j["limits"] = {{"u_min", vec4(s.u_min)}, {"u_max", vec4(s.u_max)}};
+  if (s.safe_distance_m > 0.0) j["limits"]["safe_distance_m"] = s.safe_distance_m;
   j["perception"] = s.perception;
   if (s.perception == "camera") {
     j["camera"] = {{"platform", s.camera_platform}, {"render_ms_median", s.render_ms_median},

@@ -47,6 +47,10 @@ struct RunSummary {
   double min_clearance_m = 0.0;
   std::vector<ExpectationResult> expectations;
   double solve_us_median = 0.0, solve_us_p99 = 0.0, solve_us_max = 0.0;
+  std::string task;                          ///< the onboard task (to_string(Task))
+  std::vector<Eigen::Vector3d> targets;      ///< target centres (m, W)
+  Vec4 u_min = Vec4::Zero(), u_max = Vec4::Zero();  ///< the task's iMPC input bounds
+  double safe_distance_m = 0.0;              ///< d of Eq. (23) (avoidance; 0 otherwise)
   std::string perception;       ///< "camera" or "oracle"
   std::string camera_platform;  ///< the EGL platform that rendered (camera perception)
   double render_ms_median = 0.0, perception_ms_median = 0.0;  ///< per frame (camera perception)

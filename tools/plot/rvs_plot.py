@@ -355,6 +355,8 @@ class Run:
         """(N x 3 p_h in B, label) or (None, reason). Rows before the goal is set are NaN."""
         ph = self.vec("p_h", "m")
         if ph is not None:
+            ph = ph.copy()
+            ph[np.all(ph == 0.0, axis=1)] = np.nan  # the engine writes 0 until the goal is set
             return ph, "p_h from telemetry"
         p, e = self.vec("true_p", "m"), self.col("true_position_error_m")
         if p is None or e is None:
