@@ -365,6 +365,13 @@ RgbdRenderer::RgbdRenderer(const RendererSettings& settings) {
   glFrontFace(GL_CW);  // the image is upside down to GL (see pinhole_projection.hpp)
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   check_gl("setting up the renderer");
+  // One frame now: llvmpipe compiles its shader variants at the first draw (≈ 90 ms), which would
+  // otherwise stall the game loop's first camera frame.
+  SceneSnapshot warm_up;  // level, looking north: the ground's far edge exercises partial tiles too
+  warm_up.world_T_camera.linear() << 0, 0, 1, 1, 0, 0, 0, 1, 0;
+  warm_up.world_T_camera.translation() = Eigen::Vector3d(0.0, 0.0, -1.5);
+  cv::Mat bgr, depth;
+  render(warm_up, &bgr, &depth);
   // Free the context so that the first render may come from any thread.
   r.egl.release();
 }
