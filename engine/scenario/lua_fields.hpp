@@ -18,11 +18,14 @@
 namespace rvs::engine::lua_fields {
 
 /// A mistake in a declaration; the message has no location yet (the C boundary adds file:line).
+/// `key`, when known, lets the boundary point at the key's own line in a multi-line table.
 struct UserError {
   std::string message;
+  std::string key;
 };
 
-[[noreturn]] inline void fail(const std::string& message) { throw UserError{message}; }
+[[noreturn]] inline void fail(const std::string& message) { throw UserError{message, ""}; }
+[[noreturn]] inline void fail_at(const std::string& key, const std::string& message) { throw UserError{message, key}; }
 
 inline std::string fmt(double v) {
   std::ostringstream s;
@@ -82,7 +85,7 @@ class Fields {
     if (!has(key)) return current;
     const double v = number(key, current);
     if (v != std::floor(v) || v < min || v > max) {
-      fail(section_ + ": " + key + " = " + fmt(v) + ": must be a whole number from " + std::to_string(min) + " to " +
+      fail_at(key, section_ + ": " + key + " = " + fmt(v) + ": must be a whole number from " + std::to_string(min) + " to " +
            std::to_string(max));
     }
     return static_cast<int>(v);
@@ -91,7 +94,7 @@ class Fields {
   bool boolean(const char* key, bool current) {
     if (!has(key)) return current;
     push(key);
-    if (lua_type(L_, -1) != LUA_TBOOLEAN) fail(section_ + ": " + key + " must be true or false; got " + describe_value(L_, -1));
+    if (lua_type(L_, -1) != LUA_TBOOLEAN) fail_at(key, section_ + ": " + key + " must be true or false; got " + describe_value(L_, -1));
     const bool v = lua_toboolean(L_, -1);
     lua_pop(L_, 1);
     return v;
@@ -100,7 +103,7 @@ class Fields {
   std::string string(const char* key, const std::string& current) {
     if (!has(key)) return current;
     push(key);
-    if (lua_type(L_, -1) != LUA_TSTRING) fail(section_ + ": " + key + " must be a string; got " + describe_value(L_, -1));
+    if (lua_type(L_, -1) != LUA_TSTRING) fail_at(key, section_ + ": " + key + " must be a string; got " + describe_value(L_, -1));
     std::string v = lua_tostring(L_, -1);
     lua_pop(L_, 1);
     return v;
@@ -109,7 +112,7 @@ class Fields {
   std::string choice(const char* key, const std::string& current, const std::vector<std::string>& options) {
     const std::string v = string(key, current);
     if (std::find(options.begin(), options.end(), v) == options.end()) {
-      fail(section_ + ": " + key + " = \"" + v + "\"" + did_you_mean(v, options) + ": must be one of " + join(options));
+      fail_at(key, section_ + ": " + key + " = \"" + v + "\"" + did_you_mean(v, options) + ": must be one of " + join(options));
     }
     return v;
   }
@@ -131,7 +134,7 @@ class Fields {
     index = lua_absindex(L_, index);
     const auto len = lua_type(L_, index) == LUA_TTABLE ? static_cast<Eigen::Index>(lua_rawlen(L_, index)) : -1;
     if (len != n) {
-      fail(section_ + ": " + key + " must be a list of " + std::to_string(n) + " numbers " + what + "; got " +
+      fail_at(key, section_ + ": " + key + " must be a list of " + std::to_string(n) + " numbers " + what + "; got " +
            (len >= 0 ? "a list of " + std::to_string(len) : describe_value(L_, index)));
     }
     Eigen::VectorXd v(n);
@@ -149,7 +152,7 @@ class Fields {
     return lua_rawget(L_, index_);
   }
 
-  [[noreturn]] void bad(const char* key, const std::string& what) { fail(section_ + ": " + key + " " + what); }
+  [[noreturn]] void bad(const char* key, const std::string& what) { fail_at(key, section_ + ": " + key + " " + what); }
 
  private:
   std::string example() const {
@@ -171,24 +174,24 @@ class Fields {
     }
     if (unknown.empty()) return;
     std::sort(unknown.begin(), unknown.end());  // table order is not deterministic
-    fail(section_ + ": unknown key '" + unknown.front() + "'" + did_you_mean(unknown.front(), keys_) +
+    fail_at(unknown.front(), section_ + ": unknown key '" + unknown.front() + "'" + did_you_mean(unknown.front(), keys_) +
          "; known keys: " + join(keys_));
   }
 
   double checked_number(int index, const char* key, const char* unit) {
     if (lua_type(L_, index) != LUA_TNUMBER) {
-      fail(section_ + ": " + key + " must be a number" + (*unit ? std::string(" (") + unit + ")" : "") + "; got " +
+      fail_at(key, section_ + ": " + key + " must be a number" + (*unit ? std::string(" (") + unit + ")" : "") + "; got " +
            describe_value(L_, index));
     }
     const double v = lua_tonumber(L_, index);
-    if (!std::isfinite(v)) fail(section_ + ": " + key + " is " + fmt(v) + "; it must be a finite number");
+    if (!std::isfinite(v)) fail_at(key, section_ + ": " + key + " is " + fmt(v) + "; it must be a finite number");
     return v;
   }
 
   void check_range(const char* key, double v, Range range, const char* unit) {
     const std::string u = *unit ? std::string(" ") + unit : "";
-    if (range == Range::kPositive && !(v > 0.0)) fail(section_ + ": " + key + " = " + fmt(v) + u + ": must be positive");
-    if (range == Range::kNonNegative && !(v >= 0.0)) fail(section_ + ": " + key + " = " + fmt(v) + u + ": must not be negative");
+    if (range == Range::kPositive && !(v > 0.0)) fail_at(key, section_ + ": " + key + " = " + fmt(v) + u + ": must be positive");
+    if (range == Range::kNonNegative && !(v >= 0.0)) fail_at(key, section_ + ": " + key + " = " + fmt(v) + u + ": must not be negative");
   }
 
   lua_State* L_;

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <tuple>
 
@@ -55,6 +56,7 @@ struct ScenarioScriptLua::Impl {
   ScenarioLoadOptions options;
   ScenarioSpec spec;
   std::string chunk;
+  std::vector<std::string> source_lines;  // of the chunk, to find a key's own line
   Random rng{0};
   bool loading = true;
   SimulationControl* sim = nullptr;  // set during event calls
@@ -74,6 +76,7 @@ struct ScenarioScriptLua::Impl {
   void apply_overrides();
   void check_after_load();
   void call_event(int fn, int nresults, const std::string& where);
+  std::string key_where(const std::string& call_where, const std::string& key) const;
   void reseed(std::uint64_t seed) { rng = Random(seed ^ 0x5c3e7a91d2b4f068ULL); }  // its own stream
 
   SimulationControl& running(const char* what) {
@@ -95,17 +98,17 @@ using Method = int (*)(Impl&, lua_State*);
 template <Method M>
 int thunk(lua_State* L) {
   Impl& self = *static_cast<Impl*>(lua_touserdata(L, lua_upvalueindex(1)));
-  char message[2048];
+  char message[2048], where[512];
   try {
     return M(self, L);
   } catch (const UserError& e) {
     std::snprintf(message, sizeof message, "%s", e.message.c_str());
+    std::snprintf(where, sizeof where, "%s", self.key_where(caller_where(L), e.key).c_str());
   } catch (const std::exception& e) {  // an impossible action (a throw that cannot reach), …
     std::snprintf(message, sizeof message, "%s", e.what());
+    std::snprintf(where, sizeof where, "%s", caller_where(L).c_str());
   }
-  luaL_where(L, 1);
-  lua_pushstring(L, message);
-  lua_concat(L, 2);
+  lua_pushfstring(L, "%s%s%s", where, where[0] ? ": " : "", message);
   return lua_error(L);
 }
 
@@ -777,8 +780,32 @@ void Impl::check_after_load() {
   }
 }
 
+// In a declaration spread over several lines the call's line is its first; the key's own line is
+// more useful. It is the one line, up to the next top-level statement, that assigns the key;
+// with none or several (the same key in two targets) the call's line stays.
+std::string Impl::key_where(const std::string& call_where, const std::string& key) const {
+  const auto colon = call_where.rfind(':');
+  if (key.empty() || colon == std::string::npos || call_where.substr(0, colon) != chunk) return call_where;
+  const int call_line = std::atoi(call_where.c_str() + colon + 1);
+  const std::string bare = key.substr(0, key.find('['));  // position[2] → position
+  const std::regex assigns("(^|[^A-Za-z0-9_])" + bare + "\\s*=([^=]|$)");
+  const std::regex statement("^[A-Za-z_][A-Za-z0-9_.]*\\s*[{(]");
+  int found = 0, matches = 0;
+  for (int line = call_line; line >= 1 && line <= static_cast<int>(source_lines.size()) && line < call_line + 200; ++line) {
+    const std::string& text = source_lines[line - 1];
+    if (line > call_line && std::regex_search(text, statement)) break;
+    if (std::regex_search(text, assigns)) {
+      found = line;
+      ++matches;
+    }
+  }
+  return matches == 1 ? chunk + ":" + std::to_string(found) : call_where;
+}
+
 void Impl::load(const std::string& text, const std::string& chunk_name) {
   chunk = chunk_name;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) source_lines.push_back(line);
   spec = ScenarioSpec{};
   spec.source = chunk_name;
   spec.throws.clear();  // a script's events are its own
