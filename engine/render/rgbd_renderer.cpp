@@ -15,8 +15,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <string>
 #include <opencv2/imgproc.hpp>
+#include <string>
 #include <vector>
 
 #include "engine/render/pinhole_projection.hpp"
@@ -344,6 +344,9 @@ RgbdRenderer::RgbdRenderer(const RendererSettings& settings) {
   if (!(settings.min_range > 0.0 && settings.min_range < settings.max_range))
     throw RenderError("renderer: depth range [" + std::to_string(settings.min_range) + ", " +
                       std::to_string(settings.max_range) + "] m must satisfy 0 < min_range < max_range");
+  if (!(settings.checker_size > 0.0 && settings.ground_extent > settings.max_range))
+    throw RenderError("renderer: checker_size (" + std::to_string(settings.checker_size) + " m) must be > 0 and " +
+                      "ground_extent (" + std::to_string(settings.ground_extent) + " m) beyond max_range");
   // Near plane well inside min_range so that a surface closer than min_range still hides what is
   // behind it (it shows in colour, with depth 0); far plane beyond the ground's corners.
   const double near = std::min(0.05, 0.5 * settings.min_range);

@@ -459,6 +459,10 @@ TEST(RgbdRendererPlatform, BadSettingsAreErrors) {
   s.min_range = 2.0;
   s.max_range = 1.0;
   EXPECT_THROW(RgbdRenderer{s}, RenderError);
+  s = RendererSettings{};
+  s.intrinsics = CameraIntrinsics::from_hfov(64, 48, 87.0);
+  s.checker_size = 0.0;
+  EXPECT_THROW(RgbdRenderer{s}, RenderError);
 }
 
 }  // namespace
