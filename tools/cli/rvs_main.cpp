@@ -86,6 +86,7 @@ void print_summary(const ScenarioScriptLua& script, const rvs::engine::RunSummar
                 e.where.empty() ? "" : "  ", e.where.c_str());
   }
   if (!s.telemetry_path.empty()) std::printf("output     %s, %s\n", s.telemetry_path.c_str(), s.summary_path.c_str());
+  if (!s.video_path.empty()) std::printf("video      %s (%d frames)\n", s.video_path.c_str(), s.video_frames);
   std::printf("verdict    %s\n", s.passed ? "PASSED" : (s.error.empty() && s.complete ? "FAILED" : "ERROR"));
 }
 
@@ -263,7 +264,8 @@ void write_junit(const std::string& path, const std::vector<TestCase>& cases, do
 
 int test_command(const std::string& exe, const std::vector<std::string>& paths, int jobs, const std::string& junit,
                  const std::string& out_root, const ScenarioArgs& args) {
-  const std::vector<std::string> files = collect_scenarios(paths.empty() ? std::vector<std::string>{"scripts"} : paths);
+  const std::string scripts = fs::is_directory("scripts") ? "scripts" : std::string(RVS_SOURCE_DIR) + "/scripts";
+  const std::vector<std::string> files = collect_scenarios(paths.empty() ? std::vector<std::string>{scripts} : paths);
   if (files.empty()) throw std::invalid_argument("rvs test: no .lua scenarios found");
   std::vector<TestCase> cases;
   std::map<std::string, int> seen;
@@ -389,8 +391,11 @@ int main(int argc, char** argv) {
   run->add_option("--duration", run_duration, "Simulated time (s); the same as --set scenario.duration=…")->check(CLI::PositiveNumber);
   run->add_flag("--realtime", run_options.realtime, "Pace to the wall clock");
   run->add_option("--speed", run_options.speed, "With --realtime: speed factor")->capture_default_str()->check(CLI::PositiveNumber);
-  run->add_flag("--video", video, "Record a video (accepted; videos are not built yet)");
-  run->add_flag("--no-video", no_video, "Do not record a video");
+  run->add_flag("--video", video, "Write OUT/episode.mp4: third-person view + onboard image with detections (the default)");
+  run->add_flag("--no-video", no_video, "Do not write the video (faster)");
+  run->add_option("--slowmo", run_options.video.slowmo, "Play the 1.5 s after each throw K times slower in the video")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 50.0));
 
   ScenarioArgs check_args;
   std::uint64_t check_seed = 0;
@@ -427,7 +432,7 @@ int main(int argc, char** argv) {
     if (*run) {
       if (run->count("--seed")) run_args.seed = run_seed;
       if (run_duration > 0.0) run_args.overrides.push_back("scenario.duration=" + std::to_string(run_duration));
-      if (video && !no_video) std::fprintf(stderr, "rvs: --video: videos are not built yet; running without one\n");
+      run_options.video.enabled = !no_video;
       return run_command(run_args, run_options);
     }
     if (*check) {
