@@ -6,14 +6,17 @@ rvs_add_test(NAME rvs_cli_test SOURCES rvs_cli_test.cpp)
 target_compile_definitions(rvs_cli_test PRIVATE RVS_BINARY="$<TARGET_FILE:rvs>" RVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(rvs_cli_test rvs)
 
-# Every scripts/*.lua is a scenario test: `rvs run FILE` must exit 0.
-file(GLOB rvs_scripts CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/*.lua)
+# Every scripts/**/*.lua is a scenario test: `rvs run FILE` must exit 0. Named by its path:
+# scripts/paper/push_lateral.lua → script.paper.push_lateral.
+file(GLOB_RECURSE rvs_scripts CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/*.lua)
 foreach(script ${rvs_scripts})
-  get_filename_component(stem ${script} NAME_WE)
-  add_test(NAME script.${stem}
-    COMMAND rvs run ${script} --out ${CMAKE_BINARY_DIR}/scenario_runs/${stem} --no-video
+  file(RELATIVE_PATH relative ${PROJECT_SOURCE_DIR}/scripts ${script})
+  string(REGEX REPLACE "\\.lua$" "" name ${relative})
+  string(REPLACE "/" "." name ${name})
+  add_test(NAME script.${name}
+    COMMAND rvs run ${script} --out ${CMAKE_BINARY_DIR}/scenario_runs/${name} --no-video
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(script.${stem} PROPERTIES LABELS scenario)
+  set_tests_properties(script.${name} PROPERTIES LABELS scenario)
 endforeach()
 
 # libFuzzer harness for the loader (clang only; not part of the test run).
