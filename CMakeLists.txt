@@ -17,8 +17,9 @@ option(RVS_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(GTest REQUIRED)
-# Perception (src/perception/) and the camera interface use OpenCV; the renderer only its core.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d)
+# Perception (src/perception/) and the camera interface use OpenCV; the engine's episode video its
+# videoio (FFmpeg backend, H.264).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d videoio)
 if(RVS_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()

@@ -19,7 +19,7 @@ add_library(rvs_engine STATIC)
 target_include_directories(rvs_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(rvs_engine PUBLIC rvs_engine_core rvs_onboard PkgConfig::BULLET assimp::assimp fcl
   nlohmann_json::nlohmann_json)
-target_link_libraries(rvs_engine PRIVATE OpenGL::OpenGL OpenGL::EGL)
+target_link_libraries(rvs_engine PRIVATE OpenGL::OpenGL OpenGL::EGL opencv_videoio)
 target_compile_definitions(rvs_engine PUBLIC RVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rvs_target_defaults(rvs_engine)
 

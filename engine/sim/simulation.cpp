@@ -135,6 +135,7 @@ class Simulation final : public SimulationControl {
     collision_.step(t, t_next, prev_pose_, pose, motions_);
     prev_pose_ = pose;
     track_errors();
+    if (video_ && video_->due(time())) write_video_frame();
   }
 
   std::int64_t tick() const { return tick_; }
@@ -238,6 +239,7 @@ class Simulation final : public SimulationControl {
       const auto start = std::chrono::steady_clock::now();
       onboard_.on_rgbd_frame(*frame);
       perception_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+      if (video_) keep_for_video(*frame);
     }
   }
 
@@ -262,6 +264,60 @@ class Simulation final : public SimulationControl {
     }
   }
 
+  // The last onboard image and what perception made of it, for the video.
+  void keep_for_video(const RgbdFrame& frame) {
+    frame.bgr.copyTo(video_onboard_);
+    video_detections_.clear();
+    const auto& p = onboard_.perception();
+    for (const auto& b : p.blobs()) {
+      VideoDetection d;
+      d.pixel = b.pixel;
+      d.radius_px = b.radius_px;
+      d.has_depth = b.has_depth;
+      for (int id = 0; id <= perception::TargetTracker::kObstacleId; ++id) {
+        const auto& tr = p.tracker().track(id);
+        if (tr.last_seen == frame.t_capture && (tr.pixel - b.pixel).norm() < 1e-9) d.id = id;
+      }
+      video_detections_.push_back(d);
+    }
+  }
+
+  void write_video_frame() {
+    VideoState v;
+    v.t = time();
+    v.world_T_body = world_.quadrotor_state().world_T_body;
+    for (const auto& t : spec_.targets) v.targets.emplace_back(t.world_p, t.radius);
+    for (int id : thrown_) {
+      BallState b;
+      if (world_.ball_state(id, &b)) v.balls.emplace_back(b.world_T_ball, ball_radius_.at(id));
+    }
+    v.clearance = clearance();
+    v.position_error = true_position_error();
+    const auto& st = onboard_.status();
+    const bool avoid = spec_.onboard.task == Task::kAvoid;
+    const ImpcSettings& mpc = avoid ? spec_.onboard.avoid_mpc : spec_.onboard.hover_mpc;
+    v.controller = std::string(to_string(spec_.onboard.task)) + " iMPC N=" + std::to_string(mpc.horizon) +
+                   (st.goal_set ? "" : " (acquiring targets)");
+    v.obstacle_tracked = st.obstacle_tracked;
+    v.obstacle_distance = Vec3(st.estimate[Part::kPObs]).norm();
+    v.safe_distance = avoid ? mpc.safe_distance : 0.0;
+    video_->write(std::move(v), video_onboard_, video_detections_);
+  }
+
+ public:
+  // Starts the episode video (RunOptions::video): a fixed third-person camera behind, right of and
+  // above the drone's start, looking between the drone and the targets.
+  void enable_video(const VideoSpec& spec) {
+    Eigen::Vector3d targets = Eigen::Vector3d::Zero();
+    for (const auto& t : spec_.targets) targets += t.world_p / static_cast<double>(spec_.targets.size());
+    const Eigen::Vector3d from = spec_.drone_world_p + Eigen::Vector3d(-1.5, 1.3, -0.5);
+    const Eigen::Vector3d at = 0.7 * spec_.drone_world_p + 0.3 * targets;
+    const Model ball = load_asset(resolve("assets/ball/manifest.json")).model;
+    video_ = std::make_unique<EpisodeVideo>(spec, spec_.camera.intrinsics(), asset_.model, ball, from, at);
+  }
+  EpisodeVideo* video() { return video_.get(); }
+
+ private:
   // The ball mesh scaled to a radius, uploaded the first time that radius is drawn.
   int ball_model(double radius) {
     for (const auto& [r, handle] : ball_models_)
@@ -394,6 +450,9 @@ class Simulation final : public SimulationControl {
   ImuModel imu_;
   OracleCamera oracle_;
   std::unique_ptr<RgbdCamera> camera_;  // null with oracle perception
+  std::unique_ptr<EpisodeVideo> video_;  // null without --video
+  cv::Mat video_onboard_;
+  std::vector<VideoDetection> video_detections_;
   SceneSnapshot scene_;
   Model ball_asset_;
   std::vector<std::pair<double, int>> ball_models_;  // radius (m) → renderer handle
@@ -460,6 +519,7 @@ class Simulation final : public SimulationControl {
     collision_.add_ball(id, ball.radius);
     thrown_.push_back(id);
     ball_radius_[id] = ball.radius;
+    if (video_) video_->slow_down_from(time());
     return record_event("throw", name, time());
   }
 
@@ -701,6 +761,12 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
     summary.telemetry_path = options.out_dir + "/telemetry.csv";
     summary.summary_path = options.out_dir + "/summary.json";
     telemetry = std::make_unique<TelemetryWriter>(summary.telemetry_path, telemetry_columns());
+    if (options.video.enabled) {
+      VideoSpec video = options.video;
+      if (video.path.empty()) video.path = options.out_dir + "/episode.mp4";
+      sim.enable_video(video);
+      summary.video_path = video.path;
+    }
   }
   const auto total = static_cast<std::int64_t>(std::llround(spec.duration / kPhysicsDt));
   std::vector<double> row;
@@ -735,6 +801,10 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
     }
   }
   if (telemetry) telemetry->flush();
+  if (EpisodeVideo* video = sim.video()) {
+    video->close();
+    summary.video_frames = video->frames();
+  }
   summary.complete = !interrupted;
   summary.sim_time_s = sim.time();
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -792,6 +862,7 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
   j["limits"] = {{"u_min", vec4(s.u_min)}, {"u_max", vec4(s.u_max)}};
   if (s.safe_distance_m > 0.0) j["limits"]["safe_distance_m"] = s.safe_distance_m;
   j["perception"] = s.perception;
+  if (!s.video_path.empty()) j["video"] = {{"path", s.video_path}, {"frames", s.video_frames}};
   if (s.perception == "camera") {
     j["camera"] = {{"platform", s.camera_platform}, {"render_ms_median", s.render_ms_median},
                    {"perception_ms_median", s.perception_ms_median}};

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/sim/episode_video.hpp"
 #include "engine/sim/scenario_spec.hpp"
 
 namespace rvs::engine {
@@ -51,6 +52,8 @@ struct RunSummary {
   std::vector<Eigen::Vector3d> targets;      ///< target centres (m, W)
   Vec4 u_min = Vec4::Zero(), u_max = Vec4::Zero();  ///< the task's iMPC input bounds
   double safe_distance_m = 0.0;              ///< d of Eq. (23) (avoidance; 0 otherwise)
+  std::string video_path;       ///< episode.mp4 when written
+  int video_frames = 0;
   std::string perception;       ///< "camera" or "oracle"
   std::string camera_platform;  ///< the EGL platform that rendered (camera perception)
   double render_ms_median = 0.0, perception_ms_median = 0.0;  ///< per frame (camera perception)
@@ -99,6 +102,7 @@ struct RunOptions {
   const std::atomic<bool>* stop = nullptr;  ///< set (e.g. by SIGINT) to end the run early
   bool write_files = true;
   ScenarioScript* script = nullptr;         ///< the scenario's run-time events, if any
+  VideoSpec video;                          ///< episode.mp4 (off by default; path empty: out_dir)
 };
 
 class Simulation;

@@ -41,22 +41,22 @@ Result rvs(const std::string& args, const std::string& name) {
 }
 
 TEST(RvsCli, RunExitCodesAreTheVerdict) {
-  const Result pass = rvs("run " + kGood + "hover_push_passes.lua --out " + temp_dir("pass"), "pass");
+  const Result pass = rvs("run --no-video " + kGood + "hover_push_passes.lua --out " + temp_dir("pass"), "pass");
   EXPECT_EQ(pass.code, 0) << pass.output;
   EXPECT_NE(pass.output.find("verdict    PASSED"), std::string::npos) << pass.output;
   EXPECT_NE(pass.output.find("hover_push_passes.lua:14"), std::string::npos) << "expectations name their line";
   EXPECT_NE(pass.output.find("real time"), std::string::npos);
 
-  const Result fail = rvs("run " + kGood + "clearance_fails.lua --out " + temp_dir("fail"), "fail");
+  const Result fail = rvs("run --no-video " + kGood + "clearance_fails.lua --out " + temp_dir("fail"), "fail");
   EXPECT_EQ(fail.code, 1) << fail.output;
   EXPECT_NE(fail.output.find("FAIL minimum clearance >= 100 m"), std::string::npos) << fail.output;
 
-  const Result bad = rvs("run " + kBad + "misspelt_key.lua --out " + temp_dir("bad"), "bad");
+  const Result bad = rvs("run --no-video " + kBad + "misspelt_key.lua --out " + temp_dir("bad"), "bad");
   EXPECT_EQ(bad.code, 2) << bad.output;
   EXPECT_NE(bad.output.find("misspelt_key.lua:4: drone{}: unknown key 'postion' (did you mean 'position'?)"), std::string::npos)
       << bad.output;
 
-  const Result runtime = rvs("run " + kGood + "script_error_at_run_time.lua --out " + temp_dir("rt"), "rt");
+  const Result runtime = rvs("run --no-video " + kGood + "script_error_at_run_time.lua --out " + temp_dir("rt"), "rt");
   EXPECT_EQ(runtime.code, 2) << runtime.output;
   EXPECT_NE(runtime.output.find("script_error_at_run_time.lua:6:"), std::string::npos) << runtime.output;
 }
@@ -64,16 +64,16 @@ TEST(RvsCli, RunExitCodesAreTheVerdict) {
 TEST(RvsCli, BadArgumentsExitWithTwo) {
   EXPECT_EQ(rvs("run --no-such-flag", "flag").code, 2);
   EXPECT_EQ(rvs("run /no/such/file.lua", "nofile").code, 2);
-  const Result set = rvs("run " + kGood + "clearance_fails.lua --set controller.horizn=3", "set");
+  const Result set = rvs("run --no-video " + kGood + "clearance_fails.lua --set controller.horizn=3", "set");
   EXPECT_EQ(set.code, 2) << set.output;
   EXPECT_NE(set.output.find("did you mean 'horizon'?"), std::string::npos) << set.output;
-  const Result perception = rvs("run " + kGood + "clearance_fails.lua --perception lidar", "perception");
+  const Result perception = rvs("run --no-video " + kGood + "clearance_fails.lua --perception lidar", "perception");
   EXPECT_EQ(perception.code, 2) << perception.output;
 }
 
 TEST(RvsCli, SetOverridesAndSeedReachTheRun) {
   const std::string out = temp_dir("override");
-  const Result r = rvs("run " + kGood + "clearance_fails.lua --out " + out +
+  const Result r = rvs("run --no-video " + kGood + "clearance_fails.lua --out " + out +
                            " --set scenario.duration=0.5 --set scenario.name=renamed --seed 9 --no-video",
                        "override");
   EXPECT_EQ(r.code, 1) << r.output;
