@@ -125,6 +125,8 @@ def synthetic_row(i, with_obstacle=True):
         suffix = unit[name.replace("est_", "true_")]
         for a, x in zip("xyz", vals):
             row["%s_%s%s" % (name, a, suffix)] = x
+    for a, x in zip("xyz", P_H):
+        row["p_h_%s_m" % a] = x if goal else 0.0  # the engine writes 0 until the goal is set
     return row
 
 
@@ -293,12 +295,14 @@ class PlotTest(unittest.TestCase):
         self.assertEqual(self.module.summary_targets(run.summary), [[2.5, -0.25, -1.5], [2.5, 0.25, -1.5]])
 
     def test_hover_goal_is_recovered(self):
-        write_run(self.dir)
-        run = self.module.load_run(self.dir)
-        goal, label = run.hover_goal()
-        self.assertIsNotNone(goal, label)
-        self.assertTrue(np.all(np.isnan(goal[:30])))  # before the goal is set at 0.3 s
-        np.testing.assert_allclose(goal[-1], P_H, atol=1e-4)
+        # From the p_h columns, and fitted from true_p and the error where a run has none.
+        for columns, source in ((None, "telemetry"), (FALLBACK_COLUMNS, "fit")):
+            write_run(self.dir, columns=columns)
+            run = self.module.load_run(self.dir)
+            goal, label = run.hover_goal()
+            self.assertIsNotNone(goal, label)
+            self.assertTrue(np.all(np.isnan(goal[:30])), source)  # before the goal is set at 0.3 s
+            np.testing.assert_allclose(goal[-1], P_H, atol=1e-4, err_msg=source)
 
     def test_relative_velocity_of_a_straight_flight(self):
         t = np.arange(0, 1, 0.01)

@@ -3,6 +3,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
+
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -151,6 +154,23 @@ std::vector<std::string> collect_scenarios(const std::vector<std::string>& paths
     }
   }
   return files;
+}
+
+// rvs plot: the figures are matplotlib's (Debian's python3-matplotlib), drawn by the script in
+// tools/plot/; its exit codes pass through (0 ok, 2 a bad run directory, 3 no matplotlib).
+int plot_command(const std::string& dir, const std::string& out, const std::string& only) {
+  const std::string script = std::string(RVS_SOURCE_DIR) + "/tools/plot/rvs_plot.py";
+  std::vector<std::string> args = {"/usr/bin/python3", script, dir};
+  if (!out.empty()) args.insert(args.end(), {"--out", out});
+  if (!only.empty()) args.insert(args.end(), {"--only", only});
+  std::vector<char*> cargv;
+  for (auto& a : args) cargv.push_back(a.data());
+  cargv.push_back(nullptr);
+  std::fflush(stdout);
+  execv(cargv[0], cargv.data());
+  std::fprintf(stderr, "rvs plot: cannot run %s with /usr/bin/python3: %s (Debian: python3-matplotlib)\n", script.c_str(),
+               std::strerror(errno));
+  return kExitIo;
 }
 
 std::string self_path(const char* argv0) {
@@ -419,6 +439,13 @@ int main(int argc, char** argv) {
   test->add_option("--out", test_out, "Outputs go to OUT/<scenario>/")->capture_default_str();
   add_scenario_options(test, &test_args, &test_seed);
 
+  std::string plot_dir, plot_out, plot_only;
+  CLI::App* plot = app.add_subcommand("plot", "PNG figures of a run like the paper's (tools/plot/rvs_plot.py, matplotlib)");
+  plot->footer("Example:\n  rvs run --out runs/a && rvs plot runs/a      # runs/a/plots/*.png");
+  plot->add_option("dir", plot_dir, "A run's output directory (telemetry.csv, summary.json)")->required();
+  plot->add_option("--out", plot_out, "Where the PNGs go (default DIR/plots)");
+  plot->add_option("--only", plot_only, "Comma-separated figure names (see rvs_plot.py --list)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -443,6 +470,7 @@ int main(int argc, char** argv) {
       if (test->count("--seed")) test_args.seed = test_seed;
       return test_command(self_path(argv[0]), test_paths, jobs, junit, test_out, test_args);
     }
+    if (*plot) return plot_command(plot_dir, plot_out, plot_only);
   } catch (const rvs::engine::AssetError& e) {
     std::cerr << "rvs: asset error: " << e.what() << "\n";
     return kExitAsset;
