@@ -543,7 +543,8 @@ class Simulation final : public SimulationControl {
     for (std::size_t i = 0; i < hidden_until_.size(); ++i) {
       if (index < 0 || static_cast<std::size_t>(index) == i) hidden_until_[i] = std::max(hidden_until_[i], time() + duration);
     }
-    return record_event("dropout", name, time());
+    // Ends when the target shows again: "recovered within T of the dropout" counts from there.
+    return record_event("dropout", name, time() + duration);
   }
 
   int wind(const Eigen::Vector3d& world_force, double duration, const std::string& name) override {

@@ -471,6 +471,7 @@ TEST(ScenarioRun, EveryActionReachesTheSimulationAndIsRecorded) {
   EXPECT_EQ(s.events[0].name, "twist");
   EXPECT_NEAR(s.events[1].t_end, 0.8, 1e-12);
   EXPECT_NEAR(s.events[2].t_end, 2.0, 1e-12) << "a steady wind lasts to the end of the run";
+  EXPECT_NEAR(s.events[3].t_end, 1.1, 1e-12) << "a dropout ends when the target shows again";
   EXPECT_NEAR(s.events[4].t_end, 1.0, 1e-12);
 }
 
