@@ -39,17 +39,89 @@ DepthNoiseSpec noise_spec(const CameraSpec& spec) {
 
 RgbdCamera::RgbdCamera(const CameraSpec& spec, const Eigen::Isometry3d& body_T_camera, Random rng, RenderPlatform platform)
     : spec_(spec), intrinsics_(spec.intrinsics()), body_T_camera_(body_T_camera),
-      renderer_(renderer_settings(spec, platform)), noise_(noise_spec(spec), rng) {
+      renderer_(renderer_settings(spec, platform)), noise_(noise_spec(spec), rng), platform_(renderer_.platform_description()) {
   const int in_flight = static_cast<int>(std::ceil(spec.latency * spec.rate_hz)) + 2;
   queue_.resize(static_cast<std::size_t>(in_flight));
+  render_ms_.assign(queue_.size(), 0.0);
+  rendered_.assign(queue_.size(), false);
   for (RgbdFrame& f : queue_) {
     f.intrinsics = intrinsics_;
     f.bgr.create(intrinsics_.height, intrinsics_.width, CV_8UC3);
     f.depth.create(intrinsics_.height, intrinsics_.width, CV_32F);
   }
+  // The renderer leaves its GL context free after construction: from here on only the camera
+  // thread touches it.
+  thread_ = std::thread([this] { run(); });
+}
+
+RgbdCamera::~RgbdCamera() {
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return job_ == Job::kNone; });
+    job_ = Job::kStop;
+  }
+  changed_.notify_all();
+  thread_.join();
+}
+
+void RgbdCamera::run() {
+  for (;;) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return job_ != Job::kNone; });
+    if (job_ == Job::kStop) return;
+    const Job job = job_;
+    lock.unlock();
+    try {
+      if (job == Job::kAddModel) {
+        job_handle_ = renderer_.add_model(*job_model_);
+      } else {
+        RgbdFrame& f = queue_[job_slot_];
+        const auto start = std::chrono::steady_clock::now();
+        renderer_.render(job_scene_, &f.bgr, &f.depth);
+        noise_.apply(&f.depth);
+        render_ms_[job_slot_] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      }
+    } catch (...) {
+      lock.lock();
+      error_ = std::current_exception();
+      lock.unlock();
+    }
+    lock.lock();
+    if (job == Job::kRender) rendered_[job_slot_] = true;
+    job_ = Job::kNone;
+    lock.unlock();
+    changed_.notify_all();
+  }
+}
+
+void RgbdCamera::wait_idle() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return job_ == Job::kNone; });
+  if (error_) {
+    std::exception_ptr e = error_;
+    error_ = nullptr;
+    std::rethrow_exception(e);
+  }
+}
+
+void RgbdCamera::post(Job job) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    job_ = job;
+  }
+  changed_.notify_all();
+}
+
+int RgbdCamera::add_model(const Model& model) {
+  wait_idle();
+  job_model_ = &model;
+  post(Job::kAddModel);
+  wait_idle();
+  return job_handle_;
 }
 
 void RgbdCamera::capture(double t, const Eigen::Isometry3d& world_T_body, SceneSnapshot* scene) {
+  wait_idle();  // the previous frame is finished; the thread is free
   if (delivered_pending_) {
     head_ = (head_ + 1) % static_cast<int>(queue_.size());
     --size_;
@@ -60,14 +132,17 @@ void RgbdCamera::capture(double t, const Eigen::Isometry3d& world_T_body, SceneS
     head_ = (head_ + 1) % n;
     --size_;
   }
-  RgbdFrame& f = queue_[(head_ + size_) % n];
-  const auto start = std::chrono::steady_clock::now();
+  const int slot = (head_ + size_) % n;
   scene->world_T_camera = world_T_body * body_T_camera_;
-  renderer_.render(*scene, &f.bgr, &f.depth);
-  noise_.apply(&f.depth);
-  last_render_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  f.t_capture = t;
+  job_scene_.world_T_camera = scene->world_T_camera;
+  job_scene_.items = scene->items;  // reuses its capacity
+  job_scene_.ground = scene->ground;
+  job_scene_.backdrop = scene->backdrop;
+  queue_[slot].t_capture = t;
+  rendered_[slot] = false;
+  job_slot_ = slot;
   ++size_;
+  post(Job::kRender);
 }
 
 const RgbdFrame* RgbdCamera::deliver(double t) {
@@ -77,6 +152,12 @@ const RgbdFrame* RgbdCamera::deliver(double t) {
     delivered_pending_ = false;
   }
   if (size_ == 0 || queue_[head_].t_capture + spec_.latency > t + 1e-9) return nullptr;
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return rendered_[head_] || error_; });
+  }
+  if (!rendered_[head_]) wait_idle();  // rethrows the thread's error
+  last_render_ms_ = render_ms_[head_];
   delivered_pending_ = true;
   return &queue_[head_];
 }

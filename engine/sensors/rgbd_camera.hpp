@@ -1,11 +1,20 @@
 // The onboard RGB-D camera (Intel D455): renders what the camera sees at the capture time through
 // the EGL renderer, adds stereo-like depth noise, and delivers the frame after the camera latency,
 // stamped with its capture time — as a driver hands frames to the flight computer.
+//
+// Rendering runs on the camera's own thread, as on the real drone the camera works while the
+// flight computer computes: capture() hands the scene over and returns; deliver() waits only if
+// that frame is not finished yet. Frames depend only on their scene snapshot and the noise
+// generator, which the thread uses in capture order, so runs stay byte-identical.
 #pragma once
 
 #include <Eigen/Geometry>
+#include <condition_variable>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "engine/core/random.hpp"
@@ -21,9 +30,13 @@ class RgbdCamera {
   /// Throws RenderError when no EGL platform works, std::invalid_argument for impossible specs.
   RgbdCamera(const CameraSpec& spec, const Eigen::Isometry3d& body_T_camera, Random rng,
              RenderPlatform platform = RenderPlatform::kAuto);
+  ~RgbdCamera();
+  RgbdCamera(const RgbdCamera&) = delete;
+  RgbdCamera& operator=(const RgbdCamera&) = delete;
 
-  /// Uploads a model to the renderer; the handle goes into SceneItem::model.
-  int add_model(const Model& model) { return renderer_.add_model(model); }
+  /// Uploads a model to the renderer (on the camera thread; waits); the handle goes into
+  /// SceneItem::model.
+  int add_model(const Model& model);
 
   /// Captures a frame at time t from the drone pose: scene->world_T_camera is set here, the items
   /// are the caller's. The frame waits `latency` before deliver() hands it out.
@@ -32,21 +45,41 @@ class RgbdCamera {
   /// The oldest captured frame whose delivery time has come, or null. Valid until the next capture.
   const RgbdFrame* deliver(double t);
 
-  std::string platform_description() const { return renderer_.platform_description(); }
+  std::string platform_description() const { return platform_; }
   const CameraIntrinsics& intrinsics() const { return intrinsics_; }
+  /// Render + noise time of the last delivered frame (ms, on the camera thread).
   double last_render_ms() const { return last_render_ms_; }
 
  private:
+  enum class Job { kNone, kAddModel, kRender, kStop };
+  void run();
+  void post(Job job);           // waits for the thread to be idle, then hands it the job
+  void wait_idle();             // rethrows what the thread threw
+
   CameraSpec spec_;
   CameraIntrinsics intrinsics_;
   Eigen::Isometry3d body_T_camera_;
   RgbdRenderer renderer_;
   DepthNoise noise_;
+  std::string platform_;
   // Frames in flight: at most ⌈latency · rate⌉ + 1; their pixel buffers are allocated once.
   std::vector<RgbdFrame> queue_;
+  std::vector<double> render_ms_;  // per queue slot
+  std::vector<bool> rendered_;     // per queue slot: the camera thread has finished it
   int head_ = 0, size_ = 0;
   bool delivered_pending_ = false;  // the head was handed out and is released on the next call
   double last_render_ms_ = 0.0;
+
+  // The camera thread and what it is handed (guarded by mutex_).
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  Job job_ = Job::kNone;
+  SceneSnapshot job_scene_;
+  int job_slot_ = -1;
+  const Model* job_model_ = nullptr;
+  int job_handle_ = -1;
+  std::exception_ptr error_;
+  std::thread thread_;
 };
 
 }  // namespace rvs::engine

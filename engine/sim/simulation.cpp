@@ -233,9 +233,9 @@ class Simulation final : public SimulationControl {
     if (tick_ % camera_every_ == 0) {
       fill_scene();
       camera_->capture(t, world_.quadrotor_state().world_T_body, &scene_);
-      render_ms_.push_back(camera_->last_render_ms());
     }
     while (const RgbdFrame* frame = camera_->deliver(t)) {
+      render_ms_.push_back(camera_->last_render_ms());
       const auto start = std::chrono::steady_clock::now();
       onboard_.on_rgbd_frame(*frame);
       perception_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
