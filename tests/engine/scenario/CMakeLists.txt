@@ -9,6 +9,7 @@ add_dependencies(rvs_cli_test rvs)
 # Every scripts/**/*.lua is a scenario test: `rvs run FILE` must exit 0. Named by its path:
 # scripts/paper/push_lateral.lua → script.paper.push_lateral.
 file(GLOB_RECURSE rvs_scripts CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/*.lua)
+list(FILTER rvs_scripts EXCLUDE REGEX "/scripts/paper/")  # tests/paper/ registers these, with their labels
 foreach(script ${rvs_scripts})
   file(RELATIVE_PATH relative ${PROJECT_SOURCE_DIR}/scripts ${script})
   string(REGEX REPLACE "\\.lua$" "" name ${relative})
