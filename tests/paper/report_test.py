@@ -212,9 +212,9 @@ class ReportTest(unittest.TestCase):
             with open(path) as f:
                 md = f.read()
         self.assertIn("**1 of 2 experiments pass.**", md)
-        self.assertIn("| Synthetic push | peak 0.45 m; recovered after 8.6 s | peak 0.40 m", md)
+        self.assertIn("| Synthetic push (`push`) | peak 0.45 m; recovered after 8.6 s | peak 0.40 m", md)
         self.assertIn("FAIL (known)", md)
-        self.assertIn("| Synthetic throw | no collision; back in 4.8 s |", md)
+        self.assertIn("| Synthetic throw (`throw`) | no collision; back in 4.8 s |", md)
         self.assertIn("PASS", md)
         self.assertIn("closest 0.250 m", md)
         # Solve times per task next to the paper's.
@@ -257,7 +257,7 @@ import json, os, shutil, sys
 args = sys.argv[1:]
 assert args[0] == "run" and args[2] == "--out" and args[4] == "--no-video", args
 stem = os.path.splitext(os.path.basename(args[1]))[0]
-with open(os.path.join({calls!r}, stem), "w") as f:
+with open(os.path.join({calls!r}, os.path.basename(args[3])), "w") as f:
     json.dump(args, f)
 src = os.path.join({prepared!r}, stem)
 for name in os.listdir(src):
@@ -294,6 +294,34 @@ class RunTest(unittest.TestCase):
                 md = f.read()
             self.assertIn("--seed 3", md)
             self.assertIn("**1 of 2 experiments pass.**", md)
+
+    def test_seed_sweep(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            s = Suite(tmp)
+            prepared = os.path.join(tmp, "prepared")
+            calls = os.path.join(tmp, "calls")
+            os.makedirs(calls)
+            write_run(os.path.join(prepared, "push"), *push_run())
+            write_run(os.path.join(prepared, "throw"), *throw_run())
+            fake = os.path.join(tmp, "rvs")
+            with open(fake, "w") as f:
+                f.write(FAKE_RVS.format(python=sys.executable, calls=calls, prepared=prepared))
+            os.chmod(fake, os.stat(fake).st_mode | stat.S_IEXEC)
+            p = run_report("--rvs", fake, "--scripts", s.scripts, "--out", s.run, "-j", "3", "--sweep", "2-3,5",
+                           "--only", "throw,push")
+            self.assertEqual(p.returncode, 0, p.stderr)
+            self.assertEqual(sorted(os.listdir(calls)), ["push", "push.seed2", "push.seed3", "push.seed5",
+                                                         "throw", "throw.seed2", "throw.seed3", "throw.seed5"])
+            with open(os.path.join(calls, "throw.seed3")) as f:
+                self.assertEqual(json.load(f)[5:], ["--seed", "3"])
+            with open(os.path.join(s.run, "report.md")) as f:
+                md = f.read()
+            self.assertIn("## Seed sweep", md)
+            self.assertIn("seeds 2, 3, 5", md)
+            self.assertIn("| throw | 3/3 | - |", md)
+            self.assertIn("| push | 0/3 | 2: recovered 3; 3: recovered 3; 5: recovered 3 |", md)
+            p = run_report("--rvs", fake, "--scripts", s.scripts, "--out", s.run, "--sweep", "x")
+            self.assertEqual(p.returncode, 2)
 
     def test_unexpected_failure_exits_1(self):
         with tempfile.TemporaryDirectory() as tmp:
