@@ -65,8 +65,19 @@ struct ScenarioScriptLua::Impl {
   std::vector<Override> overrides;
   std::vector<RandomDraw> draws;
 
-  double drawn(lua_State* L, const char* call, double value) {
-    if (loading) draws.push_back({caller_where(L), call, value});
+  // Records a load-time draw. An optional string argument after the numbers names it for sweeps
+  // (random.uniform(4, 12, "speed")).
+  double drawn(lua_State* L, const char* call, double value, int name_arg) {
+    if (!loading) return value;
+    std::string name;
+    if (lua_gettop(L) >= name_arg) {
+      if (lua_type(L, name_arg) != LUA_TSTRING) {
+        fail(std::string(call) + ": argument " + std::to_string(name_arg) + " names the draw and must be a string; got " +
+             describe_value(L, name_arg));
+      }
+      name = lua_tostring(L, name_arg);
+    }
+    draws.push_back({caller_where(L), call, value, name});
     return value;
   }
 
@@ -599,14 +610,14 @@ double number_argument(lua_State* L, int index, const char* call) {
 int l_uniform(Impl& self, lua_State* L) {
   const double lo = number_argument(L, 1, "random.uniform(lo, hi)"), hi = number_argument(L, 2, "random.uniform(lo, hi)");
   if (hi < lo) fail("random.uniform(" + fmt(lo) + ", " + fmt(hi) + "): need lo <= hi");
-  lua_pushnumber(L, self.drawn(L, "random.uniform", self.rng.uniform(lo, hi)));
+  lua_pushnumber(L, self.drawn(L, "random.uniform", self.rng.uniform(lo, hi), 3));
   return 1;
 }
 
 int l_normal(Impl& self, lua_State* L) {
   const double mean = number_argument(L, 1, "random.normal(mean, sigma)"), sigma = number_argument(L, 2, "random.normal(mean, sigma)");
   if (sigma < 0.0) fail("random.normal(" + fmt(mean) + ", " + fmt(sigma) + "): sigma must not be negative");
-  lua_pushnumber(L, self.drawn(L, "random.normal", self.rng.normal(mean, sigma)));
+  lua_pushnumber(L, self.drawn(L, "random.normal", self.rng.normal(mean, sigma), 3));
   return 1;
 }
 
@@ -633,7 +644,7 @@ lua_Integer integer_argument(lua_State* L, int index, const char* call) {
 int l_integer(Impl& self, lua_State* L) {
   const lua_Integer lo = integer_argument(L, 1, "random.integer(lo, hi)"), hi = integer_argument(L, 2, "random.integer(lo, hi)");
   if (hi < lo) fail("random.integer(" + std::to_string(lo) + ", " + std::to_string(hi) + "): need lo <= hi");
-  lua_pushinteger(L, static_cast<lua_Integer>(self.drawn(L, "random.integer", static_cast<double>(draw_integer(self.rng, lo, hi)))));
+  lua_pushinteger(L, static_cast<lua_Integer>(self.drawn(L, "random.integer", static_cast<double>(draw_integer(self.rng, lo, hi)), 3)));
   return 1;
 }
 
@@ -641,13 +652,13 @@ int l_integer(Impl& self, lua_State* L) {
 int l_math_random(Impl& self, lua_State* L) {
   const int n = lua_gettop(L);
   if (n == 0) {
-    lua_pushnumber(L, self.drawn(L, "math.random", self.rng.uniform()));
+    lua_pushnumber(L, self.drawn(L, "math.random", self.rng.uniform(), 99));
     return 1;
   }
   const lua_Integer lo = n >= 2 ? integer_argument(L, 1, "math.random(m, n)") : 1;
   const lua_Integer hi = integer_argument(L, n >= 2 ? 2 : 1, "math.random(m, n)");
   if (hi < lo) fail("math.random: interval is empty");
-  lua_pushinteger(L, static_cast<lua_Integer>(self.drawn(L, "math.random", static_cast<double>(draw_integer(self.rng, lo, hi)))));
+  lua_pushinteger(L, static_cast<lua_Integer>(self.drawn(L, "math.random", static_cast<double>(draw_integer(self.rng, lo, hi)), 99)));
   return 1;
 }
 
@@ -851,6 +862,12 @@ std::unique_ptr<ScenarioScriptLua> ScenarioScriptLua::load_file(const std::strin
 const ScenarioSpec& ScenarioScriptLua::spec() const { return impl_->spec; }
 ScenarioSpec& ScenarioScriptLua::spec() { return impl_->spec; }
 const std::vector<RandomDraw>& ScenarioScriptLua::draws() const { return impl_->draws; }
+
+std::vector<std::pair<std::string, double>> ScenarioScriptLua::parameters() const {
+  std::vector<std::pair<std::string, double>> out;
+  for (const RandomDraw& d : impl_->draws) out.emplace_back(d.name.empty() ? d.call + "@" + d.where : d.name, d.value);
+  return out;
+}
 
 void ScenarioScriptLua::on_tick(double t, SimulationControl& sim) {
   Impl& self = *impl_;

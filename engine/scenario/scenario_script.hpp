@@ -29,6 +29,7 @@ struct RandomDraw {
   std::string where;  ///< "file:line"
   std::string call;   ///< "random.uniform", "random.normal", "random.integer", "math.random"
   double value = 0.0;
+  std::string name;   ///< the script's name for it (random.uniform(4, 12, "speed")), or empty
 };
 
 /// A loaded scenario: the spec its declarations describe, and its run-time events. Pass it as
@@ -47,6 +48,8 @@ class ScenarioScriptLua final : public ScenarioScript {
   ScenarioSpec& spec();
   /// The random numbers drawn at load time, in order (what a sweep reports per run).
   const std::vector<RandomDraw>& draws() const;
+  /// The draws by name: the script's name for each, else "random.uniform@file:line".
+  std::vector<std::pair<std::string, double>> parameters() const override;
 
   void on_tick(double t, SimulationControl& sim) override;
 

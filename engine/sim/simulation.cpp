@@ -749,6 +749,7 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
   summary.source = spec.source;
   summary.seed = spec.seed;
   summary.task = to_string(spec.onboard.task);
+  if (options.script) summary.parameters = options.script->parameters();
   for (const auto& t : spec.targets) summary.targets.push_back(t.world_p);
   const ImpcSettings& mpc = spec.onboard.task == Task::kAvoid ? spec.onboard.avoid_mpc : spec.onboard.hover_mpc;
   summary.u_min = mpc.u_min;
@@ -857,6 +858,8 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
   }
   j["impc_solve_us"] = {{"median", s.solve_us_median}, {"p99", s.solve_us_p99}, {"max", s.solve_us_max}};
   j["task"] = s.task;
+  j["parameters"] = nlohmann::ordered_json::object();
+  for (const auto& [name, value] : s.parameters) j["parameters"][name] = value;
   j["targets"] = nlohmann::json::array();
   for (const auto& p : s.targets) j["targets"].push_back({p.x(), p.y(), p.z()});
   auto vec4 = [](const Vec4& v) { return nlohmann::json{v[0], v[1], v[2], v[3]}; };

@@ -52,6 +52,7 @@ struct RunSummary {
   std::vector<Eigen::Vector3d> targets;      ///< target centres (m, W)
   Vec4 u_min = Vec4::Zero(), u_max = Vec4::Zero();  ///< the task's iMPC input bounds
   double safe_distance_m = 0.0;              ///< d of Eq. (23) (avoidance; 0 otherwise)
+  std::vector<std::pair<std::string, double>> parameters;  ///< the script's drawn values, by name
   std::string video_path;       ///< episode.mp4 when written
   int video_frames = 0;
   std::string perception;       ///< "camera" or "oracle"
@@ -93,6 +94,8 @@ class ScenarioScript {
   /// Called at the start of every 1 kHz tick, t = tick · 1 ms. Throws std::invalid_argument (a
   /// script error: the message names file:line) to stop the run.
   virtual void on_tick(double t, SimulationControl& sim) = 0;
+  /// What the script drew at load time, by name: a sweep's parameters (summary.json "parameters").
+  virtual std::vector<std::pair<std::string, double>> parameters() const { return {}; }
 };
 
 struct RunOptions {

@@ -22,6 +22,7 @@
 #include "engine/scenario/scenario_script.hpp"
 #include "engine/sim/simulation.hpp"
 #include "model_sim.hpp"
+#include "sweep.hpp"
 
 namespace {
 
@@ -338,6 +339,92 @@ int test_command(const std::string& exe, const std::vector<std::string>& paths, 
   return errors ? kExitBadScenario : failed ? kExitFailedExpectation : kExitOk;
 }
 
+// ---- rvs sweep: N seeded runs of one scenario --------------------------------------------------
+
+// A progress bar with the success count and an ETA, redrawn in place on stderr.
+void sweep_progress(int done, int total, int passed, double elapsed) {
+  const int width = 30, filled = total ? width * done / total : width;
+  const double eta = done ? elapsed * (total - done) / done : 0.0;
+  std::fprintf(stderr, "\r[%s%s] %d/%d  passed %d  elapsed %.0f s  ETA %.0f s ", std::string(filled, '#').c_str(),
+               std::string(width - filled, '.').c_str(), done, total, passed, elapsed, eta);
+  if (done == total) std::fprintf(stderr, "\n");
+}
+
+void print_sweep_summary(const nlohmann::json& s, const std::string& path) {
+  std::printf("sweep      %s: %d runs, %d passed, %d failed, %d errors\n", s["scenario"].get<std::string>().c_str(),
+              s["runs"].get<int>(), s["passed"].get<int>(), s["failed"].get<int>(), s["errors"].get<int>());
+  std::printf("success    %.1f %%  (95 %% Wilson interval %.1f – %.1f %%)\n", 100 * s["success_rate"].get<double>(),
+              100 * s["wilson95"][0].get<double>(), 100 * s["wilson95"][1].get<double>());
+  std::printf("clearance  median %.3f m, 5th percentile %.3f m\n", s["min_clearance_m"]["median"].get<double>(),
+              s["min_clearance_m"]["p5"].get<double>());
+  std::printf("output     %s\n", path.c_str());
+}
+
+// Runs `runs` seeds (base + k) of one scenario, `jobs` at a time, those of this shard only; appends
+// one JSON line per run to OUT/runs-<i>-of-<n>.jsonl and rewrites OUT/summary.json from every
+// shard's lines found in OUT. With merge, only the summary is rebuilt.
+int sweep_command(const std::string& exe, ScenarioArgs args, int runs, int jobs, const std::string& shard_text,
+                  const std::string& out, bool merge, bool keep) {
+  const rvs::tools::Shard shard = rvs::tools::parse_shard(shard_text);
+  if (args.file.empty()) args.file = default_scenario();
+  fs::create_directories(out);
+  const std::string summary_path = out + "/summary.json";
+  if (!merge) {
+    load(args);  // a broken script is reported once, here, not by every child
+    const std::uint64_t base = args.seed.value_or(1);
+    const std::string lines_path =
+        out + "/runs-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count) + ".jsonl";
+    std::ofstream lines(lines_path, std::ios::trunc);
+    if (!lines) throw std::runtime_error("cannot write '" + lines_path + "'");
+    std::vector<int> todo;
+    for (int k = 0; k < runs; ++k)
+      if (shard.takes(k)) todo.push_back(k);
+    std::map<pid_t, std::pair<int, TestCase>> running;
+    std::size_t next = 0;
+    int done = 0, passed = 0;
+    const auto start = std::chrono::steady_clock::now();
+    std::signal(SIGINT, on_signal);
+    while ((next < todo.size() || !running.empty())) {
+      while (!g_stop.load() && static_cast<int>(running.size()) < jobs && next < todo.size()) {
+        const int k = todo[next++];
+        TestCase t;
+        t.file = args.file;
+        t.out_dir = out + "/runs/" + std::to_string(rvs::tools::sweep_seed(base, k));
+        fs::create_directories(t.out_dir);
+        t.log = t.out_dir + "/log.txt";
+        ScenarioArgs child = args;
+        child.seed = rvs::tools::sweep_seed(base, k);
+        running[spawn(exe, t, child)] = {k, t};
+      }
+      if (running.empty()) break;
+      int status = 0;
+      const pid_t pid = waitpid(-1, &status, 0);
+      if (pid < 0) break;
+      auto it = running.find(pid);
+      if (it == running.end()) continue;
+      const auto [k, t] = it->second;
+      running.erase(it);
+      const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      nlohmann::json summary;
+      std::ifstream in(t.out_dir + "/summary.json");
+      if (in) summary = nlohmann::json::parse(in, nullptr, false);
+      if (summary.is_discarded()) summary = nullptr;
+      const nlohmann::json record = rvs::tools::sweep_record(k, rvs::tools::sweep_seed(base, k), code, summary);
+      lines << record.dump() << "\n" << std::flush;
+      passed += record["passed"].get<bool>();
+      ++done;
+      if (!keep) fs::remove_all(t.out_dir);  // telemetry of 1000 runs would be gigabytes
+      sweep_progress(done, static_cast<int>(todo.size()), passed,
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+    if (g_stop.load()) std::fprintf(stderr, "\nrvs sweep: interrupted after %d runs; their lines are kept\n", done);
+  }
+  const nlohmann::json s = rvs::tools::sweep_summary(args.file, rvs::tools::read_sweep_records(out));
+  std::ofstream(summary_path) << s.dump(2) << "\n";
+  print_sweep_summary(s, summary_path);
+  return g_stop.load() ? kExitInterrupted : kExitOk;
+}
+
 int run_model_sim_command(const rvs::tools::ModelSimSpec& spec, const std::string& out_path, int stride) {
   const rvs::tools::ModelSimResult result = rvs::tools::run_model_sim(spec);
   if (out_path.empty() || out_path == "-") {
@@ -446,6 +533,26 @@ int main(int argc, char** argv) {
   plot->add_option("--out", plot_out, "Where the PNGs go (default DIR/plots)");
   plot->add_option("--only", plot_only, "Comma-separated figure names (see rvs_plot.py --list)");
 
+  ScenarioArgs sweep_args;
+  std::uint64_t sweep_base = 1;
+  int sweep_runs = 100, sweep_jobs = 1;
+  std::string sweep_shard = "1/1", sweep_out = "runs/sweep";
+  bool sweep_merge = false, sweep_keep = false;
+  CLI::App* sweep = app.add_subcommand("sweep", "Run a scenario N times with seeds base, base+1, …: JSON lines and a success rate");
+  sweep->footer("Examples:\n  rvs sweep scripts/envelope.lua --runs 1000 -j 2 --out runs/envelope\n"
+                "  parallel rvs sweep scripts/envelope.lua --runs 1000 --shard {}/8 --out /shared/env ::: 1 2 3 4 5 6 7 8\n"
+                "  rvs sweep scripts/envelope.lua --merge --out /shared/env      # one summary from every shard");
+  sweep->add_option("file", sweep_args.file, "Scenario (.lua); default scripts/default.lua");
+  sweep->add_option("--runs", sweep_runs, "Runs in the whole sweep (all shards)")->capture_default_str()->check(CLI::PositiveNumber);
+  sweep->add_option("-j,--jobs", sweep_jobs, "Runs at once")->capture_default_str()->check(CLI::PositiveNumber);
+  sweep->add_option("--shard", sweep_shard, "i/n: run only the runs k with k % n == i - 1")->capture_default_str();
+  sweep->add_option("--out", sweep_out, "runs-<i>-of-<n>.jsonl and summary.json go here")->capture_default_str();
+  sweep->add_option("--base-seed", sweep_base, "Run k uses seed base + k")->capture_default_str();
+  sweep->add_option("--perception", sweep_args.perception, "camera | oracle (default: the scenario's)");
+  sweep->add_option("--set", sweep_args.overrides, "section.key=value, as for rvs run");
+  sweep->add_flag("--merge", sweep_merge, "Only rebuild summary.json from the JSON lines in --out");
+  sweep->add_flag("--keep", sweep_keep, "Keep every run's telemetry under OUT/runs/<seed>/");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -471,6 +578,11 @@ int main(int argc, char** argv) {
       return test_command(self_path(argv[0]), test_paths, jobs, junit, test_out, test_args);
     }
     if (*plot) return plot_command(plot_dir, plot_out, plot_only);
+    if (*sweep) {
+      sweep_args.seed = sweep_base;
+      return sweep_command(self_path(argv[0]), sweep_args, sweep_runs, sweep_jobs, sweep_shard, sweep_out, sweep_merge,
+                           sweep_keep);
+    }
   } catch (const rvs::engine::AssetError& e) {
     std::cerr << "rvs: asset error: " << e.what() << "\n";
     return kExitAsset;

@@ -10,6 +10,9 @@ add_dependencies(rvs_cli_test rvs)
 # scripts/paper/push_lateral.lua → script.paper.push_lateral.
 file(GLOB_RECURSE rvs_scripts CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/*.lua)
 list(FILTER rvs_scripts EXCLUDE REGEX "/scripts/paper/")  # tests/paper/ registers these, with their labels
+# Sweep scenarios draw their parameters per seed and are judged by success rate (rvs sweep), not by
+# one run; tests/tools/ sweeps one of them.
+list(FILTER rvs_scripts EXCLUDE REGEX "/scripts/sweeps/")
 foreach(script ${rvs_scripts})
   file(RELATIVE_PATH relative ${PROJECT_SOURCE_DIR}/scripts ${script})
   string(REGEX REPLACE "\\.lua$" "" name ${relative})

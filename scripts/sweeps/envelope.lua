@@ -1,0 +1,33 @@
+-- The avoidance envelope (issue 9): one ball thrown at the hovering drone from a random direction —
+-- from the front, the sides or from above — at a random speed of 4–12 m/s, from 5 m away. Sweep it:
+--   rvs sweep scripts/sweeps/envelope.lua --runs 1000 -j 2 --out runs/envelope
+-- Each run draws speed, azimuth and elevation from its own seed (summary.json "parameters"), so any
+-- run replays alone with `rvs run scripts/sweeps/envelope.lua --seed S`.
+-- Oracle perception keeps a run at ~0.3 s; pass --perception camera for the rendered pipeline.
+
+scenario{ name = "envelope", duration = 6, seed = 1, perception = "oracle" }
+
+drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
+targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }
+controller{ task = "avoid" }
+hover{ offset = {-0.5, 0, 0} }
+
+local speed = random.uniform(4, 12, "speed_mps")
+local azimuth = random.uniform(-90, 90, "azimuth_deg")     -- 0: from straight ahead; ±90: from the sides
+local elevation = random.uniform(0, 45, "elevation_deg")   -- 0: level; 45: from above
+-- A ball this slow reaches at most v²/g (at 45°); slow throws start closer so every draw can reach.
+local distance = math.min(5.0, 0.9 * speed * speed / 9.81)
+
+local az, el = math.rad(azimuth), math.rad(elevation)
+-- World NED: the drone faces +x (north); "above" is -z. Aimed at where the drone is at the throw,
+-- drag included; slower balls arc more.
+local from = { distance * math.cos(el) * math.cos(az),
+               distance * math.cos(el) * math.sin(az),
+               -1.5 - distance * math.sin(el) }
+
+at(2.5, function()
+  throw{ from = from, at = "drone", speed = speed, name = "ball" }
+end)
+
+expect{ no_collision = true }
+expect{ min_altitude = 0.3 }

@@ -1,0 +1,130 @@
+// Monte-Carlo sweeps (see sweep.hpp).
+#include "sweep.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace rvs::tools {
+namespace fs = std::filesystem;
+
+Interval wilson_interval(int successes, int runs, double z) {
+  if (runs <= 0) return {0.0, 1.0};
+  const double n = runs, p = successes / n, z2 = z * z;
+  const double centre = (p + z2 / (2 * n)) / (1 + z2 / n);
+  const double half = z * std::sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+std::uint64_t sweep_seed(std::uint64_t base, int index) { return base + static_cast<std::uint64_t>(index); }
+
+Shard parse_shard(const std::string& text) {
+  Shard s;
+  const auto slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("");
+    std::size_t used_i = 0, used_n = 0;
+    s.index = std::stoi(text.substr(0, slash), &used_i);
+    s.count = std::stoi(text.substr(slash + 1), &used_n);
+    if (used_i != slash || used_n != text.size() - slash - 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--shard '" + text + "': expected i/n, e.g. 3/8 (the 3rd of 8 shards)");
+  }
+  if (s.count < 1 || s.index < 1 || s.index > s.count) {
+    throw std::invalid_argument("--shard " + text + ": need 1 <= i <= n");
+  }
+  return s;
+}
+
+nlohmann::json sweep_record(int index, std::uint64_t seed, int exit_code, const nlohmann::json& summary) {
+  nlohmann::ordered_json r;
+  r["index"] = index;
+  r["seed"] = seed;
+  r["exit_code"] = exit_code;
+  const bool have = summary.is_object();
+  r["passed"] = have && exit_code == 0 && summary.value("passed", false);
+  r["error"] = !have || (exit_code != 0 && exit_code != 1);
+  if (!have) return r;
+  r["parameters"] = summary.value("parameters", nlohmann::json::object());
+  r["min_clearance_m"] = summary.value("min_clearance_m", 0.0);
+  r["collisions"] = summary.contains("collisions") ? summary["collisions"].size() : 0;
+  r["expectations"] = nlohmann::json::array();
+  if (summary.contains("expectations")) {
+    for (const auto& e : summary["expectations"]) {
+      r["expectations"].push_back({{"text", e.value("text", "")}, {"passed", e.value("passed", false)},
+                                   {"value", e.value("value", 0.0)}, {"limit", e.value("limit", 0.0)}});
+    }
+  }
+  r["impc_solve_us"] = summary.value("impc_solve_us", nlohmann::json::object());
+  if (summary.contains("error")) r["message"] = summary["error"];
+  return r;
+}
+
+std::vector<nlohmann::json> read_sweep_records(const std::string& dir) {
+  std::vector<nlohmann::json> records;
+  if (!fs::is_directory(dir)) return records;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file() && name.rfind("runs", 0) == 0 && e.path().extension() == ".jsonl") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    std::ifstream in(f);
+    std::string line;
+    int number = 0;
+    while (std::getline(in, line)) {
+      ++number;
+      if (line.empty()) continue;
+      try {
+        records.push_back(nlohmann::json::parse(line));
+      } catch (const nlohmann::json::exception& e) {
+        // A shard killed mid-write leaves a cut last line: say so, keep the rest.
+        std::fprintf(stderr, "rvs sweep: %s:%d: skipped a line that is not JSON (%s)\n", f.string().c_str(), number, e.what());
+      }
+    }
+  }
+  std::sort(records.begin(), records.end(), [](const auto& a, const auto& b) { return a.value("index", 0) < b.value("index", 0); });
+  return records;
+}
+
+namespace {
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto i = static_cast<std::size_t>(pos);
+  const double f = pos - static_cast<double>(i);
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+}  // namespace
+
+nlohmann::json sweep_summary(const std::string& scenario, const std::vector<nlohmann::json>& records) {
+  int passed = 0, errors = 0;
+  std::vector<double> clearance, solve;
+  for (const auto& r : records) {
+    passed += r.value("passed", false);
+    errors += r.value("error", false);
+    if (r.contains("min_clearance_m")) clearance.push_back(r["min_clearance_m"].get<double>());
+    if (r.contains("impc_solve_us") && r["impc_solve_us"].contains("median")) solve.push_back(r["impc_solve_us"]["median"].get<double>());
+  }
+  const int runs = static_cast<int>(records.size());
+  const Interval w = wilson_interval(passed, runs - errors);
+  nlohmann::ordered_json s;
+  s["scenario"] = scenario;
+  s["runs"] = runs;
+  s["passed"] = passed;
+  s["failed"] = runs - passed - errors;
+  s["errors"] = errors;
+  s["success_rate"] = runs - errors > 0 ? static_cast<double>(passed) / (runs - errors) : 0.0;
+  s["wilson95"] = {w.lo, w.hi};
+  s["min_clearance_m"] = {{"p5", percentile(clearance, 0.05)}, {"median", percentile(clearance, 0.5)}};
+  s["impc_solve_us_median"] = percentile(solve, 0.5);
+  return s;
+}
+
+}  // namespace rvs::tools
