@@ -221,6 +221,22 @@ class PlotTest(unittest.TestCase):
         for name, path in zip(names, written):
             self.assert_good_png(path, name)
 
+    def test_sweep_folder_gives_success_rates(self):
+        # rvs sweep --out DIR: JSON lines only; speed decides success in this synthetic sweep.
+        with open(os.path.join(self.dir, "runs-1-of-1.jsonl"), "w") as f:
+            for k in range(60):
+                speed = 4 + 8 * k / 59
+                f.write(json.dumps({"index": k, "seed": k + 1, "passed": speed < 8, "error": False,
+                                    "parameters": {"speed_mps": speed, "azimuth_deg": -90 + 3 * k}}) + "\n")
+            f.write('{"index": 60, "se')  # a shard cut mid-line
+        rc, out, err = run_script(self.dir)
+        self.assertEqual(rc, 0, err)
+        self.assertIn("not JSON", err)
+        self.assertEqual(out.split(), [os.path.join(self.dir, "plots", "success.png")])
+        self.assert_good_png(out.split()[0], "success")
+        self.assertEqual(self.module.wilson(5, 10)[0], 0.5)
+        self.assertAlmostEqual(self.module.wilson(90, 100)[1], 0.8256, places=4)
+
     def test_out_folder_and_only(self):
         write_run(self.dir)
         out_dir = os.path.join(self.dir, "elsewhere", "figs")

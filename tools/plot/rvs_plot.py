@@ -107,7 +107,7 @@ PARKED_OBSTACLE_M = 99.0  # the engine parks an absent obstacle at (100, 0, 0) i
 
 # Figure sizes in inches (PNG pixels = size x DPI; fixed, so that a PNG's size says which figure).
 SIZES = {"errors": (10, 6.5), "obstacle": (10, 6.5), "inputs": (10, 8), "state": (13, 10),
-         "state_error": (12, 3.6), "solve_time": (10, 4.2), "trajectory": (13, 5.5)}
+         "state_error": (12, 3.6), "solve_time": (10, 4.2), "trajectory": (13, 5.5), "success": (15, 4.4)}
 
 plt.rcParams.update({
     "figure.dpi": DPI, "savefig.dpi": DPI, "font.size": 9, "axes.titlesize": 10,
@@ -1003,8 +1003,95 @@ def parse_args(argv):
     return args
 
 
+# ---- sweeps (rvs sweep --out DIR: runs-*.jsonl) ---------------------------------------------------
+
+def read_sweep(folder):
+    """The JSON lines of every shard in folder, or None when it is not a sweep folder."""
+    files = sorted(f for f in os.listdir(folder) if f.startswith("runs") and f.endswith(".jsonl"))
+    if not files:
+        return None
+    records = []
+    for name in files:
+        path = os.path.join(folder, name)
+        with open(path, encoding="utf-8") as f:
+            for number, line in enumerate(f, 1):
+                line = line.strip()
+                if not line:
+                    continue
+                try:
+                    records.append(json.loads(line))
+                except ValueError:
+                    sys.stderr.write("rvs_plot: %s:%d: skipped a line that is not JSON\n" % (path, number))
+    return records
+
+
+def wilson(k, n, z=1.959963985):
+    if n == 0:
+        return 0.0, 0.0, 1.0
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return p, max(0.0, centre - half), min(1.0, centre + half)
+
+
+def _success_by(ax, records, name, edges, xlabel):
+    """Success rate per bin of one drawn parameter, with 95 % Wilson intervals and run counts."""
+    xs, rates, lo, hi, counts = [], [], [], [], []
+    for a, b in zip(edges[:-1], edges[1:]):
+        inside = [r for r in records if a <= r["parameters"][name] < b]
+        if not inside:
+            continue
+        p, l, h = wilson(sum(1 for r in inside if r.get("passed")), len(inside))
+        xs.append(0.5 * (a + b)), rates.append(100 * p), lo.append(100 * (p - l)), hi.append(100 * (h - p))
+        counts.append(len(inside))
+    ax.errorbar(xs, rates, yerr=[lo, hi], fmt="o-", color="#1f4e9c", ecolor="#8aa4d6", capsize=3,
+                label="success rate (95 % Wilson interval)")
+    for x, r, c in zip(xs, rates, counts):
+        ax.annotate("%d" % c, (x, r), textcoords="offset points", xytext=(0, 7), ha="center", fontsize=7,
+                    color="#555555")
+    ax.axhline(90, color="#c0392b", lw=1, ls="--", label="90 %")
+    ax.set_ylim(-5, 108)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("runs without contact, airborne (%)")
+    ax.grid(alpha=0.3)
+
+
+def plot_sweep(folder, records, out_dir):
+    """success.png: success rate against each drawn parameter (e.g. speed and direction)."""
+    records = [r for r in records if not r.get("error") and isinstance(r.get("parameters"), dict)]
+    names = sorted({k for r in records for k in r["parameters"]})
+    if not records or not names:
+        sys.stderr.write("rvs_plot: %s: no completed runs with drawn parameters to plot\n" % folder)
+        return []
+    fig, axes = plt.subplots(1, len(names), figsize=SIZES["success"], squeeze=False)
+    for ax, name in zip(axes[0], names):
+        values = [r["parameters"][name] for r in records if name in r["parameters"]]
+        lo, hi = min(values), max(values)
+        edges = [lo + (hi - lo) * i / 8 for i in range(9)]
+        edges[-1] += 1e-9
+        _success_by(ax, [r for r in records if name in r["parameters"]], name, edges, name)
+    total = len(records)
+    p, l, h = wilson(sum(1 for r in records if r.get("passed")), total)
+    fig.suptitle("Avoidance envelope: %d runs, %.1f %% success (95 %% CI %.1f–%.1f %%)" % (total, 100 * p, 100 * l, 100 * h),
+                 fontweight="bold")
+    axes[0][0].legend(loc="lower left", fontsize=8)
+    fig.tight_layout()
+    os.makedirs(out_dir, exist_ok=True)
+    path = os.path.join(out_dir, "success.png")
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return [path]
+
+
 def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
+    if not args.list and args.run_dir and os.path.isdir(args.run_dir) and \
+            not os.path.exists(os.path.join(args.run_dir, "telemetry.csv")):
+        sweep = read_sweep(args.run_dir)
+        if sweep is not None:
+            for path in plot_sweep(args.run_dir, sweep, args.out or os.path.join(args.run_dir, "plots")):
+                print(path)
+            return 0
     if args.list:
         for name, fn in FIGURES.items():
             print("%-12s %s" % (name, (fn.__doc__ or "").strip().split("\n")[0]))
