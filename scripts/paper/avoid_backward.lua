@@ -10,29 +10,34 @@
 -- @bounds: no collision, altitude >= 0.3 m, recovered (position error < 0.3 m) within 4.8 s of the
 --   throw. The throw comes ~0.3 s before the ball is within 2 m, so measured from the throw this is
 --   stricter than the paper's "4.8 s from reacting".
--- @measured: (camera, seed 7) the ball is seen at 4.29 m (the camera sees 6 m; the paper detected
---   at 2.5 m), within d 0.44 s after the throw; it passes 0.136 m from the drone without contact,
---   the drone having moved (x -0.19, y +0.10, z +0.46 down) m. Then the drone tumbles and hits the
---   ground (lowest 0.03 m, 10.8 m away): never back under 0.3 m.
--- @differs: the tumble is a perception fault, not the dodge. After the pass the targets leave the
---   image while the drone tilts hard; when they come back the tracker (src/perception/
---   target_tracker) labels a target that it cannot re-identify as "a further ball", i.e. the
---   obstacle: from t ~ 5.1 s the obstacle estimate sits on one of the targets (54 of 332 tracked
---   rows within 0.4 m of target i alone, while the real ball is metres away), within d = 2 m, and
---   the iMPC dodges its own target with the rates saturated until it crashes. Oracle perception
---   (true identities) passes: 0.003 m closest, recovered 1.88 s. The same script with the throw at
---   3.0 s or 3.5 s passes (scripts/default.lua throws at 3 s) and at 4.5 s crashes the same way;
---   avoid_forward, too, shows the mislabelled target for 0.77 s after its pass but survives. rvs's
---   dodge is also mostly downward and sideways, not the paper's 1.3 m backward.
--- @known-failing: after a dodge that touches nothing, a target mislabelled as the obstacle makes
---   the drone tumble into the ground (altitude 0.03 m; never back under 0.3 m, bound 4.8 s)
+-- @measured: (camera, seed 7, rvs_avoid_settings() with N = 20 and the paper's R) the ball is seen
+--   at 4.31 m (the camera sees 6 m; the paper detected it at 2.5 m) and is within d 0.45 s after
+--   the throw; it passes 0.037 m from the drone, which has pitched up and moved (x -0.29, y -0.11,
+--   z +0.03) m by then, backward as in the paper; at most 0.80 m from the hover point (mostly
+--   sideways, y -0.77 m; the paper: 1.3 m backward); back under 0.3 m 3.53 s after the throw, 3.08
+--   s after reacting (the paper: 4.8 s). Seeds 1-6: 4 of 6 pass (camera); seed 4 touches the ball
+--   and crashes, seed 5 does not get back under 0.3 m.
+-- @differs: Two causes make rvs's dodges fragile (a sweep flips them: `rvs_report.py --sweep 1-6`).
+--   (1) Perception: a dodge tilts the drone 30-70 deg within 0.1-0.2 s and the targets leave the
+--   image; when they come back, the tracker (src/perception/target_tracker) labels a target it
+--   cannot re-identify as "a further ball", i.e. the obstacle, and the iMPC dodges its own target,
+--   2 m away, inside d. Every crashing camera run of the sweep shows the obstacle estimate sitting
+--   on a target while the real ball is metres away (here, seed 7: 47 of 198 tracked rows, from t =
+--   5.05 s; this run survives it). (2) Control: the avoidance iMPC commands bang-bang rates
+--   (omega_x, omega_y at +-7 rad/s, omega_z at +-5 rad/s) as if the body rate followed at once;
+--   with 30 ms motors and a real rate loop the airframe overshoots to 70-90 deg and the targets are
+--   lost: with oracle perception (true identities) the same script crashes in seeds 1, 2 and 3. The
+--   controller is being retuned (rvs_avoid_settings(): N = 20 and the paper's R at the time of
+--   these runs; with the N = 15, 2 R committed before, seed 7 crashed through cause 1 at t ~ 5.1 s
+--   and the throws at 3.0 s and 3.5 s passed).
 
 scenario{ name = "avoid-backward", duration = 12, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
 targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }
--- The avoidance controller as in scripts/default.lua: the paper's weights and limits (d = 2 m,
--- Q_obs = 600) with N = 15 and the LQR terminal cost (with N = 4 the full simulation tumbles).
-controller{ task = "avoid", horizon = 15, iterations = 3, safe_distance = 2.0, obstacle_weight = 600 }
+-- rvs's avoidance controller as shipped (rvs_avoid_settings() in src/flight_computer/
+-- flight_computer.hpp): the paper's weights, limits, d = 2 m and Q_obs = 600, N_iter = 3, with a
+-- longer horizon and the LQR terminal cost (the paper's N = 4 tumbles the full simulation).
+controller{ task = "avoid", safe_distance = 2.0, obstacle_weight = 600 }
 hover{ offset = {-0.5, 0, 0} }
 
 at(4.0, function()

@@ -7,16 +7,23 @@
 --   sideways.
 -- @bounds: no collision, altitude >= 0.3 m, recovered (position error < 0.3 m, as in episode 1)
 --   within 2.68 s of the throw.
--- @measured: (camera, seed 7) seen at 2.79 m, within d 0.15 s after the throw; closest 0.411 m, the
---   drone having moved (x -0.22, y -0.23) m by then; it goes up to 1.24 m (y -1.19 m) to the left
---   and is back under 0.3 m 1.60 s after the throw (1.45 s after reacting).
--- @differs: faster back than the paper's 2.68 s; the throw's geometry is a guess (the paper has it
---   only in its video).
+-- @measured: (camera, seed 7, rvs_avoid_settings() with N = 20 and the paper's R) seen at 2.79 m,
+--   within d 0.15 s after the throw; closest 0.377 m, the drone having moved (x -0.27, y -0.17) m
+--   by then; it goes up to 0.88 m (y -0.81 m) to the left and is back under 0.3 m 1.93 s after the
+--   throw (1.78 s after reacting; the paper: 2.68 s). Only seed 7 is this lucky: seeds 1-6 pass 1
+--   of 6 with the camera (crashes and slow returns) and 0 of 6 with oracle perception.
+-- @differs: The throw's geometry is a guess (the paper has it only in its video). The seed-7 run,
+--   too, rolls and pitches 0.55-0.6 rad within 0.1 s with omega_z at its +-5 rad/s bound, and its
+--   obstacle estimate sits on a target in 36 of 134 tracked rows from t = 5.35 s; it survives both
+--   causes of avoid_backward.lua, which the other seeds do not.
 
 scenario{ name = "avoid-sideward", duration = 12, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
 targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }
-controller{ task = "avoid", horizon = 15, iterations = 3, safe_distance = 2.0, obstacle_weight = 600 }
+-- rvs's avoidance controller as shipped (rvs_avoid_settings() in src/flight_computer/
+-- flight_computer.hpp): the paper's weights, limits, d = 2 m and Q_obs = 600, N_iter = 3, with a
+-- longer horizon and the LQR terminal cost (the paper's N = 4 tumbles the full simulation).
+controller{ task = "avoid", safe_distance = 2.0, obstacle_weight = 600 }
 hover{ offset = {-0.5, 0, 0} }
 
 at(4.0, function()
