@@ -55,6 +55,9 @@ PAPER_SOLVE = {
     "hover": "6.4 ms average, 4.9-9.6 ms (N = 12, N_iter = 1)",
     "avoid": "18 ms average (N = 4, N_iter = 3)",
 }
+# The order of the paper's Sec. IV (issue 6's table); other scripts follow by name.
+PAPER_ORDER = ("hover_one_target", "hover_two_targets", "push_lateral", "sudden_rotation", "push_forward",
+               "avoid_backward", "avoid_forward", "avoid_sideward", "data_loss")
 HOVER_BOUND_M = 0.07        # Sec. IV-E: hover error bound
 RECOVERY_BOUNDS = (0.15, 0.05)  # m, rad: Sec. IV-E's "recovered"
 AVOID_RECOVERY_M = 0.3       # Sec. IV-F: "back within 0.3 m"
@@ -561,7 +564,11 @@ def main(argv=None):
     if not os.path.isdir(args.scripts):
         print("rvs report: no folder %s" % args.scripts, file=sys.stderr)
         return 2
-    scripts = sorted(os.path.join(args.scripts, f) for f in os.listdir(args.scripts) if f.endswith(".lua"))
+    def paper_order(name):
+        stem = os.path.splitext(name)[0]
+        return (PAPER_ORDER.index(stem), "") if stem in PAPER_ORDER else (len(PAPER_ORDER), stem)
+    scripts = [os.path.join(args.scripts, f)
+               for f in sorted((f for f in os.listdir(args.scripts) if f.endswith(".lua")), key=paper_order)]
     if args.only:
         wanted = {x.strip() for x in args.only.split(",") if x.strip()}
         unknown = wanted - {os.path.splitext(os.path.basename(s))[0] for s in scripts}
