@@ -267,6 +267,19 @@ sys.exit(0 if json.load(open(os.path.join(src, "summary.json")))["passed"] else 
 """
 
 
+FAKE_PLOT = """\
+#!{python}
+# Stands in for rvs_plot.py: `PLOT DIR --only a,b` writes DIR/plots/a.png, b.png and prints their paths.
+import os, sys
+d, only = sys.argv[1], sys.argv[3].split(",")
+os.makedirs(os.path.join(d, "plots"), exist_ok=True)
+for name in only:
+    path = os.path.join(d, "plots", name + ".png")
+    open(path, "wb").write(b"png")
+    print(path)
+"""
+
+
 class RunTest(unittest.TestCase):
     def test_runs_each_script_in_parallel(self):
         with tempfile.TemporaryDirectory() as tmp:
@@ -322,6 +335,25 @@ class RunTest(unittest.TestCase):
             self.assertIn("| push | 0/3 | 2: recovered 3; 3: recovered 3; 5: recovered 3 |", md)
             p = run_report("--rvs", fake, "--scripts", s.scripts, "--out", s.run, "--sweep", "x")
             self.assertEqual(p.returncode, 2)
+
+    def test_plots_are_linked(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            s = Suite(tmp)
+            write_run(os.path.join(s.run, "push"), *push_run())
+            write_run(os.path.join(s.run, "throw"), *throw_run())
+            fake = os.path.join(tmp, "plot")
+            with open(fake, "w") as f:
+                f.write(FAKE_PLOT.format(python=sys.executable))
+            os.chmod(fake, os.stat(fake).st_mode | stat.S_IEXEC)
+            p = run_report("--no-run", "--plots", "--scripts", s.scripts, "--out", s.run,
+                           env=dict(os.environ, RVS_PLOT=fake))
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with open(os.path.join(s.run, "report.md")) as f:
+                md = f.read()
+        self.assertIn("![errors](push/plots/errors.png)", md)
+        self.assertNotIn("push/plots/obstacle.png", md)  # no throw there
+        self.assertIn("![errors](throw/plots/errors.png)", md)
+        self.assertIn("![obstacle](throw/plots/obstacle.png)", md)
 
     def test_unexpected_failure_exits_1(self):
         with tempfile.TemporaryDirectory() as tmp:

@@ -4,7 +4,7 @@
 Usage:
     tools/report/rvs_report.py [--out RUN_DIR] [-j N] [--rvs BINARY] [--scripts DIR]
                                [--only NAME[,NAME...]] [--seed N] [--perception camera|oracle]
-                               [--sweep SEEDS] [--no-run]
+                               [--sweep SEEDS] [--plots] [--no-run]
 
 Each script runs as `rvs run SCRIPT --out RUN_DIR/<stem> --no-video` (its stdout and stderr go to
 RUN_DIR/<stem>/log.txt), -j of them at once; then RUN_DIR/report.md is written: per experiment
@@ -15,7 +15,9 @@ approach), the verdict; the iMPC solve times per task next to the paper's 6.4 ms
 and why", taken from the scripts' headers. --sweep 1-6 (or 1,4,9) also runs every script with each
 of those seeds (into RUN_DIR/<stem>.seed<k>/) and adds a table of how many pass, and which
 expectations failed: a single run of a dodge can flip with small changes. --no-run writes the
-report from what RUN_DIR holds (the sweep's folders included, when --sweep names them).
+report from what RUN_DIR holds (the sweep's folders included, when --sweep names them). --plots
+draws each run's error figure (and the obstacle figure for a throw) with tools/plot/rvs_plot.py
+($RVS_PLOT names another) and links them from report.md.
 The path of report.md is printed on stdout. Exit status: 0 when every experiment passed or is
 marked known-failing and failed as known; 1 when an experiment's verdict is not what its script
 says; 2 for a usage error (no rvs binary, no scripts).
@@ -48,6 +50,7 @@ import time
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 DEFAULT_SCRIPTS = os.path.join(ROOT, "scripts", "paper")
+PLOT_SCRIPT = os.path.join(ROOT, "tools", "plot", "rvs_plot.py")
 TAGS = ("title", "paper", "figure", "setup", "bounds", "measured", "differs", "known-failing")
 
 # The paper's solve times (Sec. IV-E and IV-F, i7-8550U @ 1.8 GHz).
@@ -469,6 +472,9 @@ def write_report(runs, out_dir, argv_note, sweep=None):
         lines.append("- **Verdict: %s**%s" % (verdict_of(r), (" — %s" % h["known-failing"]) if h.get("known-failing") else ""))
         for e in expectation_lines(s):
             lines.append("    - %s" % e)
+        for png in r.get("plots", []):
+            lines.append("")
+            lines.append("![%s](%s)" % (os.path.splitext(os.path.basename(png))[0], os.path.relpath(png, out_dir)))
         lines.append("")
     if sweep:
         first = next(iter(sweep.values()))
@@ -516,6 +522,23 @@ def find_rvs(explicit):
     return None
 
 
+def draw_plots(run, out_dir):
+    """PNGs of one run via the plot script (errors; obstacle for a throw): their paths, [] on failure."""
+    if run.get("summary") is None:
+        return []
+    figures = ["errors"] + (["obstacle"] if any(e.get("kind") == "throw" for e in run["summary"].get("events", [])) else [])
+    tool = os.environ.get("RVS_PLOT", PLOT_SCRIPT)
+    try:
+        p = subprocess.run([tool, out_dir, "--only", ",".join(figures)], capture_output=True, text=True, timeout=300)
+    except (OSError, subprocess.SubprocessError) as e:
+        print("rvs report: plots of %s: %s" % (run["stem"], e), file=sys.stderr)
+        return []
+    if p.returncode != 0:
+        print("rvs report: plots of %s failed: %s" % (run["stem"], p.stderr.strip()[-300:]), file=sys.stderr)
+        return []
+    return [line.strip() for line in p.stdout.splitlines() if line.strip().endswith(".png") and os.path.exists(line.strip())]
+
+
 def run_one(rvs, script, out_dir, extra):
     os.makedirs(out_dir, exist_ok=True)
     cmd = [rvs, "run", script, "--out", out_dir, "--no-video"] + extra
@@ -549,6 +572,7 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, help="passed to rvs run --seed")
     ap.add_argument("--perception", choices=("camera", "oracle"), help="passed to rvs run (the suite's verdicts are with the camera)")
     ap.add_argument("--sweep", help="also run every script with these seeds: 1-6 or 1,4,9")
+    ap.add_argument("--plots", action="store_true", help="draw each run's figures (tools/plot/rvs_plot.py) into report.md")
     ap.add_argument("--no-run", action="store_true", help="write the report from the run folder as it is")
     args = ap.parse_args(argv)
     if args.jobs < 1:
@@ -615,6 +639,9 @@ def main(argv=None):
                 print("%-28s exit %d  %5.1f s" % (folder, rc, wall), file=sys.stderr)
         print("suite: %d runs in %.1f s (-j %d)" % (len(jobs), time.monotonic() - t0, args.jobs), file=sys.stderr)
     runs = [load_run(s, os.path.join(out, stem), *results.get(stem, (None, None))) for s, stem in zip(scripts, stems)]
+    if args.plots:
+        for r, stem in zip(runs, stems):
+            r["plots"] = draw_plots(r, os.path.join(out, stem))
     sweep = {}
     for k in sweep_seeds:
         for s, stem in zip(scripts, stems):
