@@ -222,7 +222,7 @@ def measure(summary, tel):
             i_dark = next((i for i in range(n) if t[i] > e["t"] and seen[i] == 0), None)
             i_back = next((i for i in range(i_dark, n) if seen[i] > 0), None) if i_dark is not None else None
             if i_back is not None:
-                m["gap_s"] = (t[i_back] - e["t"], )[0]
+                m["gap_s"] = t[i_back] - e["t"]
                 est = [tel.get("est_p_%s_m" % a, [0.0] * n) for a in "xyz"]
                 gap = _window(t, e["t"], t[i_back])
                 m["estimate_error_in_gap_m"] = max(_norm(*(est[k][i] - p[k][i] for k in range(3))) for i in gap)
