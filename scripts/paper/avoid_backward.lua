@@ -23,16 +23,17 @@
 --   cannot re-identify as "a further ball", i.e. the obstacle, and the iMPC dodges its own target,
 --   2 m away, inside d. Every crashing camera run of the sweep shows the obstacle estimate sitting
 --   on a target while the real ball is metres away (here, seed 7: 47 of 198 tracked rows, from t =
---   5.05 s; this run survives it). (2) Control: the avoidance iMPC commands bang-bang rates
---   (omega_x, omega_y at +-7 rad/s, omega_z at +-5 rad/s) and plans tilts of 70-80 deg within 0.2
---   s; nothing in its cost keeps the targets inside the camera's 87 x 58 deg view, so they are lost
---   and the hover part has nothing to come back to: with oracle perception (true identities) the
---   same script crashes in seeds 1, 2 and 3, and avoid_sideward.lua in all of seeds 1-6. Motor lag
---   is not the driver: with a 5 ms instead of 30 ms motor time constant avoid_sideward.lua (oracle)
---   still rolls to 76 deg in 0.2 s and fails seeds 1-6. The controller is being retuned
---   (rvs_avoid_settings(): N = 20 and the paper's R at the time of these runs; with the N = 15, 2 R
---   committed before, seed 7 crashed through cause 1 at t ~ 5.1 s and the throws at 3.0 s and 3.5 s
---   passed).
+--   5.05 s; this run survives it). It needs no ball: the avoid task hovering with a spin{rate = {0,
+--   0, 6}} at 4 s (the targets out of view for 1 s) tracks an "obstacle" for 1.34 s from t = 4.09
+--   s. (2) Control: the avoidance iMPC commands bang-bang rates (omega_x, omega_y at +-7 rad/s,
+--   omega_z at +-5 rad/s) and plans tilts of 70-80 deg within 0.2 s; nothing in its cost keeps the
+--   targets inside the camera's 87 x 58 deg view, so they are lost and the hover part has nothing
+--   to come back to: with oracle perception (true identities) the same script crashes in seeds 1, 2
+--   and 3, and avoid_sideward.lua in all of seeds 1-6. Motor lag is not the driver: with a 5 ms
+--   instead of 30 ms motor time constant avoid_sideward.lua (oracle) still rolls to 76 deg in 0.2 s
+--   and fails seeds 1-6. The controller is being retuned (rvs_avoid_settings(): N = 20 and the
+--   paper's R at the time of these runs; with the N = 15, 2 R committed before, seed 7 crashed
+--   through cause 1 at t ~ 5.1 s and the throws at 3.0 s and 3.5 s passed).
 
 scenario{ name = "avoid-backward", duration = 12, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
