@@ -125,6 +125,12 @@ Impc<L>::Impc(const ImpcSettings& settings, const HoverGoal<L>& goal)
 }
 
 template <class L>
+void Impc<L>::set_goal(const HoverGoal<L>& goal) {
+  goal_ = goal;
+  if (settings_.terminal == ImpcSettings::Terminal::kLqr) terminal_ = lqr_cost_to_go();
+}
+
+template <class L>
 typename Impc<L>::Tangent Impc<L>::stage_weights(const TaskWeights& w) const {
   Tangent d = Tangent::Zero();
   for (Part p : L::kOrder) {

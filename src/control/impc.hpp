@@ -96,7 +96,10 @@ class Impc {
   /// Throws std::invalid_argument naming the parameter when the settings are impossible.
   Impc(const ImpcSettings& settings, const HoverGoal<L>& goal);
 
-  void set_goal(const HoverGoal<L>& goal) { goal_ = goal; }
+  /// A new goal. The LQR terminal cost (Terminal::kLqr) is the model linearised at x_h, so it is
+  /// recomputed here: ω × p couples pitch to the target's body height in proportion to p_h, and a
+  /// cost-to-go from another goal (e.g. the placeholder the controller was built with) is wrong.
+  void set_goal(const HoverGoal<L>& goal);
   const HoverGoal<L>& goal() const { return goal_; }
   const ImpcSettings& settings() const { return settings_; }
 

@@ -92,6 +92,41 @@ TEST(Impc, AtTheHoverPointCommandsHover) {
   }
 }
 
+// The flight computer builds its controller before the goal exists and sets the goal later. The
+// LQR terminal cost belongs to the goal (ω × p_h couples pitch to the target's body height): a
+// cost-to-go left from the placeholder goal made the full simulation hold the target 0.12 m off
+// in height and limit-cycle in pitch. After set_goal the controller must be the one built with it.
+TEST(Impc, SetGoalGivesTheControllerBuiltForThatGoal) {
+  using L = HoverTwoTargetsLayout;
+  const auto goal = make_hover_goal<L>(Vec3(2.0, -0.25, 0.0), Vec3(0, 0, 9.81), Vec3(0.07, 1, 0).normalized());
+  const ImpcSettings s = ImpcSettings::paper_hover();
+  ASSERT_EQ(s.terminal, ImpcSettings::Terminal::kLqr);
+  Impc<L> built(s, goal);
+  Impc<L> later(s, HoverGoal<L>{});
+  later.set_goal(goal);
+  // The offset state seen in the simulation: target 0.12 m low in B, heading 0.07 rad off.
+  ManifoldState<L> x = goal.x_h;
+  x[Part::kP] += Vec3(0.003, 0.006, 0.12);
+  x[Part::kR] = Vec3(0.07, 1.0, 0.0).normalized();
+  const Vec4 u_built = built.solve(x).command;
+  const Vec4 u_later = later.solve(x).command;
+  EXPECT_LT((u_built - u_later).norm(), 1e-9) << u_built.transpose() << " vs " << u_later.transpose();
+  EXPECT_LT(u_later[3], goal.u_h[3] - 1.0) << "0.12 m too high must command a descent";
+
+  // Closed loop on the model from the paper's displacement, goal set after construction.
+  Impc<L> loop(s, HoverGoal<L>{});
+  const auto goal2 = make_hover_goal<L>(Vec3(2.0, -0.25, 0.0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  loop.set_goal(goal2);
+  ManifoldState<L> y = goal2.x_h;
+  y[Part::kP] += Vec3(0.5, 0.0, 0.0);
+  for (int k = 0; k < 250; ++k) {  // 5 s at 50 Hz, the model integrated at 1 kHz
+    const Vec4 u = loop.solve(y).command;
+    for (int i = 0; i < 20; ++i) y = RobocentricModel<L>::step(y, body_input_from_command(u), 0.001);
+  }
+  EXPECT_LT((y[Part::kP] - goal2.x_h[Part::kP]).norm(), 0.01);
+  EXPECT_LT(y[Part::kV].norm(), 0.01);
+}
+
 // With enough iterations the roll-out of the solution is a local optimum of the nonlinear
 // problem (13): no feasible single-input perturbation lowers the cost.
 TEST(Impc, IteratedSolutionIsALocalOptimumOfTheNonlinearCost) {
