@@ -8,9 +8,9 @@ scenario{ name = "avoid-backward", duration = 8, seed = 7 }   -- camera percepti
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }                       -- NED: z = -1.5 is 1.5 m up
 targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }   -- balls on a bracket
 
--- The paper's avoidance weights and limits (d = 2 m, Q_obs = 600) with rvs's horizon N = 15 and
+-- The paper's avoidance weights and limits (d = 2 m, Q_obs = 600) with rvs's horizon N = 20 and
 -- the LQR terminal cost: with N = 4 the full simulation tumbles the drone (see flight_computer.hpp).
-controller{ task = "avoid", horizon = 15, iterations = 3, safe_distance = 2.0, obstacle_weight = 600 }
+controller{ task = "avoid", horizon = 20, iterations = 3, safe_distance = 2.0, obstacle_weight = 600 }
 hover{ offset = {-0.5, 0, 0} }                                      -- p_h = p0 - 0.5 e1
 
 at(3.0, function()

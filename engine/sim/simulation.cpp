@@ -92,7 +92,9 @@ class Simulation final : public SimulationControl {
         imu_(spec.imu, rng_.fork()), oracle_(spec.camera, body_T_camera(spec.onboard), rng_.fork()),
         collision_(asset_.model), onboard_(spec.onboard) {
     const Eigen::Isometry3d start = start_pose();
-    world_.add_quadrotor(quadrotor_body_spec(params_, hull_points_from_model(asset_.model), start));
+    QuadrotorBodySpec body = quadrotor_body_spec(params_, hull_points_from_model(asset_.model), start);
+    body.hull_parts = hull_parts_from_model(asset_.model);  // contacts follow the mesh, as FCL's do
+    world_.add_quadrotor(body);
     for (std::size_t i = 0; i < spec_.targets.size(); ++i) {
       TargetSpec t;
       t.world_p = spec_.targets[i].world_p;

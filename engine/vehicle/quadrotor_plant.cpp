@@ -12,7 +12,7 @@ QuadrotorBodySpec quadrotor_body_spec(const QuadrotorParams& params,
   QuadrotorBodySpec spec;
   spec.mass = params.mass;
   spec.inertia = params.inertia;
-  spec.hull_points = std::move(hull_points);
+  spec.hull_points = std::move(hull_points);  // the overall hull (also the fallback shape)
   spec.world_T_body = world_T_body;
   return spec;
 }

@@ -103,6 +103,12 @@ std::vector<Eigen::Vector3d> hull_points_from_model(const Model& model) {
   return points;
 }
 
+std::vector<std::vector<Eigen::Vector3d>> hull_parts_from_model(const Model& model) {
+  std::vector<std::vector<Eigen::Vector3d>> parts;
+  for (const auto& part : model.parts) parts.push_back(part.vertices);
+  return parts;
+}
+
 PhysicsWorld::PhysicsWorld(const WorldSpec& spec) : spec_(spec) {
   if (!(spec_.dt > 0.0)) throw std::invalid_argument("WorldSpec.dt must be > 0 (s)");
   collision_config_ = std::make_unique<btDefaultCollisionConfiguration>();
@@ -192,6 +198,27 @@ void PhysicsWorld::add_quadrotor(const QuadrotorBodySpec& spec) {
   hull->recalcLocalAabb();
   hull->setMargin(static_cast<btScalar>(spec.collision_margin));
   quadrotor_shape_ = std::move(hull);
+  if (!spec.hull_parts.empty()) {
+    auto compound = std::make_unique<btCompoundShape>();
+    for (const auto& part : spec.hull_parts) {
+      if (part.size() < 4) continue;
+      std::vector<Eigen::Vector3d> points;
+      try {
+        points = reduced_hull(part, spec.max_hull_points, spec.collision_margin);
+      } catch (const std::invalid_argument&) {
+        points = part;  // a flat part (a propeller disc): its points as they are, thickened by the margin
+      }
+      auto child = std::make_unique<btConvexHullShape>();
+      for (const auto& p : points) child->addPoint(to_bt(Eigen::Vector3d(principal_R_body * p)), false);
+      child->recalcLocalAabb();
+      child->setMargin(static_cast<btScalar>(spec.collision_margin));
+      btTransform identity;
+      identity.setIdentity();
+      compound->addChildShape(identity, child.get());
+      quadrotor_part_shapes_.push_back(std::move(child));
+    }
+    if (compound->getNumChildShapes() > 0) quadrotor_shape_ = std::move(compound);
+  }
 
   btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(spec.mass), nullptr,
                                                 quadrotor_shape_.get(), to_bt(principal));

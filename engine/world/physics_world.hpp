@@ -44,6 +44,10 @@ struct QuadrotorBodySpec {
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Identity() * 1e-2;  ///< kg·m², about the CoM, in B
   std::vector<Eigen::Vector3d> hull_points;  ///< m, in B (origin at the CoM); any number, any order
   int max_hull_points = 100;                 ///< the collision hull is reduced to at most this many
+  /// When set, the collision shape is one convex hull per part (a Bullet compound) instead of the
+  /// hull of all points: the gaps between arms and propellers stay open, as in the mesh that FCL
+  /// judges contacts on, so a ball the checker sees pass also passes in the physics.
+  std::vector<std::vector<Eigen::Vector3d>> hull_parts;  ///< m, in B
   double collision_margin = 0.004;  ///< m; the hull is shrunk by it first, so the surface stays put
   double friction = 0.6;            ///< –
   double restitution = 0.3;         ///< –
@@ -132,6 +136,8 @@ struct WorldSnapshot {
 
 /// All vertices of a model's parts, as hull points for QuadrotorBodySpec.
 std::vector<Eigen::Vector3d> hull_points_from_model(const Model& model);
+/// Each part's vertices (for QuadrotorBodySpec::hull_parts).
+std::vector<std::vector<Eigen::Vector3d>> hull_parts_from_model(const Model& model);
 
 /// The Bullet world. Not copyable; deterministic: the same calls in the same order give
 /// bit-identical states (single thread, ordered containers, no clock).
@@ -236,6 +242,7 @@ class PhysicsWorld {
   std::unique_ptr<btRigidBody> ground_;
 
   std::unique_ptr<btCollisionShape> quadrotor_shape_;
+  std::vector<std::unique_ptr<btCollisionShape>> quadrotor_part_shapes_;  // children of a compound
   std::unique_ptr<btRigidBody> quadrotor_;
   std::vector<Eigen::Vector3d> hull_points_B_;
   Eigen::Matrix3d body_R_principal_ = Eigen::Matrix3d::Identity();

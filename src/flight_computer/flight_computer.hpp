@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <memory>
 #include <string>
 
@@ -22,21 +23,33 @@ enum class Task {
 };
 const char* to_string(Task task);
 
-/// ImpcSettings::paper_avoid() with N = 15, the LQR terminal cost and twice the paper's input
-/// weights R (see avoid_mpc below). Over seeds 1–6 of the default scenario, R as in the paper gave
-/// 5/6 runs without contact but 1/6 that stayed airborne; 2 R gave 6/6 and 4/6.
+/// ImpcSettings::paper_avoid() with N = 20 and the LQR terminal cost (see avoid_mpc below); the
+/// paper's weights and limits otherwise. Tuned over seeds 1–6 of the default scenario once the LQR
+/// terminal was computed at the real goal (Impc::set_goal; before, it was the cost-to-go of the
+/// placeholder goal the controller is built with). Oracle perception, 6 s (simulation_test.cpp):
+///   N = 15, R: 4/6 without contact, 4/6 airborne;  N = 15, 2 R: 4/6, 4/6;  N = 20, 2 R: 6/6, 1/6;
+///   N = 18, R: 4/6, 5/6;  N = 22, R: 6/6, 3/6;  N = 20, R: 6/6, 6/6 (8 s: 6/6, 5/6; rendered
+///   camera frames, 8 s: 6/6, 5/6). Single dodges flip with small changes; these are the counts.
+///
+/// And 64 times the paper's weight on the gravity direction (Q_g = 640 instead of 10): the paper's
+/// weights let the dodge tilt the drone 70–80° within 0.2 s, and about 40 % of dodges then lost
+/// so much height that they ended below 0.3 m (oracle, 40 seeds of scripts/default.lua: 57.5 %
+/// success, 17 too low, 2 contacts). With the tilt held back the dodge is a move, not a flip:
+/// Q_g = 160: 72.5 % (7 too low, 4 contacts); 640: 90 % (1 too low, 3 contacts; rendered camera,
+/// 20 seeds: 85 %); 2560: 72.5 % (0 too low, 11 contacts: too stiff to get out of the way).
 inline ImpcSettings rvs_avoid_settings() {
   ImpcSettings s = ImpcSettings::paper_avoid();
-  s.horizon = 15;
+  s.horizon = 20;
   s.terminal = ImpcSettings::Terminal::kLqr;
-  s.R *= 2.0;
+  s.Q.g = Vec2(640.0, 640.0);
+  s.P_N = s.Q;
   return s;
 }
 
 struct FlightComputerSettings {
   Task task = Task::kAvoid;
   ImpcSettings hover_mpc = ImpcSettings::paper_hover();  ///< used by the hover tasks
-  /// Used by kAvoid: the paper's avoidance weights and limits with N = 15 and the LQR terminal
+  /// Used by kAvoid: the paper's avoidance weights and limits with N = 20 and the LQR terminal
   /// cost. With the paper's N = 4 (80 ms) the full simulation — 30 ms motor lag, a real rate loop —
   /// saturates the rates for the whole dodge and tumbles the drone into the ground; the longer
   /// horizon sees the attitude it is building up (the solver makes it affordable).
@@ -49,9 +62,10 @@ struct FlightComputerSettings {
   double goal_delay = 0.3;
   /// The iMPC's model assumes the body rate follows the command at once; the flight controller and
   /// the motors need tens of milliseconds. The solve therefore starts from the estimate predicted
-  /// this far ahead with the command in force (0: off). 15–40 ms removes most of the hover limit
-  /// cycle in the full simulation but destabilises the avoidance controller (not understood yet),
-  /// so it is off by default.
+  /// this far ahead with the command in force (0: off). Off by default: the hover limit cycle it
+  /// once damped came from an LQR terminal cost computed for the wrong goal (fixed in
+  /// Impc::set_goal); since then 30 ms changes the oracle hover error after 4 s by < 1 mm and the
+  /// six-seed dodge from 6/6 without contact, 6/6 airborne to 6/6, 4/6.
   double actuation_delay = 0.0;  ///< s
   /// Camera extrinsic (DESIGN §3): camera z → body x, camera x → body y; 0.10 m ahead of the CoM.
   Mat3 body_R_camera = (Mat3() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished();
@@ -111,6 +125,12 @@ class FlightComputer {
   FlightComputerStatus status_;
   std::unique_ptr<Pipeline> pipeline_;
   perception::Perception perception_;
+  // Recent gyro samples (t, bias-corrected ω in B) for the camera's rotation between two frames.
+  static constexpr int kGyroHistory = 128;  // 0.32 s at 400 Hz: several frame periods
+  std::array<std::pair<double, Vec3>, kGyroHistory> gyro_{};
+  int gyro_count_ = 0, gyro_next_ = 0;
+  double last_frame_t_ = -1.0;
+  Eigen::Isometry3d camera_motion(double t_before, double t_now) const;
 
  public:
   const perception::Perception& perception() const { return perception_; }

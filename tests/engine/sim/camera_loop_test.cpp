@@ -3,6 +3,7 @@
 // perception in the loop, plus byte-identical replays (rendering included).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -38,16 +39,15 @@ TEST(CameraLoop, HoversInFrontOfTwoTargetsOnRenderedFrames) {
   EXPECT_TRUE(s.complete) << s.error;
   EXPECT_TRUE(s.collisions.empty());
   EXPECT_NE(s.camera_platform.find("EGL"), std::string::npos) << s.camera_platform;
-  // The bounds of the oracle hover (simulation_test.cpp): the 0.5 m excitation shows, then the
-  // pitch limit cycle of the full simulation, not yet the paper's 0.07 m.
+  // The 0.5 m excitation shows, then the paper's hover bound holds (measured: 0.03 m at the end).
   EXPECT_GT(s.max_position_error_m, 0.4);
-  EXPECT_LT(s.final_position_error_m, 0.5);
+  EXPECT_LT(s.final_position_error_m, 0.07);
   EXPECT_LT(s.max_position_error_m, 1.2);
 }
 
 TEST(CameraLoop, DodgesThe74MetrePerSecondThrowOnRenderedFrames) {
-  // Six seeds of the paper's episode 1, as in simulation_test.cpp. Measured on rendered frames:
-  // 6/6 without contact, 5/6 airborne (seed 5 ends on the ground after the dodge).
+  // Six seeds of the paper's episode 1, as in simulation_test.cpp; rvs_avoid_settings() has the
+  // sweep numbers behind these counts.
   int no_contact = 0, airborne = 0;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     ScenarioSpec spec;
@@ -62,8 +62,9 @@ TEST(CameraLoop, DodgesThe74MetrePerSecondThrowOnRenderedFrames) {
       if (e.text.find("altitude") != std::string::npos) high = e.passed;
     airborne += high;
   }
+  std::printf("camera dodges over 6 seeds: %d without contact, %d stayed airborne\n", no_contact, airborne);
   EXPECT_GE(no_contact, 5);
-  EXPECT_GE(airborne, 4);
+  EXPECT_GE(airborne, 5);
 }
 
 TEST(CameraLoop, RenderedRunsReplayByteForByte) {

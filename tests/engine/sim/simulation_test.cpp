@@ -61,11 +61,10 @@ TEST(Simulation, HoversInFrontOfTwoTargetsWithOraclePerception) {
   const RunSummary s = run_scenario(spec, options);
   EXPECT_TRUE(s.complete);
   EXPECT_TRUE(s.collisions.empty());
-  // Holds position in front of the targets. Measured: the error settles into a ±0.1–0.4 m pitch
-  // limit cycle (the iMPC assumes the rate follows its command at once; motor lag and the rate loop
-  // add ~40 ms), so the paper's 0.07 m is not reached here yet — reported, not loosened.
+  // Holds position in front of the targets within the paper's 0.07 m (measured ~0.025 m; it was a
+  // 0.12 m offset and a pitch limit cycle while the LQR terminal cost was the placeholder goal's).
   EXPECT_GT(s.max_position_error_m, 0.4) << "the 0.5 m excitation must show";
-  EXPECT_LT(s.final_position_error_m, 0.5);
+  EXPECT_LT(s.final_position_error_m, 0.07);
   EXPECT_LT(s.max_position_error_m, 1.2);
 }
 
@@ -99,15 +98,16 @@ TEST(Simulation, AvoidanceDodgesBallsThrownAt7_4MetresPerSecond) {
   std::printf("avoid over 6 seeds: %d without contact, %d stayed airborne, worst clearance %.3f m\n",
               avoid.no_contact, avoid.airborne, avoid.worst_clearance);
   EXPECT_GE(avoid.no_contact, 5);
-  // Measured 4/6: the recovery from the violent dodge sometimes loses > 1.2 m (see the engine issue).
-  EXPECT_GE(avoid.airborne, 3);
+  // Measured 6/6 (with the paper's tilt weight Q_g = 10 it was 4/6: the dodge flipped the drone and
+  // the recovery lost > 1.2 m; see rvs_avoid_settings()).
+  EXPECT_GE(avoid.airborne, 5);
 }
 
 TEST(Simulation, TheHoverControllerAloneIsHitByTheSameThrows) {
   const DodgeStats hover = fly_seeds(Task::kHoverTwoTargets);
   std::printf("hover-only over 6 seeds: %d without contact\n", hover.no_contact);
-  // The hover limit cycle (±0.1–0.4 m) makes some aimed throws miss; most must still hit (measured 4/6).
-  EXPECT_LE(hover.no_contact, 3) << "the throws must be aimed well enough to hit a drone that does not dodge";
+  // Measured 0/6: every aimed throw hits a drone that holds its hover.
+  EXPECT_LE(hover.no_contact, 1) << "the throws must be aimed well enough to hit a drone that does not dodge";
 }
 
 TEST(Simulation, SummaryHasTheDocumentedFields) {
