@@ -2,8 +2,11 @@
 // behind a small virtual interface; nothing here allocates after construction.
 #include "flight_computer/flight_computer.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+
+#include "manifold/so3.hpp"
 
 namespace rvs {
 
@@ -149,7 +152,34 @@ FlightComputer::FlightComputer(const FlightComputerSettings& settings)
 
 FlightComputer::~FlightComputer() = default;
 
-void FlightComputer::on_imu(const ImuSample& imu) { pipeline_->imu(imu); }
+void FlightComputer::on_imu(const ImuSample& imu) {
+  pipeline_->imu(imu);
+  gyro_[gyro_next_] = {imu.t, imu.gyro - status_.gyro_bias};
+  gyro_next_ = (gyro_next_ + 1) % kGyroHistory;
+  gyro_count_ = std::min(gyro_count_ + 1, kGyroHistory);
+}
+
+// The camera's motion between two capture times, from the gyro alone (the drone's translation in
+// 25 ms is centimetres; its rotation at up to 7 rad/s is what moves the image): body_before_R_body_now
+// integrated sample by sample (zero-order hold), moved into the camera frame through the extrinsic.
+Eigen::Isometry3d FlightComputer::camera_motion(double t_before, double t_now) const {
+  Mat3 R = Mat3::Identity();
+  double t_prev = -1.0;
+  for (int k = 0; k < gyro_count_; ++k) {  // oldest first
+    const auto& [t, w] = gyro_[(gyro_next_ - gyro_count_ + k + kGyroHistory) % kGyroHistory];
+    if (t_prev >= 0.0) {
+      const double a = std::max(t_prev, t_before), b = std::min(t, t_now);
+      if (b > a) R = R * so3::Exp(Vec3(w * (b - a)));
+    }
+    t_prev = t;
+  }
+  Eigen::Isometry3d body_T_camera = Eigen::Isometry3d::Identity();
+  body_T_camera.linear() = settings_.body_R_camera;
+  body_T_camera.translation() = settings_.body_p_camera;
+  Eigen::Isometry3d body_now_T_body_before = Eigen::Isometry3d::Identity();
+  body_now_T_body_before.linear() = R.transpose();
+  return body_T_camera.inverse() * body_now_T_body_before * body_T_camera;
+}
 
 void FlightComputer::on_measurements(const TargetMeasurements& z) {
   if (&z != &status_.last_observations) status_.last_observations = z;
@@ -182,7 +212,13 @@ void FlightComputer::on_measurements(const TargetMeasurements& z) {
 }
 
 void FlightComputer::on_rgbd_frame(const RgbdFrame& frame) {
-  perception_.process(frame, &status_.last_observations);
+  if (last_frame_t_ >= 0.0 && frame.t_capture > last_frame_t_) {
+    const Eigen::Isometry3d motion = camera_motion(last_frame_t_, frame.t_capture);
+    perception_.process(frame, &status_.last_observations, &motion);
+  } else {
+    perception_.process(frame, &status_.last_observations);
+  }
+  last_frame_t_ = frame.t_capture;
   ++status_.frames_processed;
   on_measurements(status_.last_observations);
 }

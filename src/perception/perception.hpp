@@ -23,8 +23,12 @@ class Perception {
   }
 
   /// Detects and identifies the balls of one frame; out is stamped with the frame's capture time.
-  void process(const RgbdFrame& frame, TargetMeasurements* out) {
+  /// camera_now_T_camera_before, when given, is the camera's motion since the previous frame (from
+  /// the gyro), which keeps identities through fast turns and targets out of view.
+  void process(const RgbdFrame& frame, TargetMeasurements* out,
+               const Eigen::Isometry3d* camera_now_T_camera_before = nullptr) {
     detector_.detect(frame, &blobs_);
+    if (camera_now_T_camera_before) tracker_.predict(*camera_now_T_camera_before, frame.intrinsics);
     tracker_.update(frame.t_capture, blobs_, out);
   }
 

@@ -24,6 +24,28 @@ bool left_of(const Blob& a, const Blob& b) {
 
 TargetTracker::TargetTracker(const TrackerSettings& settings) : settings_(settings) { used_.reserve(16); }
 
+void TargetTracker::predict(const Eigen::Isometry3d& camera_now_T_camera_before, const CameraIntrinsics& K) {
+  predicted_ = true;
+  for (int id = 0; id < settings_.targets; ++id) {
+    Track& tr = tracks_[id];
+    if (!tr.has_position) continue;
+    tr.camera_p = camera_now_T_camera_before * tr.camera_p;
+    if (tr.camera_p.z() > 0.05) tr.pixel = Eigen::Vector2d(K.fx * tr.camera_p.x() / tr.camera_p.z() + K.cx,
+                                                           K.fy * tr.camera_p.y() / tr.camera_p.z() + K.cy);
+  }
+}
+
+double TargetTracker::prediction_gate(int id, double t) const {
+  return settings_.predicted_gate_m + 0.5 * std::max(0.0, t - tracks_[id].last_seen);
+}
+
+// Whether blob b is where lost target `id` is predicted to be (predict() must be in use).
+bool TargetTracker::near_prediction(int id, const Blob& b, double t) const {
+  const Track& tr = tracks_[id];
+  if (!predicted_ || !tr.has_position || !b.has_depth) return false;
+  return (b.camera_p - tr.camera_p).norm() < prediction_gate(id, t);
+}
+
 void TargetTracker::update(double t, const std::vector<Blob>& blobs, TargetMeasurements* out) {
   out->t_capture = t;
   out->count = 0;
@@ -31,7 +53,9 @@ void TargetTracker::update(double t, const std::vector<Blob>& blobs, TargetMeasu
   assigned_.fill(-1);
   const bool all_lost = std::all_of(tracks_.begin(), tracks_.begin() + settings_.targets,
                                     [&](const Track& tr) { return t - tr.last_seen > settings_.target_lost_after; });
-  if (!acquired_ || all_lost) {
+  // Without motion prediction, targets that were all lost are found afresh (the pair, by their
+  // separation); with it, their predicted positions carry the identities.
+  if (!acquired_ || (all_lost && !predicted_)) {
     acquire(t, blobs);
   } else {
     match_targets(t, blobs);
@@ -92,7 +116,14 @@ bool TargetTracker::acquire(double, const std::vector<Blob>& blobs) {
 // separation decides.
 double TargetTracker::target_cost(int id, const Blob& b, double t) const {
   const Track& tr = tracks_[id];
-  if (t - tr.last_seen > settings_.target_lost_after) return b.has_depth ? 0.5 : kReject;
+  if (t - tr.last_seen > settings_.target_lost_after) {
+    if (near_prediction(id, b, t)) {  // back where the gyro says it is: the nearer, the better
+      return 0.25 * (b.camera_p - tr.camera_p).norm() / prediction_gate(id, t);
+    }
+    // Anywhere else only with its partner's separation to vouch; nearer the predicted pixel is
+    // better, so two lost targets that come back together keep their identities.
+    return b.has_depth ? 0.5 + 0.1 * std::min(1.0, (b.pixel - tr.pixel).norm() / 500.0) : kReject;
+  }
   const double ratio = b.radius_px / tr.radius_px;
   if (ratio > settings_.radius_ratio_max || ratio < 1.0 / settings_.radius_ratio_max) return kReject;
   if (b.has_depth && tr.has_position &&
@@ -111,7 +142,7 @@ void TargetTracker::match_targets(double t, const std::vector<Blob>& blobs) {
     double best = kMissCost;
     for (int i = 0; i < n; ++i) {
       const double c = target_cost(0, blobs[i], t);
-      if (c < best && !lost0) best = c, assigned_[0] = i;
+      if (c < best && (!lost0 || near_prediction(0, blobs[i], t))) best = c, assigned_[0] = i;
     }
   } else {
     const bool lost1 = t - tracks_[1].last_seen > settings_.target_lost_after;
@@ -128,8 +159,9 @@ void TargetTracker::match_targets(double t, const std::vector<Blob>& blobs) {
           const double sep = (blobs[a].camera_p - blobs[b].camera_p).norm();
           pair = std::abs(sep - separation_) / (settings_.separation_tolerance * separation_);
           if (pair > 1.0) continue;
-        } else if ((a >= 0 && lost0) || (b >= 0 && lost1)) {
-          continue;  // a lost target comes back only with its partner to vouch for it
+        } else if ((a >= 0 && lost0 && !near_prediction(0, blobs[a], t)) ||
+                   (b >= 0 && lost1 && !near_prediction(1, blobs[b], t))) {
+          continue;  // a lost target comes back with its partner to vouch for it, or where predicted
         }
         const double c = ca + cb + pair;
         if (c < best) {
@@ -154,6 +186,10 @@ void TargetTracker::match_obstacle(double t, const std::vector<Blob>& blobs) {
   double best = kReject;
   for (int i = 0; i < static_cast<int>(blobs.size()); ++i) {
     if (used_[i] || !blobs[i].has_depth) continue;
+    // A ball where a target is predicted is that target coming back, not a new obstacle.
+    bool reserved = false;
+    for (int id = 0; id < settings_.targets && !tracking; ++id) reserved = reserved || near_prediction(id, blobs[i], t);
+    if (reserved) continue;
     const double c = tracking ? (blobs[i].camera_p - predicted).norm() : blobs[i].camera_p.norm();
     if (tracking && c > settings_.obstacle_gate_m) continue;
     if (c < best) best = c, assigned_[kObstacleId] = i;

@@ -5,7 +5,7 @@
 // filter predicts through a gap, but it cannot undo a wrong measurement.
 #pragma once
 
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <vector>
 
@@ -31,6 +31,10 @@ struct TrackerSettings {
   double separation_tolerance = 0.25;
   /// The obstacle's identity lapses after this long unseen (s).
   double obstacle_timeout = 0.3;
+  /// With motion prediction (predict()), a lost target may come back on its own, and no new obstacle
+  /// is born, within this distance of where the target is predicted (m, plus 0.5 m per second lost:
+  /// the prediction knows the rotation, not the drone's translation).
+  double predicted_gate_m = 0.35;
   /// An obstacle measured further than this from where it was predicted is a new ball (m).
   double obstacle_gate_m = 0.8;
 };
@@ -51,6 +55,11 @@ class TargetTracker {
 
   explicit TargetTracker(const TrackerSettings& settings = {});
 
+  /// Moves every track by the camera's motion since the last frame, camera_now_T_camera_before
+  /// (from the gyro: static targets then stay where they are predicted while the drone turns, even
+  /// out of view), and reprojects their pixels with K.
+  void predict(const Eigen::Isometry3d& camera_now_T_camera_before, const CameraIntrinsics& K);
+
   /// Assigns identities to one frame's blobs (captured at t) and writes the measurements: targets
   /// with a trustworthy position, and the obstacle. out->t_capture = t.
   void update(double t, const std::vector<Blob>& blobs, TargetMeasurements* out);
@@ -61,6 +70,8 @@ class TargetTracker {
 
  private:
   bool acquire(double t, const std::vector<Blob>& blobs);
+  bool near_prediction(int id, const Blob& b, double t) const;
+  double prediction_gate(int id, double t) const;
   void match_targets(double t, const std::vector<Blob>& blobs);
   double target_cost(int id, const Blob& b, double t) const;
   void match_obstacle(double t, const std::vector<Blob>& blobs);
@@ -69,6 +80,7 @@ class TargetTracker {
   TrackerSettings settings_;
   std::array<Track, 3> tracks_{};
   bool acquired_ = false;
+  bool predicted_ = false;  // predict() has been called: lost targets' positions are meaningful
   double separation_ = 0.0;
   std::array<int, 3> assigned_{-1, -1, -1};  ///< blob index per id in the current frame
   std::vector<bool> used_;

@@ -246,6 +246,44 @@ TEST(TargetTracker, AfterLosingBothTargetsReacquiresThemBySeparation) {
   EXPECT_LT((find(z, 1)->camera_p - cj).norm(), 0.02);
 }
 
+TEST(TargetTracker, WithGyroPredictionATargetBackFromOutOfViewIsATargetNotTheObstacle) {
+  // A fast spin (6 rad/s about the camera's vertical axis) takes both targets out of the image for
+  // most of a second; they come back one at a time. Without prediction the first to return would
+  // be "a further ball": the obstacle. With the camera's rotation per frame (as the flight computer
+  // integrates its gyro), each comes back as itself.
+  Perception p;
+  const Scene s;
+  ASSERT_EQ(run(&p, {{s.target_i}, {s.target_j}}, 0.0).count, 2);
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // camera_now_R_camera_start
+  const double step = 2.0 * M_PI / 40.0;            // one turn in 40 frames (1 s)
+  for (int k = 1; k <= 40; ++k) {
+    const double t = 0.025 * k;
+    const Eigen::Isometry3d motion(Eigen::AngleAxisd(-step, Eigen::Vector3d::UnitY()));
+    R = motion.linear() * R;
+    const Eigen::Vector3d ci = R * s.target_i, cj = R * s.target_j;
+    std::vector<SphereSpec> balls;
+    if (ci.z() > 0.5) balls.push_back({ci});
+    if (cj.z() > 0.5) balls.push_back({cj});
+    TargetMeasurements z;
+    p.process(render_spheres(kD455, balls, t), &z, &motion);
+    SCOPED_TRACE(::testing::Message() << "frame " << k << ", " << balls.size() << " ball(s) in front");
+    EXPECT_EQ(find(z, 2), nullptr) << "a target was taken for the obstacle";
+    if (const auto* o = find(z, 0)) {
+      EXPECT_LT((o->camera_p - ci).norm(), 0.03);
+    }
+    if (const auto* o = find(z, 1)) {
+      EXPECT_LT((o->camera_p - cj).norm(), 0.03);
+    }
+  }
+  // Both are back, with their identities.
+  TargetMeasurements z;
+  const Eigen::Isometry3d still = Eigen::Isometry3d::Identity();
+  p.process(render_spheres(kD455, {{R * s.target_j}, {R * s.target_i}}, 1.025), &z, &still);
+  ASSERT_NE(find(z, 0), nullptr);
+  ASSERT_NE(find(z, 1), nullptr);
+  EXPECT_LT((find(z, 0)->camera_p - R * s.target_i).norm(), 0.03);
+}
+
 TEST(TargetTracker, OneTargetTask) {
   PerceptionSettings ps;
   ps.tracker.targets = 1;
