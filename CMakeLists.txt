@@ -28,7 +28,9 @@ endif()
 function(rvs_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Werror)
   if(RVS_SANITIZE)
-    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+    # GCC 12's -Wmaybe-uninitialized misfires inside <regex> and <functional> under the sanitizers.
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+      -Wno-maybe-uninitialized)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
 endfunction()
