@@ -2,6 +2,7 @@
 // and what would be right, because a manifest is hand-edited and read once at start-up.
 #include "engine/assets/asset_manifest.hpp"
 
+#include "engine/core/text.hpp"
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -41,21 +42,6 @@ std::string join(const std::vector<std::string>& items, std::size_t max_items = 
   for (std::size_t i = 0; i < items.size() && i < max_items; ++i) out += (i ? ", " : "") + items[i];
   if (items.size() > max_items) out += ", … (" + std::to_string(items.size()) + " in all)";
   return out;
-}
-
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
 }
 
 /// Reads one manifest; knows the file name so every error can say where it is.

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,17 @@ struct Model {
     std::size_t n = 0;
     for (const auto& p : parts) n += p.triangles.size();
     return n;
+  }
+  /// The same model scaled about its origin so that its farthest vertex is `radius` away (a unit
+  /// ball mesh drawn as a ball of that radius).
+  Model scaled_to_radius(double radius) const {
+    double farthest = 0.0;
+    for (const auto& p : parts)
+      for (const auto& v : p.vertices) farthest = std::max(farthest, v.norm());
+    Model m = *this;
+    for (auto& p : m.parts)
+      for (auto& v : p.vertices) v *= radius / farthest;
+    return m;
   }
   Eigen::AlignedBox3d bounds() const {
     Eigen::AlignedBox3d box;

@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <lua.hpp>
 
+#include "engine/core/text.hpp"
+
 namespace rvs::engine {
 namespace {
 
@@ -249,21 +251,6 @@ std::string LuaSandbox::protected_call(int nargs, int nresults, std::int64_t bud
   }
   lua_pop(L_, 1);
   return msg;
-}
-
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
 }
 
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates) {

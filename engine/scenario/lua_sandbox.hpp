@@ -73,7 +73,6 @@ class LuaSandbox {
 };
 
 /// Levenshtein distance, for did-you-mean suggestions.
-std::size_t edit_distance(const std::string& a, const std::string& b);
 /// " (did you mean 'x'?)" for the closest candidate within a small distance, else "".
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
 

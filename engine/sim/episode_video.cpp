@@ -123,13 +123,7 @@ void EpisodeVideo::slow_down_from(double t) {
 int EpisodeVideo::ball_model(double radius) {
   for (const auto& [r, handle] : ball_models_)
     if (r == radius) return handle;
-  Model m = ball_;
-  double model_radius = 0.0;
-  for (const auto& part : m.parts)
-    for (const auto& v : part.vertices) model_radius = std::max(model_radius, v.norm());
-  for (auto& part : m.parts)
-    for (auto& v : part.vertices) v *= radius / model_radius;
-  ball_models_.emplace_back(radius, renderer_.add_model(m));
+  ball_models_.emplace_back(radius, renderer_.add_model(ball_.scaled_to_radius(radius)));
   return ball_models_.back().second;
 }
 

@@ -17,6 +17,7 @@
 #include "engine/assets/asset_manifest.hpp"
 #include "engine/collision/collision_checker.hpp"
 #include "engine/core/random.hpp"
+#include "engine/core/statistics.hpp"
 #include "engine/sensors/imu_model.hpp"
 #include "engine/sensors/rgbd_camera.hpp"
 #include "engine/sim/ballistics.hpp"
@@ -52,15 +53,6 @@ void validate(const ScenarioSpec& s) {
   }
   if (!err.str().empty()) throw std::invalid_argument("scenario '" + s.name + "': " + err.str());
   if (std::string e = s.onboard.validate(); !e.empty()) throw std::invalid_argument("scenario '" + s.name + "': " + e);
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto i = static_cast<std::size_t>(pos);
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
 }
 
 const std::vector<std::string>& telemetry_columns() {
@@ -324,14 +316,7 @@ class Simulation final : public SimulationControl {
   int ball_model(double radius) {
     for (const auto& [r, handle] : ball_models_)
       if (r == radius) return handle;
-    Model m = ball_asset_;
-    double model_radius = 0.0;
-    for (const auto& part : m.parts)
-      for (const auto& v : part.vertices) model_radius = std::max(model_radius, v.norm());
-    const double scale = radius / model_radius;
-    for (auto& part : m.parts)
-      for (auto& v : part.vertices) v *= scale;
-    ball_models_.emplace_back(radius, camera_->add_model(m));
+    ball_models_.emplace_back(radius, camera_->add_model(ball_asset_.scaled_to_radius(radius)));
     return ball_models_.back().second;
   }
 

@@ -11,7 +11,7 @@ rvs_target_defaults(rvs_model_sim)
 # Monte-Carlo sweep bookkeeping (seeds, shards, JSON lines, Wilson interval).
 add_library(rvs_sweep STATIC sweep.cpp)
 target_include_directories(rvs_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rvs_sweep PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(rvs_sweep PUBLIC rvs_engine_core nlohmann_json::nlohmann_json)
 rvs_target_defaults(rvs_sweep)
 
 add_executable(rvs rvs_main.cpp)

@@ -1,6 +1,7 @@
 // Monte-Carlo sweeps (see sweep.hpp).
 #include "sweep.hpp"
 
+#include "engine/core/statistics.hpp"
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -90,19 +91,6 @@ std::vector<nlohmann::json> read_sweep_records(const std::string& dir) {
   return records;
 }
 
-namespace {
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto i = static_cast<std::size_t>(pos);
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
-
-}  // namespace
-
 nlohmann::json sweep_summary(const std::string& scenario, const std::vector<nlohmann::json>& records) {
   int passed = 0, errors = 0;
   std::vector<double> clearance, solve;
@@ -122,8 +110,8 @@ nlohmann::json sweep_summary(const std::string& scenario, const std::vector<nloh
   s["errors"] = errors;
   s["success_rate"] = runs - errors > 0 ? static_cast<double>(passed) / (runs - errors) : 0.0;
   s["wilson95"] = {w.lo, w.hi};
-  s["min_clearance_m"] = {{"p5", percentile(clearance, 0.05)}, {"median", percentile(clearance, 0.5)}};
-  s["impc_solve_us_median"] = percentile(solve, 0.5);
+  s["min_clearance_m"] = {{"p5", engine::percentile(clearance, 0.05)}, {"median", engine::percentile(clearance, 0.5)}};
+  s["impc_solve_us_median"] = engine::percentile(solve, 0.5);
   return s;
 }
 

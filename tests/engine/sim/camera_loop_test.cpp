@@ -9,22 +9,13 @@
 #include <sstream>
 
 #include "engine/sim/simulation.hpp"
+#include "support/temp_files.hpp"
 
 namespace rvs::engine {
 namespace {
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("rvs_camera_loop_" + name);
-  std::filesystem::remove_all(dir);
-  return dir.string();
-}
+std::string temp_dir(const std::string& name) { return testing::fresh_temp_dir("rvs_camera_loop_", name); }
+using testing::read_file;
 
 TEST(CameraLoop, HoversInFrontOfTwoTargetsOnRenderedFrames) {
   ScenarioSpec spec;

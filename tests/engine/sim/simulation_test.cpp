@@ -1,6 +1,7 @@
 // The game loop end to end with oracle perception (camera_loop_test.cpp flies on rendered frames): determinism, the first flights (hover in front
 // of two targets; dodging a 7.4 m/s throw), and the telemetry/summary files.
 #include "engine/sim/simulation.hpp"
+#include "support/temp_files.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,18 +13,8 @@
 namespace rvs::engine {
 namespace {
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("rvs_sim_test_" + name);
-  std::filesystem::remove_all(dir);
-  return dir.string();
-}
+std::string temp_dir(const std::string& name) { return testing::fresh_temp_dir("rvs_sim_test_", name); }
+using testing::read_file;
 
 ScenarioSpec short_avoid() {
   ScenarioSpec s;
