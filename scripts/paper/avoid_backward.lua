@@ -10,30 +10,25 @@
 -- @bounds: no collision, altitude >= 0.3 m, recovered (position error < 0.3 m) within 4.8 s of the
 --   throw. The throw comes ~0.3 s before the ball is within 2 m, so measured from the throw this is
 --   stricter than the paper's "4.8 s from reacting".
--- @measured: (camera, seed 7, rvs_avoid_settings() with N = 20 and the paper's R) the ball is seen
---   at 4.31 m (the camera sees 6 m; the paper detected it at 2.5 m) and is within d 0.45 s after
---   the throw; it passes 0.037 m from the drone, which has pitched up and moved (x -0.29, y -0.11,
---   z +0.03) m by then, backward as in the paper; at most 0.80 m from the hover point (mostly
---   sideways, y -0.77 m; the paper: 1.3 m backward); back under 0.3 m 3.53 s after the throw, 3.08
---   s after reacting (the paper: 4.8 s). Seeds 1-6: 4 of 6 pass (camera); seed 4 touches the ball
---   and crashes, seed 5 does not get back under 0.3 m.
--- @differs: Two causes make rvs's dodges fragile (a sweep flips them: `rvs_report.py --sweep 1-6`).
---   (1) Perception: a dodge tilts the drone 30-70 deg within 0.1-0.2 s and the targets leave the
---   image; when they come back, the tracker (src/perception/target_tracker) labels a target it
---   cannot re-identify as "a further ball", i.e. the obstacle, and the iMPC dodges its own target,
---   2 m away, inside d. Every crashing camera run of the sweep shows the obstacle estimate sitting
---   on a target while the real ball is metres away (here, seed 7: 47 of 198 tracked rows, from t =
---   5.05 s; this run survives it). It needs no ball: the avoid task hovering with a spin{rate = {0,
---   0, 6}} at 4 s (the targets out of view for 1 s) tracks an "obstacle" for 1.34 s from t = 4.09
---   s. (2) Control: the avoidance iMPC commands bang-bang rates (omega_x, omega_y at +-7 rad/s,
---   omega_z at +-5 rad/s) and plans tilts of 70-80 deg within 0.2 s; nothing in its cost keeps the
---   targets inside the camera's 87 x 58 deg view, so they are lost and the hover part has nothing
---   to come back to: with oracle perception (true identities) the same script crashes in seeds 1, 2
---   and 3, and avoid_sideward.lua in all of seeds 1-6. Motor lag is not the driver: with a 5 ms
---   instead of 30 ms motor time constant avoid_sideward.lua (oracle) still rolls to 76 deg in 0.2 s
---   and fails seeds 1-6. The controller is being retuned (rvs_avoid_settings(): N = 20 and the
---   paper's R at the time of these runs; with the N = 15, 2 R committed before, seed 7 crashed
---   through cause 1 at t ~ 5.1 s and the throws at 3.0 s and 3.5 s passed).
+-- @measured: (camera, seed 7, commit 6af8890: rvs_avoid_settings() with N = 20, the paper's R and
+--   Q_g = 640, and the gyro-aided target tracker) the ball is seen at 4.33 m (the camera sees 6 m;
+--   the paper detected it at 2.5 m) and is within d 0.41 s after the throw; it passes 0.199 m from
+--   the drone, which has risen 0.46 m by then (x +0.08, y -0.14 m): the dodge is now a climb, not
+--   the paper's 1.3 m backward. The climb does not stop: 4.7 m up by t = 7 s, the targets leave the
+--   camera's 58 deg vertical view, the drone flies off blind and hits the ground 25 m away (lowest
+--   0.03 m): never back under 0.3 m (bound 4.8 s). Seeds 1-6: 0 of 6 pass (2 hit the ground, 4
+--   never come back; final errors 2.3-18.7 m).
+-- @differs: History of this episode while the avoidance was being reworked (same script): with N =
+--   15 and 2 R, seed 7 dodged (0.136 m) and then crashed because the tracker labelled a re-acquired
+--   target as the obstacle (fixed by the gyro-aided tracker, 0eca632: 7 such rows left here, from
+--   47-54); with N = 20 and R it passed (0.037 m, back 3.53 s after the throw, 4 of 6 seeds), the
+--   iMPC tilting 30-70 deg within 0.2 s with the rates at their bounds (with oracle perception 3 of
+--   6 seeds crashed; avoid_sideward.lua with 5 ms instead of 30 ms motors still rolled 76 deg in
+--   0.2 s: the tilt is planned, not lag). With the tilt weight raised (Q_g = 640) the dodge became
+--   a climb that runs the targets out of view. What the iMPC lacks for all three: nothing in its
+--   cost keeps the targets inside the camera's 87 x 58 deg view.
+-- @known-failing: the dodge climbs 4.7 m, loses the targets and the drone crashes (altitude 0.03 m,
+--   bound 0.3 m; never back under 0.3 m, bound 4.8 s); seeds 1-6 pass 0 of 6
 
 scenario{ name = "avoid-backward", duration = 12, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }

@@ -9,23 +9,18 @@
 --   the way out is forward and down, under it.
 -- @bounds: no collision, altitude >= 0.3 m, recovered (position error < 0.3 m, as in episode 1)
 --   within 3.93 s of the throw.
--- @measured: (camera, seed 7, rvs_avoid_settings() with N = 20 and the paper's R) seen at 2.54 m,
---   within d 0.11 s after the throw; the ball passes 0.119 m from the drone, which has barely moved
---   by then (x +0.02, y -0.04, z -0.07 m): the iMPC pitches it to -1.25 rad (72 deg nose down) at t
---   = 4.4 s, it loses the targets, falls to 0.19 m above the ground (bound 0.3 m) and climbs back:
---   back under 0.3 m 2.82 s after the throw, but the altitude expectation fails. Seeds 1-6: 1 of 6
---   pass (camera), 4 of 6 with oracle perception. Under the N = 15, 2 R controller committed
---   before, seed 7 passed (closest 0.115 m, up to 1.26 m away, x +1.02 m forward, back 2.81 s after
---   the throw).
+-- @measured: (camera, seed 7, commit 6af8890: rvs_avoid_settings() with N = 20, the paper's R and
+--   Q_g = 640, and the gyro-aided target tracker) seen at 2.54 m, within d 0.11 s after the throw;
+--   the ball passes 0.115 m from the drone, which has barely moved by then (x -0.04, y -0.12, z
+--   -0.09 m); then it goes forward, left and up, at most 0.73 m (x +0.36, y -0.43, z -0.47 m) from
+--   its hover point, and is back under 0.3 m 3.64 s after the throw (3.53 s after reacting; bound
+--   3.93 s). Seeds 1-6: 3 of 6 pass; the others are back in 4.05-4.54 s.
 -- @differs: The throw's geometry is a guess (the paper has it only in its video). The dodge before
 --   the pass is small: 0.3 s between the ball entering d = 2 m and passing is not enough for the
---   drone to move far, and the clearance comes mostly from the aim. The failure: both causes of
---   avoid_backward.lua (here the obstacle estimate sits on a target in 53 of 196 tracked rows from
---   t = 5.89 s, and the 72 deg pitch is cause 2). The first geometry tried (from 2.5 m ahead, 1.5 m
---   right, 0.1 m up, aimed 0.45 m behind) passed under the old controller with the drone going
---   mostly down and sideways.
--- @known-failing: with the controller of the time (N = 20, R) the drone pitches 72 deg nose down,
---   loses the targets and falls to 0.19 m above the ground (bound 0.3 m); seeds 1-6 pass 1 of 6
+--   drone to move far, and the clearance comes mostly from the aim. Under the earlier avoidance
+--   settings: N = 15, 2 R passed (0.115 m, x +1.02 m forward); N = 20, R failed (pitched 72 deg
+--   nose down, lost the targets, 0.19 m above the ground; 1 of 6 seeds) - see avoid_backward.lua
+--   for the causes.
 
 scenario{ name = "avoid-forward", duration = 12, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
