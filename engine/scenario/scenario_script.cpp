@@ -168,6 +168,8 @@ void apply_camera(Impl& self, Fields& f) {
   c.speckle = f.number("speckle", c.speckle, Range::kNonNegative);
   if (c.speckle > 1.0) f.bad("speckle", "= " + fmt(c.speckle) + ": a fraction, from 0 to 1");
   c.pixel_sigma = f.number("pixel_sigma", c.pixel_sigma, Range::kNonNegative, "px");
+  c.frame_drop = f.number("frame_drop", c.frame_drop, Range::kNonNegative);
+  if (c.frame_drop >= 1.0) f.bad("frame_drop", "= " + fmt(c.frame_drop) + ": a probability, from 0 to below 1");
   self.spec.onboard.body_p_camera = f.vec3("position", self.spec.onboard.body_p_camera, "{x, y, z} (m, body FRD, from the CoM)");
 }
 
@@ -264,7 +266,7 @@ const std::vector<std::string>& section_keys(const std::string& section) {
   static const std::vector<std::string> scenario = {"name", "description", "duration", "seed", "perception", "telemetry_rate_hz"};
   static const std::vector<std::string> drone = {"position", "yaw_deg"};
   static const std::vector<std::string> camera = {"width", "height", "hfov_deg", "rate_hz", "latency", "min_range", "max_range",
-                                                  "disparity_sigma", "baseline", "speckle", "pixel_sigma", "position"};
+                                                  "disparity_sigma", "baseline", "speckle", "pixel_sigma", "frame_drop", "position"};
   static const std::vector<std::string> imu = {"rate_hz", "gyro_noise_density", "accel_noise_density", "gyro_random_walk",
                                                "accel_random_walk", "gyro_turn_on_bias", "accel_turn_on_bias", "gyro_range",
                                                "accel_range"};

@@ -66,6 +66,7 @@ struct CameraSpec {
   double disparity_sigma = 0.08;  ///< px (s in σ(z) = z² s / (f b))
   double baseline = 0.095;        ///< m (D455)
   double speckle = 0.0;           ///< fraction of depth pixels randomly missing (0 = none)
+  double frame_drop = 0.0;        ///< probability that a frame is lost (a fault; 0 = none)
   double pixel_sigma = 0.5;       ///< px, centroid noise (oracle only; the camera has real pixels)
 
   CameraIntrinsics intrinsics() const { return CameraIntrinsics::from_hfov(width, height, hfov_deg); }

@@ -105,6 +105,7 @@ class Simulation final : public SimulationControl {
     motions_.reserve(spec_.targets.size() + 8);
     prev_pose_ = start;
     if (spec_.perception == PerceptionMode::kCamera) setup_camera();
+    drop_rng_ = rng_.fork();  // last, so that other streams do not change with it
   }
 
   /// One 1 kHz tick.
@@ -218,13 +219,14 @@ class Simulation final : public SimulationControl {
 
   // Perception at the camera rate: capture now, deliver after the latency (DESIGN §6).
   void sense(double t) {
+    const bool frame_due = tick_ % camera_every_ == 0 && !frame_lost();
     if (!camera_) {
-      if (tick_ % camera_every_ == 0) oracle_.capture(t, world_.quadrotor_state().world_T_body, visible_objects());
+      if (frame_due) oracle_.capture(t, world_.quadrotor_state().world_T_body, visible_objects());
       TargetMeasurements z;
       while (oracle_.deliver(t, &z)) onboard_.on_measurements(z);
       return;
     }
-    if (tick_ % camera_every_ == 0) {
+    if (frame_due) {
       fill_scene();
       camera_->capture(t, world_.quadrotor_state().world_T_body, &scene_);
     }
@@ -235,6 +237,14 @@ class Simulation final : public SimulationControl {
       perception_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
       if (video_) keep_for_video(*frame);
     }
+  }
+
+  // A frame drop (CameraSpec::frame_drop): the frame due now never reaches the flight computer.
+  bool frame_lost() {
+    if (!(spec_.camera.frame_drop > 0.0)) return false;
+    const bool lost = drop_rng_.uniform(0.0, 1.0) < spec_.camera.frame_drop;
+    frames_dropped_ += lost;
+    return lost;
   }
 
   // What the onboard camera can see: the targets (unless hidden by a dropout) and the thrown balls.
@@ -437,6 +447,8 @@ class Simulation final : public SimulationControl {
   ImuModel imu_;
   OracleCamera oracle_;
   std::unique_ptr<RgbdCamera> camera_;  // null with oracle perception
+  Random drop_rng_{1};
+  int frames_dropped_ = 0;
   std::unique_ptr<EpisodeVideo> video_;  // null without --video
   cv::Mat video_onboard_;
   std::vector<VideoDetection> video_detections_;
@@ -470,6 +482,7 @@ class Simulation final : public SimulationControl {
   const std::vector<EventRecord>& events() const { return events_; }
   void set_script(ScenarioScript* script) { script_ = script; }
   const std::vector<double>& render_ms() const { return render_ms_; }
+  int frames_dropped() const { return frames_dropped_; }
   const std::vector<double>& perception_ms() const { return perception_ms_; }
   std::string camera_platform() const { return camera_ ? camera_->platform_description() : std::string(); }
 
@@ -800,6 +813,9 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
   summary.real_time_factor = summary.wall_time_s > 0.0 ? summary.sim_time_s / summary.wall_time_s : 0.0;
   summary.solve_us_median = percentile(sim.solve_us(), 0.5);
   summary.perception = spec.perception == PerceptionMode::kCamera ? "camera" : "oracle";
+  summary.frames_dropped = sim.frames_dropped();
+  summary.frames_processed = sim.onboard().status().frames_processed;
+  summary.measurements_rejected = sim.onboard().status().measurements_rejected;
   summary.camera_platform = sim.camera_platform();
   summary.render_ms_median = percentile(sim.render_ms(), 0.5);
   summary.perception_ms_median = percentile(sim.perception_ms(), 0.5);
@@ -853,6 +869,8 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
   j["limits"] = {{"u_min", vec4(s.u_min)}, {"u_max", vec4(s.u_max)}};
   if (s.safe_distance_m > 0.0) j["limits"]["safe_distance_m"] = s.safe_distance_m;
   j["perception"] = s.perception;
+  j["faults"] = {{"frames_dropped", s.frames_dropped}, {"frames_processed", s.frames_processed},
+                 {"measurements_rejected", s.measurements_rejected}};
   if (!s.video_path.empty()) j["video"] = {{"path", s.video_path}, {"frames", s.video_frames}};
   if (s.perception == "camera") {
     j["camera"] = {{"platform", s.camera_platform}, {"render_ms_median", s.render_ms_median},

@@ -56,6 +56,9 @@ struct RunSummary {
   std::string video_path;       ///< episode.mp4 when written
   int video_frames = 0;
   std::string perception;       ///< "camera" or "oracle"
+  int frames_dropped = 0;         ///< camera frames lost to CameraSpec::frame_drop
+  int frames_processed = 0;       ///< RGB-D frames onboard perception processed (camera perception)
+  int measurements_rejected = 0;  ///< by the filter's innovation gate
   std::string camera_platform;  ///< the EGL platform that rendered (camera perception)
   double render_ms_median = 0.0, perception_ms_median = 0.0;  ///< per frame (camera perception)
   std::size_t telemetry_rows = 0;

@@ -3,6 +3,7 @@
 // perception in the loop, plus byte-identical replays (rendering included).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -56,6 +57,26 @@ TEST(CameraLoop, DodgesThe74MetrePerSecondThrowOnRenderedFrames) {
   std::printf("camera dodges over 6 seeds: %d without contact, %d stayed airborne\n", no_contact, airborne);
   EXPECT_GE(no_contact, 5);
   EXPECT_GE(airborne, 5);
+}
+
+TEST(CameraLoop, HoldsTheHoverWhenAFifthOfTheFramesAreLost) {
+  // A fault of issue 9: 20 % of the camera frames never arrive. The filter predicts through the
+  // gaps on the IMU; the hover must still meet the paper's bound.
+  ScenarioSpec spec;
+  spec.onboard.task = Task::kHoverTwoTargets;
+  spec.throws.clear();
+  spec.duration = 8.0;
+  spec.camera.frame_drop = 0.2;
+  RunOptions options;
+  options.write_files = false;
+  const RunSummary s = run_scenario(spec, options);
+  ASSERT_TRUE(s.complete) << s.error;
+  const int frames = static_cast<int>(spec.duration * spec.camera.rate_hz);  // 320
+  EXPECT_NEAR(s.frames_dropped, 0.2 * frames, 3.0 * std::sqrt(frames * 0.2 * 0.8)) << "binomial, ±3σ";
+  // Every frame is either processed or dropped; the last one may still be in flight at the end.
+  EXPECT_LE(s.frames_processed + s.frames_dropped, frames);
+  EXPECT_GE(s.frames_processed + s.frames_dropped, frames - 1);
+  EXPECT_LT(s.final_position_error_m, 0.07);
 }
 
 TEST(CameraLoop, RenderedRunsReplayByteForByte) {
