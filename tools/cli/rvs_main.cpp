@@ -157,21 +157,28 @@ std::vector<std::string> collect_scenarios(const std::vector<std::string>& paths
   return files;
 }
 
-// rvs plot: the figures are matplotlib's (Debian's python3-matplotlib), drawn by the script in
-// tools/plot/; its exit codes pass through (0 ok, 2 a bad run directory, 3 no matplotlib).
-int plot_command(const std::string& dir, const std::string& out, const std::string& only) {
-  const std::string script = std::string(RVS_SOURCE_DIR) + "/tools/plot/rvs_plot.py";
-  std::vector<std::string> args = {"/usr/bin/python3", script, dir};
-  if (!out.empty()) args.insert(args.end(), {"--out", out});
-  if (!only.empty()) args.insert(args.end(), {"--only", only});
+// Runs one of the Python tools in tools/ with Debian's python3 (replacing this process), so that
+// `rvs plot` and `rvs report` are rvs commands; their exit codes pass through.
+int exec_python_tool(const std::string& relative_script, std::vector<std::string> args) {
+  const std::string script = std::string(RVS_SOURCE_DIR) + "/" + relative_script;
+  args.insert(args.begin(), {"/usr/bin/python3", script});
   std::vector<char*> cargv;
   for (auto& a : args) cargv.push_back(a.data());
   cargv.push_back(nullptr);
   std::fflush(stdout);
   execv(cargv[0], cargv.data());
-  std::fprintf(stderr, "rvs plot: cannot run %s with /usr/bin/python3: %s (Debian: python3-matplotlib)\n", script.c_str(),
-               std::strerror(errno));
+  std::fprintf(stderr, "rvs: cannot run %s with /usr/bin/python3: %s (Debian: python3, python3-matplotlib)\n",
+               script.c_str(), std::strerror(errno));
   return kExitIo;
+}
+
+// rvs plot: the figures are matplotlib's (Debian's python3-matplotlib), drawn by the script in
+// tools/plot/; its exit codes pass through (0 ok, 2 a bad run directory, 3 no matplotlib).
+int plot_command(const std::string& dir, const std::string& out, const std::string& only) {
+  std::vector<std::string> args = {dir};
+  if (!out.empty()) args.insert(args.end(), {"--out", out});
+  if (!only.empty()) args.insert(args.end(), {"--only", only});
+  return exec_python_tool("tools/plot/rvs_plot.py", args);
 }
 
 std::string self_path(const char* argv0) {
@@ -533,6 +540,15 @@ int main(int argc, char** argv) {
   plot->add_option("--out", plot_out, "Where the PNGs go (default DIR/plots)");
   plot->add_option("--only", plot_only, "Comma-separated figure names (see rvs_plot.py --list)");
 
+  CLI::App* report = app.add_subcommand(
+      "report", "Run the paper's experiments (scripts/paper) and write report.md: the paper's figures beside rvs's");
+  report->footer("Examples:\n  rvs report -j 2                # runs/report/report.md\n"
+                 "  rvs report --sweep 1-6 --plots  # every experiment over six seeds, with figures\n"
+                 "Options (tools/report/rvs_report.py): --out DIR, -j N, --only NAMES, --seed N, --perception, "
+                 "--sweep SEEDS, --plots, --no-run");
+  report->allow_extras();
+  report->prefix_command();
+
   ScenarioArgs sweep_args;
   std::uint64_t sweep_base = 1;
   int sweep_runs = 100, sweep_jobs = 1;
@@ -578,6 +594,11 @@ int main(int argc, char** argv) {
       return test_command(self_path(argv[0]), test_paths, jobs, junit, test_out, test_args);
     }
     if (*plot) return plot_command(plot_dir, plot_out, plot_only);
+    if (*report) {
+      std::vector<std::string> args = {"--rvs", self_path(argv[0])};
+      for (const auto& a : report->remaining()) args.push_back(a);
+      return exec_python_tool("tools/report/rvs_report.py", args);
+    }
     if (*sweep) {
       sweep_args.seed = sweep_base;
       return sweep_command(self_path(argv[0]), sweep_args, sweep_runs, sweep_jobs, sweep_shard, sweep_out, sweep_merge,
