@@ -26,6 +26,7 @@ TargetTracker::TargetTracker(const TrackerSettings& settings) : settings_(settin
 
 void TargetTracker::predict(const Eigen::Isometry3d& camera_now_T_camera_before, const CameraIntrinsics& K) {
   predicted_ = true;
+  pair_direction_ = camera_now_T_camera_before.linear() * pair_direction_;
   for (int id = 0; id < settings_.targets; ++id) {
     Track& tr = tracks_[id];
     if (!tr.has_position) continue;
@@ -33,6 +34,16 @@ void TargetTracker::predict(const Eigen::Isometry3d& camera_now_T_camera_before,
     if (tr.camera_p.z() > 0.05) tr.pixel = Eigen::Vector2d(K.fx * tr.camera_p.x() / tr.camera_p.z() + K.cx,
                                                            K.fy * tr.camera_p.y() / tr.camera_p.z() + K.cy);
   }
+}
+
+// Whether (a, b) cannot be targets (i, j): the vector from i to j turns only with the camera
+// (which predict() follows), not with the drone's translation (which it cannot see), so after a
+// dodge it still tells i from j, and the pair from a target and another ball (the thrown one, on
+// the floor), when their predicted positions have drifted.
+bool TargetTracker::pair_misaligned(const Blob& a, const Blob& b) const {
+  if (!predicted_ || pair_direction_.isZero()) return false;
+  const Eigen::Vector3d measured = (b.camera_p - a.camera_p).normalized();
+  return measured.dot(pair_direction_) < std::cos(settings_.pair_direction_tolerance);
 }
 
 double TargetTracker::prediction_gate(int id, double t) const {
@@ -62,6 +73,12 @@ void TargetTracker::update(double t, const std::vector<Blob>& blobs, TargetMeasu
   }
   for (int id = 0; id < settings_.targets; ++id) {
     if (assigned_[id] >= 0) emit(id, blobs[assigned_[id]], t, out);
+  }
+  // The direction from i to j, measured whenever both are seen together (a stale track's position
+  // drifts with the drone's unseen translation; the direction only turns, which predict() follows).
+  if (settings_.targets == 2 && assigned_[0] >= 0 && assigned_[1] >= 0 && blobs[assigned_[0]].has_depth &&
+      blobs[assigned_[1]].has_depth) {
+    pair_direction_ = (blobs[assigned_[1]].camera_p - blobs[assigned_[0]].camera_p).normalized();
   }
   if (acquired_) match_obstacle(t, blobs);
   if (assigned_[kObstacleId] >= 0) emit(kObstacleId, blobs[assigned_[kObstacleId]], t, out);
@@ -159,6 +176,7 @@ void TargetTracker::match_targets(double t, const std::vector<Blob>& blobs) {
           const double sep = (blobs[a].camera_p - blobs[b].camera_p).norm();
           pair = std::abs(sep - separation_) / (settings_.separation_tolerance * separation_);
           if (pair > 1.0) continue;
+          if (pair_misaligned(blobs[a], blobs[b])) continue;
         } else if ((a >= 0 && lost0 && !near_prediction(0, blobs[a], t)) ||
                    (b >= 0 && lost1 && !near_prediction(1, blobs[b], t))) {
           continue;  // a lost target comes back with its partner to vouch for it, or where predicted

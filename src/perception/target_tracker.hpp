@@ -35,6 +35,9 @@ struct TrackerSettings {
   /// is born, within this distance of where the target is predicted (m, plus 0.5 m per second lost:
   /// the prediction knows the rotation, not the drone's translation).
   double predicted_gate_m = 0.35;
+  /// With motion prediction, the direction from target i to j must match the predicted one within
+  /// this angle (rad): a gyro-propagated direction drifts by the gyro bias error only.
+  double pair_direction_tolerance = 0.5;
   /// An obstacle measured further than this from where it was predicted is a new ball (m).
   double obstacle_gate_m = 0.8;
 };
@@ -72,6 +75,7 @@ class TargetTracker {
   bool acquire(double t, const std::vector<Blob>& blobs);
   bool near_prediction(int id, const Blob& b, double t) const;
   double prediction_gate(int id, double t) const;
+  bool pair_misaligned(const Blob& a, const Blob& b) const;
   void match_targets(double t, const std::vector<Blob>& blobs);
   double target_cost(int id, const Blob& b, double t) const;
   void match_obstacle(double t, const std::vector<Blob>& blobs);
@@ -81,6 +85,7 @@ class TargetTracker {
   std::array<Track, 3> tracks_{};
   bool acquired_ = false;
   bool predicted_ = false;  // predict() has been called: lost targets' positions are meaningful
+  Eigen::Vector3d pair_direction_ = Eigen::Vector3d::Zero();  // i → j in C, last seen together, turned since
   double separation_ = 0.0;
   std::array<int, 3> assigned_{-1, -1, -1};  ///< blob index per id in the current frame
   std::vector<bool> used_;

@@ -284,6 +284,44 @@ TEST(TargetTracker, WithGyroPredictionATargetBackFromOutOfViewIsATargetNotTheObs
   EXPECT_LT((find(z, 0)->camera_p - R * s.target_i).norm(), 0.03);
 }
 
+TEST(TargetTracker, TargetsBackAfterADodgeKeepTheirOrderThoughTheirPredictionsDrifted) {
+  // Both targets out of view while the drone also moves 0.5 m to the right, which the gyro cannot
+  // tell. Back in view, target j sits where target i was predicted; the pair's direction (which only
+  // rotation changes) still tells which is which.
+  Perception p;
+  const Scene s;
+  ASSERT_EQ(run(&p, {{s.target_i}, {s.target_j}}, 0.0).count, 2);
+  const Eigen::Isometry3d still = Eigen::Isometry3d::Identity();
+  TargetMeasurements z;
+  for (int k = 1; k <= 20; ++k) p.process(render_spheres(kD455, {}, 0.025 * k), &z, &still);
+  const Eigen::Vector3d shift(-0.5, 0.0, 0.0);  // the world seen from 0.5 m further right
+  p.process(render_spheres(kD455, {{s.target_i + shift}, {s.target_j + shift}}, 0.525), &z, &still);
+  ASSERT_NE(find(z, 0), nullptr);
+  ASSERT_NE(find(z, 1), nullptr);
+  EXPECT_LT((find(z, 0)->camera_p - (s.target_i + shift)).norm(), 0.03) << "target i must not become j";
+  EXPECT_LT((find(z, 1)->camera_p - (s.target_j + shift)).norm(), 0.03);
+}
+
+TEST(TargetTracker, AnotherBallAtTheTargetsSeparationIsNotTakenForOne) {
+  // After a dodge the thrown ball lies on the floor, 0.5 m below target j, while target i is out of
+  // view and the predictions have drifted: {j, floor ball} has the targets' separation, but the
+  // wrong direction (vertical, not horizontal), so it must not become the pair (i, j).
+  Perception p;
+  const Scene s;
+  ASSERT_EQ(run(&p, {{s.target_i}, {s.target_j}}, 0.0).count, 2);
+  const Eigen::Isometry3d still = Eigen::Isometry3d::Identity();
+  TargetMeasurements z;
+  for (int k = 1; k <= 20; ++k) p.process(render_spheres(kD455, {}, 0.025 * k), &z, &still);
+  const Eigen::Vector3d shift(0.3, 0.0, 0.0), floor_ball = s.target_j + shift + Eigen::Vector3d(0, 0.5, 0);
+  p.process(render_spheres(kD455, {{s.target_j + shift}, {floor_ball}}, 0.525), &z, &still);
+  if (const auto* o = find(z, 0)) {
+    EXPECT_LT((o->camera_p - (s.target_i + shift)).norm(), 0.03) << "something else was taken for target i";
+  }
+  if (const auto* o = find(z, 1)) {
+    EXPECT_LT((o->camera_p - (s.target_j + shift)).norm(), 0.03) << "something else was taken for target j";
+  }
+}
+
 TEST(TargetTracker, OneTargetTask) {
   PerceptionSettings ps;
   ps.tracker.targets = 1;
