@@ -364,6 +364,10 @@ BoxQpResult BoxQpSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     }
     h_inf = std::max(h_inf, std::abs(h[i]));
   }
+  if (n == 0) {  // nothing to solve (and Eigen's products over empty maps bind null references: UB)
+    result.status = BoxQpStatus::kConverged;
+    return result;
+  }
   // Project the warm start (a non-finite entry restarts from the projection of 0), keeping a copy
   // in case H turns out to be invalid.
   auto saved = candidate_.head(n);
