@@ -120,13 +120,17 @@ int RgbdCamera::add_model(const Model& model) {
   return job_handle_;
 }
 
+// The frame deliver() handed out last stays valid until the next call; then its slot is free.
+void RgbdCamera::release_delivered() {
+  if (!delivered_pending_) return;
+  head_ = (head_ + 1) % static_cast<int>(queue_.size());
+  --size_;
+  delivered_pending_ = false;
+}
+
 void RgbdCamera::capture(double t, const Eigen::Isometry3d& world_T_body, SceneSnapshot* scene) {
   wait_idle();  // the previous frame is finished; the thread is free
-  if (delivered_pending_) {
-    head_ = (head_ + 1) % static_cast<int>(queue_.size());
-    --size_;
-    delivered_pending_ = false;
-  }
+  release_delivered();
   const int n = static_cast<int>(queue_.size());
   if (size_ == n) {  // cannot happen with the queue sized from latency and rate; drop the oldest
     head_ = (head_ + 1) % n;
@@ -146,11 +150,7 @@ void RgbdCamera::capture(double t, const Eigen::Isometry3d& world_T_body, SceneS
 }
 
 const RgbdFrame* RgbdCamera::deliver(double t) {
-  if (delivered_pending_) {
-    head_ = (head_ + 1) % static_cast<int>(queue_.size());
-    --size_;
-    delivered_pending_ = false;
-  }
+  release_delivered();
   if (size_ == 0 || queue_[head_].t_capture + spec_.latency > t + 1e-9) return nullptr;
   {
     std::unique_lock<std::mutex> lock(mutex_);

@@ -55,6 +55,7 @@ class RgbdCamera {
   void run();
   void post(Job job);           // waits for the thread to be idle, then hands it the job
   void wait_idle();             // rethrows what the thread threw
+  void release_delivered();
 
   CameraSpec spec_;
   CameraIntrinsics intrinsics_;

@@ -284,16 +284,24 @@ TEST(TargetTracker, WithGyroPredictionATargetBackFromOutOfViewIsATargetNotTheObs
   EXPECT_LT((find(z, 0)->camera_p - R * s.target_i).norm(), 0.03);
 }
 
+// Both targets acquired at t = 0, then 0.5 s of empty frames with the camera still (the targets are
+// out of view; a drone translation during that time is invisible to the gyro).
+void acquire_then_lose_both(Perception* p, const Scene& s) {
+  ASSERT_EQ(run(p, {{s.target_i}, {s.target_j}}, 0.0).count, 2);
+  const Eigen::Isometry3d still = Eigen::Isometry3d::Identity();
+  TargetMeasurements z;
+  for (int k = 1; k <= 20; ++k) p->process(render_spheres(kD455, {}, 0.025 * k), &z, &still);
+}
+
 TEST(TargetTracker, TargetsBackAfterADodgeKeepTheirOrderThoughTheirPredictionsDrifted) {
   // Both targets out of view while the drone also moves 0.5 m to the right, which the gyro cannot
   // tell. Back in view, target j sits where target i was predicted; the pair's direction (which only
   // rotation changes) still tells which is which.
   Perception p;
   const Scene s;
-  ASSERT_EQ(run(&p, {{s.target_i}, {s.target_j}}, 0.0).count, 2);
   const Eigen::Isometry3d still = Eigen::Isometry3d::Identity();
   TargetMeasurements z;
-  for (int k = 1; k <= 20; ++k) p.process(render_spheres(kD455, {}, 0.025 * k), &z, &still);
+  acquire_then_lose_both(&p, s);
   const Eigen::Vector3d shift(-0.5, 0.0, 0.0);  // the world seen from 0.5 m further right
   p.process(render_spheres(kD455, {{s.target_i + shift}, {s.target_j + shift}}, 0.525), &z, &still);
   ASSERT_NE(find(z, 0), nullptr);
@@ -308,10 +316,9 @@ TEST(TargetTracker, AnotherBallAtTheTargetsSeparationIsNotTakenForOne) {
   // wrong direction (vertical, not horizontal), so it must not become the pair (i, j).
   Perception p;
   const Scene s;
-  ASSERT_EQ(run(&p, {{s.target_i}, {s.target_j}}, 0.0).count, 2);
   const Eigen::Isometry3d still = Eigen::Isometry3d::Identity();
   TargetMeasurements z;
-  for (int k = 1; k <= 20; ++k) p.process(render_spheres(kD455, {}, 0.025 * k), &z, &still);
+  acquire_then_lose_both(&p, s);
   const Eigen::Vector3d shift(0.3, 0.0, 0.0), floor_ball = s.target_j + shift + Eigen::Vector3d(0, 0.5, 0);
   p.process(render_spheres(kD455, {{s.target_j + shift}, {floor_ball}}, 0.525), &z, &still);
   if (const auto* o = find(z, 0)) {
