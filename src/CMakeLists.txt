@@ -7,6 +7,7 @@ add_library(rvs_onboard
   estimation/iterated_ekf.cpp
   control/box_qp.cpp
   control/impc.cpp
+  control/ibvs.cpp
   perception/blob_detector.cpp
   perception/target_tracker.cpp
   flight_computer/flight_computer.cpp

@@ -57,6 +57,7 @@ struct ScenarioScriptLua::Impl {
   ScenarioSpec spec;
   std::string chunk;
   std::vector<std::string> source_lines;  // of the chunk, to find a key's own line
+  std::string law_where;                  // file:line of controller{ law = … }, for cross-section errors
   Random rng{0};
   bool loading = true;
   SimulationControl* sim = nullptr;  // set during event calls
@@ -171,6 +172,14 @@ void apply_camera(Impl& self, Fields& f) {
   c.frame_drop = f.number("frame_drop", c.frame_drop, Range::kNonNegative);
   if (c.frame_drop >= 1.0) f.bad("frame_drop", "= " + fmt(c.frame_drop) + ": a probability, from 0 to below 1");
   self.spec.onboard.body_p_camera = f.vec3("position", self.spec.onboard.body_p_camera, "{x, y, z} (m, body FRD, from the CoM)");
+  if (f.has("tilt_deg")) {
+    // The optical axis pitched down from the body x axis (0: forward, the D455 mount; 90: straight
+    // down, the virtual-camera IBVS setup). Image x stays along body y.
+    const double tilt = f.number("tilt_deg", 0.0, Range::kFinite, "deg");
+    if (tilt < 0.0 || tilt > 90.0) f.bad("tilt_deg", "= " + fmt(tilt) + " deg: from 0 (forward) to 90 (straight down)");
+    const Eigen::Matrix3d forward = (Eigen::Matrix3d() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished();
+    self.spec.onboard.body_R_camera = Eigen::AngleAxisd(-tilt * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix() * forward;
+  }
 }
 
 void apply_imu(Impl& self, Fields& f) {
@@ -251,28 +260,54 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   fc.goal_delay = f.number("goal_delay", fc.goal_delay, Range::kNonNegative, "s");
   fc.actuation_delay = f.number("actuation_delay", fc.actuation_delay, Range::kNonNegative, "s");
   if (std::string e = m.validate(); !e.empty()) fail(f.section() + ": " + e);
+  if (f.has("law")) self.law_where = self.key_where(caller_where(L), "law");
+  const std::string law = f.choice("law", to_string(fc.control_law), {"impc", "ibvs"});
+  fc.control_law = law == "ibvs" ? ControlLaw::kIbvs : ControlLaw::kImpc;
+  if (f.has("ibvs")) {
+    f.push("ibvs");
+    Fields g(L, -1, f.section() + " ibvs", {"k_position", "k_velocity", "k_yaw", "k_attitude", "max_tilt", "min_points"});
+    IbvsSettings& b = fc.ibvs;
+    b.k_position = g.number("k_position", b.k_position, Range::kPositive, "1/s^2");
+    b.k_velocity = g.number("k_velocity", b.k_velocity, Range::kPositive, "1/s");
+    b.k_yaw = g.number("k_yaw", b.k_yaw, Range::kNonNegative, "1/s");
+    b.k_attitude = g.number("k_attitude", b.k_attitude, Range::kPositive, "1/s");
+    b.max_tilt = g.number("max_tilt", b.max_tilt, Range::kPositive, "rad");
+    b.min_points = g.integer("min_points", b.min_points, 3, kMaxTargets);
+    if (std::string e = b.validate(); !e.empty()) fail(g.section() + ": " + e);
+    lua_pop(L, 1);
+  }
 }
 
 const std::vector<std::string> kControllerKeys = {"task", "horizon", "iterations", "dt", "tolerance", "safe_distance",
                                                   "obstacle_weight", "terminal", "reference", "Q", "P_N", "R",
-                                                  "u_min", "u_max", "goal_delay", "actuation_delay"};
+                                                  "u_min", "u_max", "goal_delay", "actuation_delay", "law", "ibvs"};
 
 void apply_hover(Impl& self, Fields& f) {
   self.spec.onboard.hover_offset = f.vec3("offset", self.spec.onboard.hover_offset, "{x, y, z} (m, body: p_h = p0 + offset)");
   self.spec.onboard.goal_delay = f.number("delay", self.spec.onboard.goal_delay, Range::kNonNegative, "s");
+  if (f.has("goal")) {
+    if (f.has("offset")) f.bad("goal", "and offset both given: the goal is either a world position or an offset from the first estimate");
+    self.spec.has_world_goal = true;
+    self.spec.goal_world_p = f.vec3("goal", self.spec.goal_world_p, "{x, y, z} (m, world NED: where to hover)");
+    if (!(self.spec.goal_world_p.z() < 0.0)) {
+      f.bad("goal", "z = " + fmt(self.spec.goal_world_p.z()) + " m is not above the ground: NED has z down, so use z < 0");
+    }
+  }
+  self.spec.goal_yaw_deg = f.number("goal_yaw_deg", self.spec.goal_yaw_deg, Range::kFinite, "deg");
 }
 
 const std::vector<std::string>& section_keys(const std::string& section) {
   static const std::vector<std::string> scenario = {"name", "description", "duration", "seed", "perception", "telemetry_rate_hz"};
   static const std::vector<std::string> drone = {"position", "yaw_deg"};
   static const std::vector<std::string> camera = {"width", "height", "hfov_deg", "rate_hz", "latency", "min_range", "max_range",
-                                                  "disparity_sigma", "baseline", "speckle", "pixel_sigma", "frame_drop", "position"};
+                                                  "disparity_sigma", "baseline", "speckle", "pixel_sigma", "frame_drop", "position",
+                                                  "tilt_deg"};
   static const std::vector<std::string> imu = {"rate_hz", "gyro_noise_density", "accel_noise_density", "gyro_random_walk",
                                                "accel_random_walk", "gyro_turn_on_bias", "accel_turn_on_bias", "gyro_range",
                                                "accel_range"};
   static const std::vector<std::string> airframe = {"motor_time_constant", "motor_max_thrust", "yaw_moment_coefficient",
                                                     "linear_drag", "controller_gyro_noise"};
-  static const std::vector<std::string> hover = {"offset", "delay"};
+  static const std::vector<std::string> hover = {"offset", "delay", "goal", "goal_yaw_deg"};
   if (section == "scenario") return scenario;
   if (section == "drone") return drone;
   if (section == "camera") return camera;
@@ -320,7 +355,10 @@ int l_targets(Impl& self, lua_State* L) {
     ++entries;
   }
   if (entries != n) fail("targets{} expects a plain list of targets {…}, {…}; found named keys");
-  if (n < 1 || n > 2) fail("targets{}: " + std::to_string(n) + " targets given; 1 or 2 are supported (task hover-one needs 1, hover and avoid 2)");
+  if (n < 1 || n > kMaxTargets) {
+    fail("targets{}: " + std::to_string(n) + " targets given; 1 to " + std::to_string(kMaxTargets) +
+         " are supported (task hover-one needs 1, hover and avoid 2 or more)");
+  }
   std::vector<TargetLayout> targets;
   for (int i = 1; i <= n; ++i) {
     lua_rawgeti(L, 1, i);
@@ -353,7 +391,8 @@ void read_event_reference(Fields& f, lua_State* L, ExpectClause* c) {
 int l_expect(Impl& self, lua_State* L) {
   self.declaring("expect{}");
   Fields f(L, 1, "expect{}",
-           {"no_collision", "min_clearance", "min_altitude", "position_error", "orientation_error", "recovered", "max_solve_ms"});
+           {"no_collision", "min_clearance", "min_altitude", "position_error", "orientation_error", "recovered", "reached",
+            "max_solve_ms"});
   ExpectClause base;
   base.where = caller_where(L);
   std::vector<ExpectClause>& out = self.spec.expect.clauses;
@@ -402,6 +441,19 @@ int l_expect(Impl& self, lua_State* L) {
     if (c.position_bound < 0.0 && c.orientation_bound < 0.0) {
       g.bad("position_error", "or orientation_error is needed: the bound to recover to");
     }
+    read_event_reference(g, L, &c);
+    lua_pop(L, 1);
+    out.push_back(c);
+  }
+  if (f.has("reached")) {  // reached = {position_error = 0.2, within = 3.8}: from the goal being set
+    f.push("reached");
+    Fields g(L, -1, "expect{} reached", {"position_error", "within", "after_event"});
+    ExpectClause c = base;
+    c.kind = Kind::kReached;
+    if (!g.has("within")) g.bad("within", "is missing: the time allowed (s), e.g. reached = {position_error = 0.2, within = 3.8}");
+    if (!g.has("position_error")) g.bad("position_error", "is missing: the distance to reach (m), e.g. reached = {position_error = 0.2, within = 3.8}");
+    c.limit = g.number("within", 0.0, Range::kPositive, "s");
+    c.position_bound = g.number("position_error", -1.0, Range::kPositive, "m");
     read_event_reference(g, L, &c);
     lua_pop(L, 1);
     out.push_back(c);
@@ -789,7 +841,9 @@ void Impl::check_after_load() {
   try {
     validate_scenario(spec);
   } catch (const std::invalid_argument& e) {
-    throw ScenarioError(chunk + ": " + e.what());
+    // What the IBVS baseline lacks (a goal view, four targets) is reported where it was chosen.
+    const bool about_law = !law_where.empty() && std::string(e.what()).find("IBVS") != std::string::npos;
+    throw ScenarioError((about_law ? law_where : chunk) + ": " + e.what());
   }
 }
 

@@ -172,9 +172,10 @@ void EpisodeVideo::draw_onboard(const cv::Mat& bgr, const std::vector<VideoDetec
   for (const VideoDetection& d : detections) {
     const cv::Point c(static_cast<int>(std::lround(d.pixel.x())), static_cast<int>(std::lround(d.pixel.y())));
     const int r = static_cast<int>(std::lround(d.radius_px)) + 4;
-    const cv::Scalar colour = d.id == 2 ? kObstacleColour : d.id >= 0 ? kTargetColour : kUnknownColour;
+    const cv::Scalar colour = d.id == kObstacleId ? kObstacleColour : d.id >= 0 ? kTargetColour : kUnknownColour;
     cv::circle(panel, c, r, colour, 2, cv::LINE_AA);
-    const char* label = d.id == 0 ? "target i" : d.id == 1 ? "target j" : d.id == 2 ? "obstacle" : "?";
+    static constexpr const char* kTargetLabels[kMaxTargets] = {"target i", "target j", "target 3", "target 4"};
+    const char* label = d.id == kObstacleId ? "obstacle" : d.id >= 0 && d.id < kMaxTargets ? kTargetLabels[d.id] : "?";
     cv::putText(panel, label, {c.x + r + 3, c.y - r}, cv::FONT_HERSHEY_SIMPLEX, 0.5, colour, 1, cv::LINE_AA);
   }
   cv::putText(panel, "onboard camera (detections)", {10, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(20, 20, 20), 1,

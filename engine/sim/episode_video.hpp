@@ -47,7 +47,7 @@ struct VideoState {
 struct VideoDetection {
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
   double radius_px = 0.0;
-  int id = -1;  ///< 0, 1 targets i, j; 2 obstacle; -1 not identified
+  int id = -1;  ///< the tracker's id: 0 … kMaxTargets-1 targets (0, 1: i, j); kObstacleId; -1 not identified
   bool has_depth = false;
 };
 

@@ -14,7 +14,7 @@
 
 namespace rvs::engine {
 
-/// One object the camera may see: its id for the onboard tracker (0, 1 targets; 2 obstacle).
+/// One object the camera may see: its id for the onboard tracker (targets 0 … kMaxTargets-1; kObstacleId).
 struct OracleObject {
   int id = -1;
   Eigen::Vector3d world_p = Eigen::Vector3d::Zero();

@@ -85,13 +85,15 @@ struct ExpectClause {
     kOrientationError,  ///< true direction error ‖r ⊟ r_h‖ < limit (rad) from `after` s on
     kRecovered,         ///< errors below the bounds for good within limit (s) of the reference
     kMaxSolveTime,      ///< slowest iMPC solve <= limit (ms, wall clock: machine dependent)
+    kReached,           ///< position error first below position_bound within limit (s) of the
+                        ///< reference (default: the goal being set, when the controller starts)
   };
   Kind kind = Kind::kNoCollision;
   double limit = 0.0;
   double after = 0.0;             ///< s past the reference
   int after_event = 0;            ///< 1-based; 0 with no name: time zero (kRecovered: the last event)
   std::string after_event_name;   ///< the event's name instead of its number
-  double position_bound = -1.0;     ///< kRecovered: m (< 0: not checked)
+  double position_bound = -1.0;     ///< kRecovered, kReached: m (< 0: not checked)
   double orientation_bound = -1.0;  ///< kRecovered: rad (< 0: not checked)
   std::string where;              ///< "file:line" of the expect{} call
 };
@@ -118,6 +120,13 @@ struct ScenarioSpec {
   std::uint64_t seed = 7;
   Eigen::Vector3d drone_world_p = Eigen::Vector3d(0.0, 0.0, -1.5);  ///< m, W
   double drone_yaw_deg = 0.0;
+  /// A goal pose in the world (hover{ goal = … }): the flight computer is given the view of the
+  /// targets from there (FlightComputerSettings::goal_view), and the position error is the
+  /// distance to it (m, W) instead of the robocentric ‖p − p_h‖.
+  bool has_world_goal = false;
+  Eigen::Vector3d goal_world_p = Eigen::Vector3d::Zero();
+  double goal_yaw_deg = 0.0;
+  /// 1 to kMaxTargets; ids 0 and 1 (the first two) are targets i and j.
   std::vector<TargetLayout> targets{{Eigen::Vector3d(2.5, -0.25, -1.5)}, {Eigen::Vector3d(2.5, 0.25, -1.5)}};
   FlightComputerSettings onboard;
   std::vector<ThrowSpec> throws{ThrowSpec{}};

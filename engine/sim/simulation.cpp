@@ -31,17 +31,34 @@ namespace rvs::engine {
 namespace {
 
 constexpr double kPhysicsDt = 1e-3;
-constexpr int kObstacleId = 2;       // the onboard tracker's id for "the third ball"
 constexpr int kTargetCollisionId = 1000;
 
 int ticks_per(double rate_hz) { return std::max(1, static_cast<int>(std::lround(1.0 / (rate_hz * kPhysicsDt)))); }
 
+// The flight computer's settings as the scenario configures it: it holds every target of the
+// layout, and with a world goal it is taught the view of the targets from there (level, its yaw).
+FlightComputerSettings onboard_settings(const ScenarioSpec& s) {
+  FlightComputerSettings fc = s.onboard;
+  fc.targets = static_cast<int>(s.targets.size());
+  if (s.has_world_goal) {
+    const Eigen::Matrix3d world_R_goal = so3::Exp(Eigen::Vector3d(0.0, 0.0, s.goal_yaw_deg * M_PI / 180.0));
+    fc.goal_view_count = std::min(fc.targets, kMaxTargets);
+    for (int k = 0; k < fc.goal_view_count; ++k) fc.goal_view[k] = world_R_goal.transpose() * (s.targets[k].world_p - s.goal_world_p);
+  }
+  return fc;
+}
+
 void validate(const ScenarioSpec& s) {
   std::ostringstream err;
   if (!(s.duration > 0.0) || !std::isfinite(s.duration)) err << "duration = " << s.duration << " s: must be positive";
-  else if (s.targets.empty() || s.targets.size() > 2) err << "targets: " << s.targets.size() << " given, need 1 or 2";
-  else if (s.onboard.task != Task::kHoverOneTarget && s.targets.size() != 2)
-    err << "task " << to_string(s.onboard.task) << " needs two targets (got " << s.targets.size() << ")";
+  else if (s.targets.empty() || s.targets.size() > static_cast<std::size_t>(kMaxTargets))
+    err << "targets: " << s.targets.size() << " given, need 1 to " << kMaxTargets;
+  else if (s.onboard.task == Task::kHoverOneTarget && s.targets.size() != 1)
+    err << "task " << to_string(s.onboard.task) << " needs one target (got " << s.targets.size() << ")";
+  else if (s.onboard.task != Task::kHoverOneTarget && s.targets.size() < 2)
+    err << "task " << to_string(s.onboard.task) << " needs two or more targets (got " << s.targets.size() << ")";
+  else if (s.has_world_goal && (!s.goal_world_p.allFinite() || s.goal_world_p.z() >= 0.0))
+    err << "goal position must be finite and above the ground (z < 0 in NED)";
   else if (!s.drone_world_p.allFinite() || s.drone_world_p.z() >= 0.0)
     err << "drone position must be finite and above the ground (z < 0 in NED)";
   else if (!(s.camera.rate_hz > 0.0) || !(s.camera.latency >= 0.0)) err << "camera rate must be positive and latency non-negative";
@@ -52,7 +69,7 @@ void validate(const ScenarioSpec& s) {
       err << "throw at t = " << t.t << ": needs a time >= 0, a finite launch point and a positive speed";
   }
   if (!err.str().empty()) throw std::invalid_argument("scenario '" + s.name + "': " + err.str());
-  if (std::string e = s.onboard.validate(); !e.empty()) throw std::invalid_argument("scenario '" + s.name + "': " + e);
+  if (std::string e = onboard_settings(s).validate(); !e.empty()) throw std::invalid_argument("scenario '" + s.name + "': " + e);
 }
 
 const std::vector<std::string>& telemetry_columns() {
@@ -82,7 +99,7 @@ class Simulation final : public SimulationControl {
       : spec_(spec), rng_(spec.seed), asset_(load_asset(resolve(spec.quadrotor_manifest))),
         params_(airframe(spec.airframe, asset_)), world_(WorldSpec{}), plant_(params_, rng_.fork()),
         imu_(spec.imu, rng_.fork()), oracle_(spec.camera, body_T_camera(spec.onboard), rng_.fork()),
-        collision_(asset_.model), onboard_(spec.onboard) {
+        collision_(asset_.model), onboard_(onboard_settings(spec)) {
     const Eigen::Isometry3d start = start_pose();
     QuadrotorBodySpec body = quadrotor_body_spec(params_, hull_points_from_model(asset_.model), start);
     body.hull_parts = hull_parts_from_model(asset_.model);  // contacts follow the mesh, as FCL's do
@@ -136,6 +153,8 @@ class Simulation final : public SimulationControl {
   std::int64_t tick() const { return tick_; }
   int telemetry_every() const { return telemetry_every_; }
   double last_event_time() const { return last_event_t_; }
+  /// When the flight computer set its goal and the controller started (s; < 0: never).
+  double goal_time() const { return goal_time_; }
   const std::vector<double>& solve_us() const { return solve_us_; }
   const CollisionChecker& collision() const { return collision_; }
   const FlightComputer& onboard() const { return onboard_; }
@@ -164,7 +183,7 @@ class Simulation final : public SimulationControl {
     row->push_back(cmd.thrust_acc);
     for (double f : plant_.motor_thrusts()) row->push_back(f);
     row->push_back(true_position_error());
-    row->push_back(st.goal_set && spec_.targets.size() == 2 ? s2::boxminus(truth[Part::kR], st.r_h).norm() : 0.0);
+    row->push_back(true_direction_error());
     double clearance = 1e9;
     for (const auto& b : collision_.balls()) clearance = std::min(clearance, b.clearance);
     row->push_back(clearance);
@@ -178,8 +197,8 @@ class Simulation final : public SimulationControl {
     int targets_seen = 0, obstacle_seen = 0;
     for (int i = 0; i < st.last_observations.count; ++i) {
       const int id = st.last_observations.observations[i].id;
-      targets_seen += id == 0 || id == 1;
-      obstacle_seen += id == 2;
+      targets_seen += id >= 0 && id < kMaxTargets;
+      obstacle_seen += id == kObstacleId;
     }
     row->push_back(targets_seen);
     row->push_back(obstacle_seen);
@@ -399,7 +418,7 @@ class Simulation final : public SimulationControl {
     s[Part::kP] = Rt * (spec_.targets[0].world_p - x);
     s[Part::kV] = Rt * q.world_v;
     s[Part::kG] = Rt * spec_.imu.world_gravity;
-    s[Part::kR] = spec_.targets.size() == 2 ? Eigen::Vector3d(Rt * (spec_.targets[1].world_p - spec_.targets[0].world_p).normalized())
+    s[Part::kR] = spec_.targets.size() >= 2 ? Eigen::Vector3d(Rt * (spec_.targets[1].world_p - spec_.targets[0].world_p).normalized())
                                             : Eigen::Vector3d::UnitY();
     s[Part::kPObs] = Eigen::Vector3d(100.0, 0.0, 0.0);
     if (!thrown_.empty()) {
@@ -414,12 +433,13 @@ class Simulation final : public SimulationControl {
 
   double true_position_error() const {
     const auto& st = onboard_.status();
+    if (spec_.has_world_goal) return (world_.quadrotor_state().world_T_body.translation() - spec_.goal_world_p).norm();
     return st.goal_set ? (true_state()[Part::kP] - st.p_h).norm() : 0.0;
   }
 
   double true_direction_error() const {
     const auto& st = onboard_.status();
-    return st.goal_set && spec_.targets.size() == 2 ? s2::boxminus(true_state()[Part::kR], st.r_h).norm() : 0.0;
+    return st.goal_set && spec_.targets.size() >= 2 ? s2::boxminus(true_state()[Part::kR], st.r_h).norm() : 0.0;
   }
 
   void track_errors() {
@@ -427,6 +447,7 @@ class Simulation final : public SimulationControl {
     if (tick_ % telemetry_every_ != 0) return;
     const double e = true_position_error();
     max_error_ = std::max(max_error_, e);
+    if (goal_time_ < 0.0 && onboard_.status().goal_set) goal_time_ = time();
     if (error_track_.size() < error_track_.capacity() || error_track_.capacity() == 0) {
       if (error_track_.capacity() == 0) {
         const auto n = static_cast<std::size_t>(spec_.duration * spec_.telemetry_rate_hz) + 16;
@@ -466,6 +487,7 @@ class Simulation final : public SimulationControl {
   std::vector<BallMotion> motions_;
   std::map<int, Eigen::Vector3d> last_ball_p_;
   std::vector<double> solve_us_;
+  double goal_time_ = -1.0;
   std::vector<std::pair<double, double>> error_track_;
   std::vector<double> direction_track_;  // rad, at the times of error_track_
   ScenarioScript* script_ = nullptr;
@@ -600,6 +622,14 @@ double reference_time(const ExpectClause& c, const Simulation& sim, std::string*
     *label = describe(events[c.after_event - 1]);
     return events[c.after_event - 1].t_end;
   }
+  if (c.kind == ExpectClause::Kind::kReached) {
+    if (sim.goal_time() < 0.0) {
+      *why = "expect{} reached: the flight computer never set its goal (the targets were never acquired)";
+      return 0.0;
+    }
+    *label = "the goal being set";
+    return sim.goal_time();
+  }
   if (c.kind == ExpectClause::Kind::kRecovered) {
     if (events.empty()) return never("the last event");
     *label = "the last event";
@@ -622,6 +652,14 @@ double recovery_time(const Simulation& sim, double t0, double position_bound, do
     else if (since < 0.0) since = t;
   }
   return since < 0.0 ? std::numeric_limits<double>::infinity() : since - t0;
+}
+
+// Time from t0 until the position error first falls below the bound (s; +inf: never).
+double reach_time(const Simulation& sim, double t0, double position_bound) {
+  for (const auto& [t, e] : sim.error_track()) {
+    if (t >= t0 && e < position_bound) return t - t0;
+  }
+  return std::numeric_limits<double>::infinity();
 }
 
 void evaluate_clause(const ExpectClause& c, const Simulation& sim, RunSummary* out) {
@@ -681,6 +719,11 @@ void evaluate_clause(const ExpectClause& c, const Simulation& sim, RunSummary* o
       if (c.orientation_bound >= 0.0) text << "orientation error < " << c.orientation_bound << " rad";
       text << ") within " << c.limit << " s of " << (label.empty() ? "the last event" : label);
       r.value = recovery_time(sim, t_ref, c.position_bound, c.orientation_bound);
+      r.passed = r.value <= c.limit;
+      break;
+    case Kind::kReached:
+      text << "position error < " << c.position_bound << " m within " << c.limit << " s of " << label;
+      r.value = reach_time(sim, t_ref, c.position_bound);
       r.passed = r.value <= c.limit;
       break;
     case Kind::kMaxSolveTime:
@@ -749,6 +792,7 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
   summary.source = spec.source;
   summary.seed = spec.seed;
   summary.task = to_string(spec.onboard.task);
+  summary.controller = to_string(spec.onboard.control_law);
   if (options.script) summary.parameters = options.script->parameters();
   for (const auto& t : spec.targets) summary.targets.push_back(t.world_p);
   const ImpcSettings& mpc = spec.onboard.task == Task::kAvoid ? spec.onboard.avoid_mpc : spec.onboard.hover_mpc;
@@ -861,6 +905,7 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
   }
   j["impc_solve_us"] = {{"median", s.solve_us_median}, {"p99", s.solve_us_p99}, {"max", s.solve_us_max}};
   j["task"] = s.task;
+  j["controller"] = s.controller;
   j["parameters"] = nlohmann::ordered_json::object();
   for (const auto& [name, value] : s.parameters) j["parameters"][name] = value;
   j["targets"] = nlohmann::json::array();

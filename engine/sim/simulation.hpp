@@ -49,6 +49,7 @@ struct RunSummary {
   std::vector<ExpectationResult> expectations;
   double solve_us_median = 0.0, solve_us_p99 = 0.0, solve_us_max = 0.0;
   std::string task;                          ///< the onboard task (to_string(Task))
+  std::string controller;                    ///< "impc" or "ibvs" (to_string(ControlLaw))
   std::vector<Eigen::Vector3d> targets;      ///< target centres (m, W)
   Vec4 u_min = Vec4::Zero(), u_max = Vec4::Zero();  ///< the task's iMPC input bounds
   double safe_distance_m = 0.0;              ///< d of Eq. (23) (avoidance; 0 otherwise)

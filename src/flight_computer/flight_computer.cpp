@@ -19,6 +19,8 @@ const char* to_string(Task task) {
   return "?";
 }
 
+const char* to_string(ControlLaw law) { return law == ControlLaw::kIbvs ? "ibvs" : "impc"; }
+
 std::string FlightComputerSettings::validate() const {
   if (std::string e = hover_mpc.validate(); !e.empty()) return "controller (hover): " + e;
   if (std::string e = avoid_mpc.validate(); !e.empty()) return "controller (avoid): " + e;
@@ -31,6 +33,23 @@ std::string FlightComputerSettings::validate() const {
   }
   if (!(ekf.target_sigma > 0 && ekf.direction_sigma > 0 && ekf.obstacle_sigma > 0)) {
     return "filter: measurement sigmas must be positive";
+  }
+  const int needed = task == Task::kHoverOneTarget ? 1 : 2;
+  if (targets != 0 && (targets < needed || targets > kMaxTargets || (task == Task::kHoverOneTarget && targets != 1))) {
+    return std::string("targets = ") + std::to_string(targets) + ": task " + to_string(task) + " needs " +
+           (task == Task::kHoverOneTarget ? "exactly 1" : "2 to " + std::to_string(kMaxTargets));
+  }
+  if (goal_view_count < 0 || goal_view_count > kMaxTargets || (goal_view_count > 0 && goal_view_count < needed)) {
+    return "goal view: needs the task's targets (" + std::to_string(needed) + " or more, at most " +
+           std::to_string(kMaxTargets) + "), got " + std::to_string(goal_view_count);
+  }
+  if (control_law == ControlLaw::kIbvs) {
+    if (std::string e = ibvs.validate(); !e.empty()) return e;
+    if (task != Task::kHoverTwoTargets) return "the IBVS baseline flies the hover task only (controller{ task = \"hover\" })";
+    if (goal_view_count < ibvs.min_points || targets < ibvs.min_points) {
+      return "the IBVS baseline needs " + std::to_string(ibvs.min_points) +
+             " targets and a goal view of them (hover{ goal = {x, y, z} }); got " + std::to_string(targets) + " targets";
+    }
   }
   return {};
 }
@@ -49,7 +68,15 @@ template <class L>
 class TaskPipeline final : public FlightComputer::Pipeline {
  public:
   TaskPipeline(const FlightComputerSettings& s, const ImpcSettings& mpc)
-      : filter_(s.ekf), mpc_(mpc, HoverGoal<L>{}) {}
+      : filter_(s.ekf), mpc_(mpc, HoverGoal<L>{}), ibvs_(ibvs_settings(s, mpc)) {
+    if (s.control_law == ControlLaw::kIbvs) {
+      std::array<Vec3, kMaxTargets> camera_points{};
+      for (int k = 0; k < s.goal_view_count; ++k) {
+        camera_points[k] = s.body_R_camera.transpose() * (s.goal_view[k] - s.body_p_camera);
+      }
+      ibvs_.set_goal(camera_points, s.goal_view_count, s.body_R_camera, s.ekf.gravity);
+    }
+  }
 
   EkfStatus imu(const ImuSample& s) override {
     const EkfStatus st = filter_.add_imu(s);
@@ -72,9 +99,7 @@ class TaskPipeline final : public FlightComputer::Pipeline {
     const auto x = filter_.task_state();
     export_estimate(x, status);
     if (!goal_set_ && filter_.time() - init_time_ >= settings.goal_delay) {
-      // Sec. IV-E: record p0, r0 (and g0) and set p_h = p0 + offset, r_h by (21).
-      const Vec3 r0 = L::has(Part::kR) ? Vec3(x[Part::kR]) : Vec3::UnitY();
-      goal_ = make_hover_goal<L>(Vec3(x[Part::kP] + settings.hover_offset), x[Part::kG], r0, settings.ekf.gravity);
+      goal_ = hover_goal(x, settings);
       mpc_.set_goal(goal_);
       mpc_.reset();
       goal_set_ = true;
@@ -87,14 +112,54 @@ class TaskPipeline final : public FlightComputer::Pipeline {
       status->r_h = goal_.x_h[Part::kR];
       status->direction_error = s2::boxminus(x[Part::kR], goal_.x_h[Part::kR]).norm();
     }
-    status->mpc = mpc_.solve(predict(x, settings.actuation_delay));
-    status->last_mpc_status = status->mpc.status;
-    last_command_ = status->mpc.command;
-    out->body_rate = status->mpc.command.template head<3>();
-    out->thrust_acc = status->mpc.command[3];
+    status->control_law = settings.control_law;
+    if (settings.control_law == ControlLaw::kIbvs) {
+      last_command_ = ibvs_command(x, status);
+    } else {
+      status->mpc = mpc_.solve(predict(x, settings.actuation_delay));
+      status->last_mpc_status = status->mpc.status;
+      last_command_ = status->mpc.command;
+    }
+    out->body_rate = last_command_.template head<3>();
+    out->thrust_acc = last_command_[3];
   }
 
  private:
+  static IbvsSettings ibvs_settings(const FlightComputerSettings& s, const ImpcSettings& mpc) {
+    IbvsSettings b = s.ibvs;
+    b.u_min = mpc.u_min;  // the same input bounds as the iMPC: a fair comparison
+    b.u_max = mpc.u_max;
+    return b;
+  }
+
+  // Sec. IV-E: record p0, r0 (and g0) and set p_h = p0 + offset, r_h by (21); or, with a taught
+  // goal view, p_h = target i there and r0 towards target j, level.
+  static HoverGoal<L> hover_goal(const ManifoldState<L>& x, const FlightComputerSettings& settings) {
+    const double g = settings.ekf.gravity;
+    if (settings.goal_view_count > 0) {
+      const Vec3 r0 = settings.goal_view_count > 1 ? Vec3((settings.goal_view[1] - settings.goal_view[0]).normalized())
+                                                   : Vec3::UnitY();
+      // (21) with the heading θ that the view has: r_h = (s sin θ, s cos θ, c).
+      return make_hover_goal<L>(settings.goal_view[0], Vec3(0.0, 0.0, g), r0, g, std::atan2(r0.x(), r0.y()));
+    }
+    const Vec3 r0 = L::has(Part::kR) ? Vec3(x[Part::kR]) : Vec3::UnitY();
+    return make_hover_goal<L>(Vec3(x[Part::kP] + settings.hover_offset), x[Part::kG], r0, g);
+  }
+
+  // The IBVS baseline on the last frame's targets (all of them, in C).
+  Vec4 ibvs_command(const ManifoldState<L>& x, FlightComputerStatus* status) const {
+    std::array<Vec3, kMaxTargets> points{};
+    int count = 0;
+    const TargetMeasurements& z = status->last_observations;
+    for (int i = 0; i < z.count; ++i) {
+      if (z.observations[i].id >= 0 && z.observations[i].id < kMaxTargets) points[count++] = z.observations[i].camera_p;
+    }
+    const IbvsController::Result r = ibvs_.command(points, count, x[Part::kG], x[Part::kV]);
+    status->ibvs_servoing = r.servoing;
+    status->ibvs_feature_error = r.feature_error;
+    return r.command;
+  }
+
   // The estimate carried forward through the model with the command in force (actuation delay).
   ManifoldState<L> predict(ManifoldState<L> x, double horizon) const {
     constexpr double kStep = 0.005;
@@ -116,6 +181,7 @@ class TaskPipeline final : public FlightComputer::Pipeline {
 
   IteratedEkf<L> filter_;
   Impc<L> mpc_;
+  IbvsController ibvs_;
   HoverGoal<L> goal_;
   bool goal_set_ = false;
   double init_time_ = -1.0;
@@ -128,7 +194,7 @@ namespace {
 
 perception::PerceptionSettings perception_for(const FlightComputerSettings& s) {
   perception::PerceptionSettings p = s.perception;
-  p.tracker.targets = s.task == Task::kHoverOneTarget ? 1 : 2;
+  p.tracker.targets = s.targets > 0 ? s.targets : s.task == Task::kHoverOneTarget ? 1 : 2;
   return p;
 }
 
@@ -196,7 +262,7 @@ void FlightComputer::on_measurements(const TargetMeasurements& z) {
     } else if (o.id == 1) {
       has_j = true;
       body_p_j = body_p;
-    } else if (o.id == 2) {
+    } else if (o.id == kObstacleId) {
       m.has_obstacle = true;
       m.body_p_obs = body_p;
     }

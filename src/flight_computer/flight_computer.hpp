@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "control/ibvs.hpp"
 #include "control/impc.hpp"
 #include "estimation/iterated_ekf.hpp"
 #include "interface/flight_computer.hpp"
@@ -22,6 +23,11 @@ enum class Task {
   kAvoid,            ///< model (5): hover two targets and dodge a thrown ball
 };
 const char* to_string(Task task);
+
+/// Which controller flies: the paper's robocentric iMPC, or the image-moment IBVS baseline it is
+/// compared with (Sec. IV-A; control/ibvs.hpp). Both read the same filter and perception.
+enum class ControlLaw { kImpc, kIbvs };
+const char* to_string(ControlLaw law);
 
 /// ImpcSettings::paper_avoid() with N = 20 and the LQR terminal cost (see avoid_mpc below); the
 /// paper's weights and limits otherwise. Tuned over seeds 1–6 of the default scenario once the LQR
@@ -70,8 +76,19 @@ struct FlightComputerSettings {
   /// Camera extrinsic (DESIGN §3): camera z → body x, camera x → body y; 0.10 m ahead of the CoM.
   Mat3 body_R_camera = (Mat3() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished();
   Vec3 body_p_camera = Vec3(0.10, 0.0, 0.0);
-  /// Ball detection and identities for RgbdFrames (the tracker's target count follows the task).
+  /// Ball detection and identities for RgbdFrames.
   perception::PerceptionSettings perception;
+  /// Static targets in the layout, which perception holds (0: what the task needs, 1 or 2). The
+  /// filter and the iMPC use targets i and j (ids 0, 1); the IBVS baseline uses them all.
+  int targets = 0;
+  ControlLaw control_law = ControlLaw::kImpc;
+  /// The IBVS baseline (control_law = kIbvs; task hover). Its bounds are set to hover_mpc's.
+  IbvsSettings ibvs;
+  /// A taught goal: the targets' positions in B at the goal pose, level (ids 0 … goal_view_count-1).
+  /// When given, the goal is this view (p_h = target i, r_h towards target j; IBVS: its image
+  /// moments) instead of the first estimate plus hover_offset.
+  std::array<Vec3, kMaxTargets> goal_view{};
+  int goal_view_count = 0;
   /// Empty when usable; otherwise a message naming the parameter.
   std::string validate() const;
 };
@@ -91,7 +108,10 @@ struct FlightComputerStatus {
   Vec3 r_h = Vec3::UnitY();                ///< goal direction (B)
   double position_error = 0.0;             ///< ‖p̂ - p_h‖ (m)
   double direction_error = 0.0;            ///< ‖r̂ ⊟ r_h‖ (rad)
-  ImpcResult mpc;                          ///< last solve
+  ImpcResult mpc;                          ///< last solve (iMPC)
+  ControlLaw control_law = ControlLaw::kImpc;
+  bool ibvs_servoing = false;              ///< IBVS: the last command servoed on the moments
+  Vec3 ibvs_feature_error = Vec3::Zero();  ///< IBVS: s − s* (m, virtual frame)
   int measurements_used = 0, measurements_rejected = 0;
   /// The last camera frame's measurements (what perception reported, camera frame C).
   TargetMeasurements last_observations;

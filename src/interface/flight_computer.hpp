@@ -23,15 +23,21 @@ struct RateThrustCommand {
   double thrust_acc = 0.0;                              ///< collective thrust acceleration a_T (m/s²)
 };
 
+/// Identities of what perception reports: static targets 0 … kMaxTargets − 1 (0 and 1 are the
+/// robocentric model's targets i and j; a four-target layout adds 2 and 3, which the image-moment
+/// baseline uses), and the one obstacle (paper Sec. II-B).
+constexpr int kMaxTargets = 4;
+constexpr int kObstacleId = kMaxTargets;
+
 /// A target or obstacle seen by perception (or the oracle): its centre in the camera frame.
 struct TargetObservation {
-  int id = -1;                                          ///< tracked identity (0, 1: targets; 2: obstacle)
+  int id = -1;                                          ///< tracked identity (0 … kMaxTargets-1: targets; kObstacleId)
   Eigen::Vector3d camera_p = Eigen::Vector3d::Zero();   ///< position in C (m)
 };
 
 /// All observations of one camera frame, stamped with the capture time (not the delivery time).
 struct TargetMeasurements {
-  static constexpr int kMaxObservations = 4;
+  static constexpr int kMaxObservations = kMaxTargets + 1;
   double t_capture = 0.0;  ///< s
   int count = 0;
   std::array<TargetObservation, kMaxObservations> observations{};

@@ -9,9 +9,11 @@ namespace rvs::perception {
 namespace {
 
 constexpr double kReject = std::numeric_limits<double>::infinity();
-// The cost of leaving a target unmatched in a frame: more than any admissible match (costs ≤ 1
-// each, plus ≤ 1 for the pair), so a frame that shows both targets assigns both.
-constexpr double kMissCost = 3.0;
+
+// The cost of leaving a target unmatched in a frame: more than any admissible match of it (its own
+// cost ≤ 1, plus ≤ 1 for each pair it forms with the others), so a frame that shows every target
+// assigns every one. Two targets: 3.
+double miss_cost(int targets) { return 1.0 + targets; }
 
 bool left_of(const Blob& a, const Blob& b) {
   // Stacked targets (within a radius of each other horizontally): the upper one first.
@@ -22,7 +24,21 @@ bool left_of(const Blob& a, const Blob& b) {
 
 }  // namespace
 
-TargetTracker::TargetTracker(const TrackerSettings& settings) : settings_(settings) { used_.reserve(16); }
+// The best assignment of blobs to the target ids, found by depth-first search over every
+// choice (a blob or none per target) with the cost so far as the bound: at most (n + 1)^targets
+// leaves, ≤ 9⁴ for four targets among eight balls, and far fewer once a good one is known.
+struct TargetTracker::Search {
+  const std::vector<Blob>& blobs;
+  double t;
+  std::array<int, kMaxTargets> current{};
+  std::array<int, kMaxTargets> best{};
+  double best_cost;
+};
+
+TargetTracker::TargetTracker(const TrackerSettings& settings) : settings_(settings) {
+  used_.reserve(16);
+  assigned_.fill(-1);
+}
 
 void TargetTracker::predict(const Eigen::Isometry3d& camera_now_T_camera_before, const CameraIntrinsics& K) {
   predicted_ = true;
@@ -62,10 +78,10 @@ void TargetTracker::update(double t, const std::vector<Blob>& blobs, TargetMeasu
   out->count = 0;
   used_.assign(blobs.size(), false);
   assigned_.fill(-1);
-  const bool all_lost = std::all_of(tracks_.begin(), tracks_.begin() + settings_.targets,
-                                    [&](const Track& tr) { return t - tr.last_seen > settings_.target_lost_after; });
-  // Without motion prediction, targets that were all lost are found afresh (the pair, by their
-  // separation); with it, their predicted positions carry the identities.
+  bool all_lost = true;
+  for (int id = 0; id < settings_.targets; ++id) all_lost = all_lost && lost(id, t);
+  // Without motion prediction, targets that were all lost are found afresh (by their
+  // separations); with it, their predicted positions carry the identities.
   if (!acquired_ || (all_lost && !predicted_)) {
     acquire(t, blobs);
   } else {
@@ -76,7 +92,7 @@ void TargetTracker::update(double t, const std::vector<Blob>& blobs, TargetMeasu
   }
   // The direction from i to j, measured whenever both are seen together (a stale track's position
   // drifts with the drone's unseen translation; the direction only turns, which predict() follows).
-  if (settings_.targets == 2 && assigned_[0] >= 0 && assigned_[1] >= 0 && blobs[assigned_[0]].has_depth &&
+  if (settings_.targets >= 2 && assigned_[0] >= 0 && assigned_[1] >= 0 && blobs[assigned_[0]].has_depth &&
       blobs[assigned_[1]].has_depth) {
     pair_direction_ = (blobs[assigned_[1]].camera_p - blobs[assigned_[0]].camera_p).normalized();
   }
@@ -84,61 +100,95 @@ void TargetTracker::update(double t, const std::vector<Blob>& blobs, TargetMeasu
   if (assigned_[kObstacleId] >= 0) emit(kObstacleId, blobs[assigned_[kObstacleId]], t, out);
 }
 
-// First sight (or every target lost): exactly the targets in view, each with depth. With several
-// candidates after a loss, the pair whose separation matches the one first measured.
+// First sight (or every target lost without prediction).
 bool TargetTracker::acquire(double, const std::vector<Blob>& blobs) {
-  std::array<int, 2> pick{-1, -1};
-  const int n = static_cast<int>(blobs.size());
-  if (settings_.targets == 1) {
-    double best = kReject;
-    for (int i = 0; i < n; ++i) {
-      if (!blobs[i].has_depth) continue;
-      // After a loss, the blob nearest where the target was; at first sight there must be only one.
-      const double c = acquired_ ? (blobs[i].pixel - tracks_[0].pixel).norm() : (n == 1 ? 0.0 : kReject);
-      if (c < best) best = c, pick[0] = i;
-    }
-    if (pick[0] < 0) return false;
-  } else {
-    double best = kReject;
-    for (int i = 0; i < n; ++i) {
-      for (int j = i + 1; j < n; ++j) {
-        if (!blobs[i].has_depth || !blobs[j].has_depth) continue;
-        double c = 0.0;
-        if (acquired_) {
-          const double sep = (blobs[i].camera_p - blobs[j].camera_p).norm();
-          c = std::abs(sep - separation_) / (settings_.separation_tolerance * separation_);
-          if (c > 1.0) continue;
-        } else if (n != 2) {
-          continue;  // first sight: only the two targets may be in view
-        }
-        if (c < best) {
-          best = c;
-          pick = left_of(blobs[i], blobs[j]) ? std::array<int, 2>{i, j} : std::array<int, 2>{j, i};
-        }
-      }
-    }
-    if (pick[0] < 0) return false;
-    if (!acquired_) separation_ = (blobs[pick[0]].camera_p - blobs[pick[1]].camera_p).norm();
-  }
-  for (int id = 0; id < settings_.targets; ++id) {
-    assigned_[id] = pick[id];
-    used_[pick[id]] = true;
-  }
+  if (!(settings_.targets == 1 ? acquire_one(blobs) : acquire_all_in_view(blobs))) return false;
+  for (int id = 0; id < settings_.targets; ++id) used_[assigned_[id]] = true;
   acquired_ = true;
   return true;
 }
 
+// One target: at first sight it must be the only ball with depth; after a loss, the ball nearest
+// where it was.
+bool TargetTracker::acquire_one(const std::vector<Blob>& blobs) {
+  const int n = static_cast<int>(blobs.size());
+  double best = kReject;
+  for (int i = 0; i < n; ++i) {
+    if (!blobs[i].has_depth) continue;
+    const double c = acquired_ ? (blobs[i].pixel - tracks_[0].pixel).norm() : (n == 1 ? 0.0 : kReject);
+    if (c < best) best = c, assigned_[0] = i;
+  }
+  return assigned_[0] >= 0;
+}
+
+// Several targets. At first sight exactly the targets may be in view, each with depth; they are
+// named left to right (top to bottom when stacked) and their separations recorded. After a loss,
+// two targets are the pair whose separation matches best among all balls; more targets must again
+// be exactly the balls in view, with every separation as recorded.
+bool TargetTracker::acquire_all_in_view(const std::vector<Blob>& blobs) {
+  const int n = static_cast<int>(blobs.size());
+  const int k = settings_.targets;
+  if (k == 2 && acquired_) {
+    double best = kReject;
+    for (int i = 0; i < n; ++i) {
+      for (int j = i + 1; j < n; ++j) {
+        if (!blobs[i].has_depth || !blobs[j].has_depth) continue;
+        const double c = pair_cost(0, blobs[i], 1, blobs[j]);
+        if (c >= best) continue;
+        best = c;
+        const bool ordered = left_of(blobs[i], blobs[j]);
+        assigned_[0] = ordered ? i : j;
+        assigned_[1] = ordered ? j : i;
+      }
+    }
+    return assigned_[0] >= 0;
+  }
+  if (n != k) return false;
+  for (const Blob& b : blobs) {
+    if (!b.has_depth) return false;
+  }
+  std::array<int, kMaxTargets> order{};
+  for (int i = 0; i < k; ++i) order[i] = i;
+  // Insertion sort: left_of is a tie-tolerant order, so use the simplest stable sort.
+  for (int i = 1; i < k; ++i) {
+    for (int j = i; j > 0 && left_of(blobs[order[j]], blobs[order[j - 1]]); --j) std::swap(order[j], order[j - 1]);
+  }
+  if (acquired_) {
+    for (int a = 0; a < k; ++a) {
+      for (int b = a + 1; b < k; ++b) {
+        if (pair_cost(a, blobs[order[a]], b, blobs[order[b]]) == kReject) return false;
+      }
+    }
+  } else {
+    for (int a = 0; a < k; ++a) {
+      for (int b = 0; b < k; ++b) separation_[a][b] = (blobs[order[a]].camera_p - blobs[order[b]].camera_p).norm();
+    }
+  }
+  for (int id = 0; id < k; ++id) assigned_[id] = order[id];
+  return true;
+}
+
+// How well two balls fit targets id_a and id_b by their distance in space (0 best … 1 worst
+// admissible, kReject otherwise), and for (i, j) by their direction.
+double TargetTracker::pair_cost(int id_a, const Blob& a, int id_b, const Blob& b) const {
+  const double expected = separation_[id_a][id_b];
+  const double c = std::abs((a.camera_p - b.camera_p).norm() - expected) / (settings_.separation_tolerance * expected);
+  if (!(c <= 1.0)) return kReject;
+  if (id_a == 0 && id_b == 1 && pair_misaligned(a, b)) return kReject;
+  return c;
+}
+
 // How well blob b continues target `id` (0 best … 1 worst admissible; kReject if it cannot be the
-// target). A target lost for a while may be anywhere: its cost is neutral and the pair's
-// separation decides.
+// target). A target lost for a while may be anywhere: its cost is neutral and the pairs'
+// separations decide.
 double TargetTracker::target_cost(int id, const Blob& b, double t) const {
   const Track& tr = tracks_[id];
-  if (t - tr.last_seen > settings_.target_lost_after) {
+  if (lost(id, t)) {
     if (near_prediction(id, b, t)) {  // back where the gyro says it is: the nearer, the better
       return 0.25 * (b.camera_p - tr.camera_p).norm() / prediction_gate(id, t);
     }
-    // Anywhere else only with its partner's separation to vouch; nearer the predicted pixel is
-    // better, so two lost targets that come back together keep their identities.
+    // Anywhere else only with a partner's separation to vouch; nearer the predicted pixel is
+    // better, so lost targets that come back together keep their identities.
     return b.has_depth ? 0.5 + 0.1 * std::min(1.0, (b.pixel - tr.pixel).norm() / 500.0) : kReject;
   }
   const double ratio = b.radius_px / tr.radius_px;
@@ -152,45 +202,53 @@ double TargetTracker::target_cost(int id, const Blob& b, double t) const {
   return d <= 1.0 ? d : kReject;
 }
 
-void TargetTracker::match_targets(double t, const std::vector<Blob>& blobs) {
-  const int n = static_cast<int>(blobs.size());
-  const bool lost0 = t - tracks_[0].last_seen > settings_.target_lost_after;
-  if (settings_.targets == 1) {
-    double best = kMissCost;
-    for (int i = 0; i < n; ++i) {
-      const double c = target_cost(0, blobs[i], t);
-      if (c < best && (!lost0 || near_prediction(0, blobs[i], t))) best = c, assigned_[0] = i;
+// Chooses a blob (or none) for target `id`, given the choices for the targets before it. A target
+// lost and not back where predicted needs a partner: another chosen target, with depth, whose
+// separation from it checks out (pair_cost), and it must have one once all are chosen.
+void TargetTracker::search_targets(Search& s, int id, double cost) {
+  if (cost >= s.best_cost) return;
+  const int k = settings_.targets;
+  if (id == k) {
+    for (int a = 0; a < k; ++a) {
+      const int ba = s.current[a];
+      if (ba < 0 || !lost(a, s.t) || near_prediction(a, s.blobs[ba], s.t)) continue;
+      bool vouched = false;
+      for (int b = 0; b < k && !vouched; ++b) vouched = b != a && s.current[b] >= 0 && s.blobs[s.current[b]].has_depth;
+      if (!vouched) return;
     }
-  } else {
-    const bool lost1 = t - tracks_[1].last_seen > settings_.target_lost_after;
-    double best = 2.0 * kMissCost;
-    for (int a = -1; a < n; ++a) {
-      const double ca = a < 0 ? kMissCost : target_cost(0, blobs[a], t);
-      if (ca == kReject) continue;
-      for (int b = -1; b < n; ++b) {
-        if (b == a && b >= 0) continue;
-        const double cb = b < 0 ? kMissCost : target_cost(1, blobs[b], t);
-        if (cb == kReject) continue;
-        double pair = 0.0;
-        if (a >= 0 && b >= 0 && blobs[a].has_depth && blobs[b].has_depth) {
-          const double sep = (blobs[a].camera_p - blobs[b].camera_p).norm();
-          pair = std::abs(sep - separation_) / (settings_.separation_tolerance * separation_);
-          if (pair > 1.0) continue;
-          if (pair_misaligned(blobs[a], blobs[b])) continue;
-        } else if ((a >= 0 && lost0 && !near_prediction(0, blobs[a], t)) ||
-                   (b >= 0 && lost1 && !near_prediction(1, blobs[b], t))) {
-          continue;  // a lost target comes back with its partner to vouch for it, or where predicted
-        }
-        const double c = ca + cb + pair;
-        if (c < best) {
-          best = c;
-          assigned_[0] = a;
-          assigned_[1] = b;
-        }
-      }
-    }
+    s.best_cost = cost;
+    s.best = s.current;
+    return;
   }
+  const int n = static_cast<int>(s.blobs.size());
+  for (int i = -1; i < n; ++i) {
+    double c = cost + miss_cost(k);
+    if (i >= 0) {
+      if (used_[i]) continue;
+      const Blob& b = s.blobs[i];
+      const double own = target_cost(id, b, s.t);
+      if (own == kReject) continue;
+      c = cost + own;
+      for (int other = 0; other < id && c < kReject; ++other) {
+        const int j = s.current[other];
+        if (j >= 0 && b.has_depth && s.blobs[j].has_depth) c += pair_cost(other, s.blobs[j], id, b);
+      }
+      if (c == kReject) continue;
+      used_[i] = true;
+    }
+    s.current[id] = i;
+    search_targets(s, id + 1, c);
+    if (i >= 0) used_[i] = false;
+  }
+}
+
+void TargetTracker::match_targets(double t, const std::vector<Blob>& blobs) {
+  Search s{blobs, t, {}, {}, miss_cost(settings_.targets) * settings_.targets};
+  s.current.fill(-1);
+  s.best.fill(-1);
+  search_targets(s, 0, 0.0);
   for (int id = 0; id < settings_.targets; ++id) {
+    assigned_[id] = s.best[id];
     if (assigned_[id] >= 0) used_[assigned_[id]] = true;
   }
 }

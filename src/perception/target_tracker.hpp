@@ -1,5 +1,5 @@
 // Identities for the balls a BlobDetector finds: the static targets keep theirs across frames (by
-// pixel location, size and depth, and for two targets by their fixed separation in space); a further
+// pixel location, size and depth, and for several targets by their fixed separations in space); a further
 // ball that appears is the obstacle (paper Sec. II-B: one obstacle). A target that is hidden, cut
 // by the image border, without valid depth, or whose match is doubtful yields no measurement: the
 // filter predicts through a gap, but it cannot undo a wrong measurement.
@@ -15,8 +15,9 @@
 namespace rvs::perception {
 
 struct TrackerSettings {
-  /// Static targets to hold (1 or 2). Target i (id 0) is the left one in the first frame that shows
-  /// all of them (the upper one when they are stacked); target j (id 1) the other.
+  /// Static targets to hold (1 … kMaxTargets). Ids follow the first frame that shows all of them:
+  /// left to right, and top to bottom among targets stacked within a radius of each other. With two,
+  /// target i (id 0) is the left one and target j (id 1) the other.
   int targets = 2;
   /// Largest pixel jump of a static target between frames it is seen in, beyond 2 radii. At 40 Hz a
   /// 3 rad/s turn moves the image by 0.075 rad ≈ 34 px at f = 447 px.
@@ -27,7 +28,7 @@ struct TrackerSettings {
   double radius_ratio_max = 1.6;
   /// Largest relative change of a target's depth between frames it is seen in.
   double depth_jump_max = 0.3;
-  /// The two targets' distance in space stays within this fraction of the first one measured.
+  /// Each pair of targets keeps its distance in space within this fraction of the first measured.
   double separation_tolerance = 0.25;
   /// The obstacle's identity lapses after this long unseen (s).
   double obstacle_timeout = 0.3;
@@ -44,7 +45,7 @@ struct TrackerSettings {
 
 class TargetTracker {
  public:
-  static constexpr int kObstacleId = 2;
+  static constexpr int kObstacleId = rvs::kObstacleId;
 
   struct Track {
     bool active = false;   ///< has been seen at least once
@@ -69,10 +70,17 @@ class TargetTracker {
 
   const Track& track(int id) const { return tracks_[id]; }
   bool targets_acquired() const { return acquired_; }
-  double separation() const { return separation_; }  ///< m; 0 until measured
+  /// Distance between targets a and b (default i and j) at first sight (m); 0 until measured.
+  double separation(int a = 0, int b = 1) const { return separation_[a][b]; }
 
  private:
   bool acquire(double t, const std::vector<Blob>& blobs);
+  bool acquire_one(const std::vector<Blob>& blobs);
+  bool acquire_all_in_view(const std::vector<Blob>& blobs);
+  double pair_cost(int id_a, const Blob& a, int id_b, const Blob& b) const;
+  bool lost(int id, double t) const { return t - tracks_[id].last_seen > settings_.target_lost_after; }
+  struct Search;
+  void search_targets(Search& s, int id, double cost);
   bool near_prediction(int id, const Blob& b, double t) const;
   double prediction_gate(int id, double t) const;
   bool pair_misaligned(const Blob& a, const Blob& b) const;
@@ -82,12 +90,13 @@ class TargetTracker {
   void emit(int id, const Blob& b, double t, TargetMeasurements* out);
 
   TrackerSettings settings_;
-  std::array<Track, 3> tracks_{};
+  static constexpr int kTracks = kMaxTargets + 1;  // the targets, then the obstacle
+  std::array<Track, kTracks> tracks_{};
   bool acquired_ = false;
   bool predicted_ = false;  // predict() has been called: lost targets' positions are meaningful
   Eigen::Vector3d pair_direction_ = Eigen::Vector3d::Zero();  // i → j in C, last seen together, turned since
-  double separation_ = 0.0;
-  std::array<int, 3> assigned_{-1, -1, -1};  ///< blob index per id in the current frame
+  std::array<std::array<double, kMaxTargets>, kMaxTargets> separation_{};  // m, between targets at first sight
+  std::array<int, kTracks> assigned_{};  ///< blob index per id in the current frame (-1: none)
   std::vector<bool> used_;
 };
 

@@ -193,7 +193,7 @@ TEST(TargetTracker, IdentitiesSurviveAFastYaw) {
     ASSERT_NE(find(z, 1), nullptr);
     EXPECT_LT((find(z, 0)->camera_p - ci).norm(), 0.02);
     EXPECT_LT((find(z, 1)->camera_p - cj).norm(), 0.02);
-    EXPECT_EQ(find(z, 2), nullptr);
+    EXPECT_EQ(find(z, kObstacleId), nullptr);
   }
 }
 
@@ -208,7 +208,7 @@ TEST(TargetTracker, AThirdBallIsTheObstacleAndHidingGivesNoMeasurement) {
     const Eigen::Vector3d ball = from + (to - from) * (k / 20.0);
     const auto z = run(&p, {{s.target_i}, {s.target_j}, {ball}}, t);
     SCOPED_TRACE(::testing::Message() << "frame " << k << " ball " << ball.transpose());
-    const TargetObservation* ob = find(z, 2);
+    const TargetObservation* ob = find(z, kObstacleId);
     ASSERT_NE(ob, nullptr);
     EXPECT_LT((ob->camera_p - ball).norm(), 0.03);
     // Targets: present or absent, but never wrong.
@@ -267,7 +267,7 @@ TEST(TargetTracker, WithGyroPredictionATargetBackFromOutOfViewIsATargetNotTheObs
     TargetMeasurements z;
     p.process(render_spheres(kD455, balls, t), &z, &motion);
     SCOPED_TRACE(::testing::Message() << "frame " << k << ", " << balls.size() << " ball(s) in front");
-    EXPECT_EQ(find(z, 2), nullptr) << "a target was taken for the obstacle";
+    EXPECT_EQ(find(z, kObstacleId), nullptr) << "a target was taken for the obstacle";
     if (const auto* o = find(z, 0)) {
       EXPECT_LT((o->camera_p - ci).norm(), 0.03);
     }
@@ -338,7 +338,7 @@ TEST(TargetTracker, OneTargetTask) {
   EXPECT_EQ(z.observations[0].id, 0);
   const auto z2 = run(&p, {{Eigen::Vector3d(0.1, 0, 2)}, {Eigen::Vector3d(-0.2, 0, 3)}}, 0.025);
   ASSERT_NE(find(z2, 0), nullptr);
-  ASSERT_NE(find(z2, 2), nullptr);
+  ASSERT_NE(find(z2, kObstacleId), nullptr);
   EXPECT_NEAR(find(z2, 0)->camera_p.x(), 0.1, 0.01);
 }
 
