@@ -10,6 +10,7 @@ rvs_add_test(NAME manifold_test
 rvs_add_test(NAME model_test SOURCES model/robocentric_model_test.cpp LIBS rvs_onboard rvs_test_support)
 rvs_add_test(NAME perception_test SOURCES perception/perception_test.cpp LIBS rvs_onboard rvs_test_support)
 rvs_add_test(NAME box_qp_test SOURCES control/box_qp_test.cpp LIBS rvs_onboard rvs_test_support)
+rvs_add_test(NAME ibvs_test SOURCES control/ibvs_test.cpp LIBS rvs_onboard rvs_test_support)
 
 # Engine tests: one folder per subsystem.
 foreach(sub assets collision world vehicle sensors render sim scenario)

@@ -22,6 +22,14 @@ foreach(script ${rvs_paper_scripts})
   set_tests_properties(script.paper.${stem} PROPERTIES LABELS "${labels}" TIMEOUT 300)
 endforeach()
 
+# Issue 7: the iMPC reaches the goal sooner than the IBVS baseline (both runs are fixtures).
+set_tests_properties(script.paper.compare_impc script.paper.compare_ibvs PROPERTIES FIXTURES_SETUP paper_compare_runs)
+add_test(NAME paper.ibvs_slower_than_impc
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/compare_controllers.py
+          ${CMAKE_BINARY_DIR}/scenario_runs/paper.compare_impc/summary.json
+          ${CMAKE_BINARY_DIR}/scenario_runs/paper.compare_ibvs/summary.json)
+set_tests_properties(paper.ibvs_slower_than_impc PROPERTIES LABELS "paper;scenario" FIXTURES_REQUIRED paper_compare_runs TIMEOUT 30)
+
 # tools/report/rvs_report.py on a synthetic run folder and a stand-in rvs (no simulation).
 add_test(NAME report_test COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_test.py)
 set_tests_properties(report_test PROPERTIES LABELS unit TIMEOUT 120)

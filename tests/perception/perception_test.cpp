@@ -342,5 +342,77 @@ TEST(TargetTracker, OneTargetTask) {
   EXPECT_NEAR(find(z2, 0)->camera_p.x(), 0.1, 0.01);
 }
 
+// --- Four targets (the IBVS comparison's layout) ---------------------------------------------
+
+// A 0.4 m × 0.6 m rectangle 1.5 m below a downward camera (C: x right, y down the image).
+struct FourTargets {
+  std::array<Eigen::Vector3d, 4> named{Eigen::Vector3d(-0.2, -0.3, 1.5), Eigen::Vector3d(-0.2, 0.3, 1.5),
+                                       Eigen::Vector3d(0.2, -0.3, 1.5), Eigen::Vector3d(0.2, 0.3, 1.5)};
+  std::vector<SphereSpec> shifted(const Eigen::Vector3d& d, int skip = -1) const {
+    std::vector<SphereSpec> balls;
+    for (int k : {3, 0, 2, 1}) {  // not in id order: the image decides
+      if (k != skip) balls.push_back({Eigen::Vector3d(named[k] + d), 0.05});
+    }
+    return balls;
+  }
+};
+
+Perception four_target_perception() {
+  PerceptionSettings ps;
+  ps.tracker.targets = 4;
+  return Perception(ps);
+}
+
+TEST(TargetTracker, FourTargetsAreNamedLeftToRightThenTopToBottom) {
+  Perception p = four_target_perception();
+  const FourTargets s;
+  EXPECT_EQ(run(&p, s.shifted(Eigen::Vector3d::Zero(), 2), 0.0).count, 0);  // three of four: not yet
+  const auto z = run(&p, s.shifted(Eigen::Vector3d::Zero()), 0.025);
+  ASSERT_EQ(z.count, 4);
+  for (int id = 0; id < 4; ++id) {
+    ASSERT_NE(find(z, id), nullptr) << "id " << id;
+    EXPECT_LT((find(z, id)->camera_p - s.named[id]).norm(), 0.01) << "id " << id;
+  }
+  EXPECT_NEAR(p.tracker().separation(0, 1), 0.6, 0.01);
+  EXPECT_NEAR(p.tracker().separation(0, 3), std::hypot(0.4, 0.6), 0.01);
+}
+
+TEST(TargetTracker, FourTargetsKeepTheirIdentitiesAsTheyLeaveTheImageAndComeBack) {
+  // The camera slides right and back: the left column leaves the image (cut by the border, then
+  // gone for longer than target_lost_after) and returns; a lost target comes back vouched for by
+  // its partners' separations. Present or absent, an identity is never wrong.
+  Perception p = four_target_perception();
+  const FourTargets s;
+  int frames_without_left = 0, frames_with_all = 0;
+  for (int k = 0; k <= 80; ++k) {
+    const double x = -1.3 * std::sin(M_PI * k / 80.0);  // targets move left by up to 1.3 m: the right column stays
+    const auto z = run(&p, s.shifted(Eigen::Vector3d(x, 0, 0)), 0.025 * k);
+    SCOPED_TRACE(::testing::Message() << "frame " << k << " shift " << x);
+    for (int i = 0; i < z.count; ++i) {
+      const int id = z.observations[i].id;
+      ASSERT_GE(id, 0);
+      ASSERT_LT(id, 4) << "a target was taken for the obstacle";
+      EXPECT_LT((z.observations[i].camera_p - (s.named[id] + Eigen::Vector3d(x, 0, 0))).norm(), 0.02) << "id " << id;
+    }
+    frames_without_left += find(z, 0) == nullptr && find(z, 1) == nullptr && find(z, 2) != nullptr;
+    frames_with_all += z.count == 4;
+  }
+  EXPECT_GT(frames_without_left, 10) << "the left column should have left the image";
+  EXPECT_GT(frames_with_all, 20);
+  EXPECT_EQ(run(&p, s.shifted(Eigen::Vector3d::Zero()), 2.05).count, 4) << "all four back at the end";
+}
+
+TEST(TargetTracker, AFifthBallIsTheObstacleWithFourTargets) {
+  Perception p = four_target_perception();
+  const FourTargets s;
+  ASSERT_EQ(run(&p, s.shifted(Eigen::Vector3d::Zero()), 0.0).count, 4);
+  auto balls = s.shifted(Eigen::Vector3d::Zero());
+  balls.push_back({Eigen::Vector3d(0.0, 0.0, 1.0), 0.04});
+  const auto z = run(&p, balls, 0.025);
+  ASSERT_EQ(z.count, 5);
+  ASSERT_NE(find(z, kObstacleId), nullptr);
+  EXPECT_LT((find(z, kObstacleId)->camera_p - Eigen::Vector3d(0, 0, 1)).norm(), 0.02);
+}
+
 }  // namespace
 }  // namespace rvs::perception

@@ -59,11 +59,13 @@ PAPER_SOLVE = {
     "avoid": "18 ms average (N = 4, N_iter = 3)",
 }
 # The order of the paper's Sec. IV (issue 6's table); other scripts follow by name.
-PAPER_ORDER = ("hover_one_target", "hover_two_targets", "push_lateral", "sudden_rotation", "push_forward",
+PAPER_ORDER = ("compare_impc", "compare_ibvs", "hover_one_target", "hover_two_targets", "push_lateral", "sudden_rotation", "push_forward",
                "avoid_backward", "avoid_forward", "avoid_sideward", "data_loss")
 HOVER_BOUND_M = 0.07        # Sec. IV-E: hover error bound
 RECOVERY_BOUNDS = (0.15, 0.05)  # m, rad: Sec. IV-E's "recovered"
 AVOID_RECOVERY_M = 0.3       # Sec. IV-F: "back within 0.3 m"
+# Sec. IV-A: time to within 0.2 m of the goal, robocentric method and the IBVS of ref. [6].
+PAPER_REACH_S = {"impc": 3.8, "ibvs": 5.6}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -279,9 +281,21 @@ def secs(x):
     return "never" if x is None or (isinstance(x, float) and math.isinf(x)) else "%.2f s" % x
 
 
+def reach_time(summary):
+    """Seconds from the goal being set to within the bound (expect{ reached = … }), or None."""
+    for e in summary.get("expectations", []):
+        if "of the goal being set" in e.get("text", ""):
+            v = e.get("value")
+            return math.inf if v is None else float(v)
+    return None
+
+
 def rvs_figure(m, summary):
     """One cell: rvs's figure in the paper's terms."""
     parts = []
+    reached = reach_time(summary)
+    if reached is not None:
+        parts.append("%s: within 0.2 m %s after the goal" % (summary.get("controller", "?").upper(), secs(reached)))
     if "event" not in m and "detected_at_m" not in m and "converged_s" in m:
         parts.append("error < 0.07 m %s after the goal" % secs(m["converged_s"]))
         if "steady_error_max_m" in m:
@@ -436,6 +450,31 @@ def source_state():
     return "commit %s%s" % (head, (", working tree modified: " + ", ".join(changed)) if changed else "")
 
 
+def comparison_lines(runs):
+    """Sec. IV-A: the robocentric iMPC against the IBVS baseline, time to 0.2 m of the goal."""
+    rows = []
+    for r in runs:
+        s = r.get("summary") or {}
+        t = reach_time(s)
+        law = s.get("controller")
+        if t is not None and law in PAPER_REACH_S:
+            rows.append((law, r["stem"], t))
+    if not rows:
+        return []
+    lines = ["## Simulation: robocentric iMPC against IBVS (Sec. IV-A)", "",
+             "From (-1, -0.6, -3) to a hover at (0, 0, -1) over four ground targets, the same camera, filter and "
+             "input bounds; time from the goal being set (control starts) to within 0.2 m of it.", "",
+             "| controller | script | rvs | paper |", "|---|---|---|---|"]
+    for law, stem, t in rows:
+        lines.append("| %s | `%s` | %s | %.1f s |" % (law.upper(), stem, secs(t), PAPER_REACH_S[law]))
+    times = {law: t for law, _, t in rows}
+    if "impc" in times and "ibvs" in times and math.isfinite(times["impc"]) and times["impc"] > 0:
+        lines += ["", "IBVS / iMPC: rvs %.2f, paper %.2f%s." % (
+            times["ibvs"] / times["impc"], PAPER_REACH_S["ibvs"] / PAPER_REACH_S["impc"],
+            "" if times["ibvs"] > times["impc"] else " — **finding: the IBVS baseline was not slower in rvs**")]
+    return lines + [""]
+
+
 def write_report(runs, out_dir, argv_note, sweep=None):
     state = ""
     state_file = os.path.join(out_dir, "source_state.txt")
@@ -483,6 +522,7 @@ def write_report(runs, out_dir, argv_note, sweep=None):
                   ", ".join(str(k) for k, _ in first), ""]
         lines += sweep_lines(runs, sweep)
         lines.append("")
+    lines += comparison_lines(runs)
     lines += ["## iMPC solve time", "",
               "Wall clock of each 50 Hz solve (summary.json impc_solve_us), on this machine; the paper's are on "
               "the drone's i7-8550U. rvs's avoidance controller runs a longer horizon than the paper's N = 4 "
