@@ -7,20 +7,17 @@
 --   sideways.
 -- @bounds: no collision, altitude >= 0.3 m, recovered (position error < 0.3 m, as in episode 1)
 --   within 2.68 s of the throw.
--- @measured: (camera, seed 7, commit 6af8890: rvs_avoid_settings() with N = 20, the paper's R and
---   Q_g = 640, and the gyro-aided target tracker) seen at 2.79 m, within d 0.15 s after the throw;
---   closest 0.406 m, the drone having moved (x -0.21, y -0.23) m by then; it goes up to 1.45 m (y
---   -1.28, z -0.66 m) to the left and up and is back to 0.074 m at t = 8 s, but then drifts away
---   again while its estimate stays at the goal: at 12 s the true error is 0.44 m and the estimated
---   target position is 0.47 m from the true one (targets seen all along). Never back under 0.3 m
---   for good (bound 2.68 s). Seeds 1-6: 0 of 6 pass (one recovers in 4.1 s, the others never).
--- @differs: The throw's geometry is a guess (the paper has it only in its video). The drift after
---   the dodge is new with the gyro-aided tracker and the Q_g = 640 avoidance (with N = 20, R and
---   the old tracker seed 7 passed, back 1.93 s after the throw, 1 of 6 seeds): the filter settles
---   on measurements that are not target i's true position, worth a look in the tracker's
---   re-identification (0eca632) and the filter's biases after a violent dodge.
--- @known-failing: after the dodge the estimate of target i parts from the truth (0.47 m at 12 s)
---   and the drone drifts off: never back under 0.3 m (bound 2.68 s); seeds 1-6 pass 0 of 6
+-- @measured: (camera, seed 7) recovered 2.62 s after the throw (bound 2.68 s), no contact, final
+--   error 0.006 m. Seeds 1-6: 0 of 6 within 2.68 s (seed 2 back in 4.1 s, 5 in 7.1 s, 6 in 5.1 s;
+--   seeds 1, 3, 4 never: on seed 1 the drone, its targets out of view after the dodge, swings into a
+--   growing attitude oscillation and climbs away - an avoidance-controller failure, not perception).
+-- @differs: The throw's geometry is a guess (the paper has it only in its video). Until this commit
+--   the seed-7 run never recovered: after the dodge target i came back alone where target j had
+--   last been seen and was named j by pixel continuity; when j showed up it was born as an
+--   obstacle 0.5 m beside the target, and the iMPC kept dodging it (the drone hovered 0.5 m off).
+--   The tracker now re-identifies a target beyond its pixel gate when the pair's separation and
+--   direction vouch for it (tests/perception: ALoneTargetNamedAfterItsPartnerIsRenamed...).
+--   Reliability over seeds is the open problem (0 of 6 on seeds 1-6).
 
 scenario{ name = "avoid-sideward", duration = 12, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }

@@ -197,21 +197,36 @@ double TargetTracker::target_cost(int id, const Blob& b, double t) const {
       std::abs(b.camera_p.z() - tr.camera_p.z()) > settings_.depth_jump_max * tr.camera_p.z()) {
     return kReject;  // a ball in front of (or behind) the target, at its pixel
   }
-  const double gate = settings_.target_gate_px + 2.0 * tr.radius_px;
-  const double d = (b.pixel - tr.pixel).norm() / gate;
-  return d <= 1.0 ? d : kReject;
+  const double d = (b.pixel - tr.pixel).norm() / continuity_gate_px(id);
+  if (d <= 1.0) return d;
+  // Beyond the pixel gate: only as a re-identification that its partners vouch for (see
+  // needs_partner), at the price of the worst continuation. It undoes an earlier mistake: while
+  // one target alone was in view it may have been named after the other; when the other shows
+  // up, the pair's separation and direction say which is which.
+  return b.has_depth ? 1.0 : kReject;
+}
+
+double TargetTracker::continuity_gate_px(int id) const {
+  return settings_.target_gate_px + 2.0 * tracks_[id].radius_px;
+}
+
+// Whether blob b can be target `id` only with another target's separation to vouch for it: a
+// target lost and not back where predicted, or one re-identified beyond its pixel gate.
+bool TargetTracker::needs_partner(int id, const Blob& b, double t) const {
+  if (lost(id, t)) return !near_prediction(id, b, t);
+  return (b.pixel - tracks_[id].pixel).norm() > continuity_gate_px(id);
 }
 
 // Chooses a blob (or none) for target `id`, given the choices for the targets before it. A target
-// lost and not back where predicted needs a partner: another chosen target, with depth, whose
-// separation from it checks out (pair_cost), and it must have one once all are chosen.
+// that needs_partner() must have one once all are chosen: another chosen target, with depth, whose
+// separation from it (and for i and j, direction) checks out (pair_cost).
 void TargetTracker::search_targets(Search& s, int id, double cost) {
   if (cost >= s.best_cost) return;
   const int k = settings_.targets;
   if (id == k) {
     for (int a = 0; a < k; ++a) {
       const int ba = s.current[a];
-      if (ba < 0 || !lost(a, s.t) || near_prediction(a, s.blobs[ba], s.t)) continue;
+      if (ba < 0 || !needs_partner(a, s.blobs[ba], s.t)) continue;
       bool vouched = false;
       for (int b = 0; b < k && !vouched; ++b) vouched = b != a && s.current[b] >= 0 && s.blobs[s.current[b]].has_depth;
       if (!vouched) return;

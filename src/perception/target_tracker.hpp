@@ -78,6 +78,8 @@ class TargetTracker {
   bool acquire_one(const std::vector<Blob>& blobs);
   bool acquire_all_in_view(const std::vector<Blob>& blobs);
   double pair_cost(int id_a, const Blob& a, int id_b, const Blob& b) const;
+  double continuity_gate_px(int id) const;
+  bool needs_partner(int id, const Blob& b, double t) const;
   bool lost(int id, double t) const { return t - tracks_[id].last_seen > settings_.target_lost_after; }
   struct Search;
   void search_targets(Search& s, int id, double cost);

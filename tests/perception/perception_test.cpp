@@ -342,6 +342,29 @@ TEST(TargetTracker, OneTargetTask) {
   EXPECT_NEAR(find(z2, 0)->camera_p.x(), 0.1, 0.01);
 }
 
+TEST(TargetTracker, ALoneTargetNamedAfterItsPartnerIsRenamedWhenThePartnerShows) {
+  // Found in scripts/paper/avoid_sideward.lua: after a dodge target i came back alone, where
+  // target j had last been seen, and was taken for j by pixel continuity; when the real j showed up
+  // beside it, j could not be j (taken) nor i (wrong side of the pair), and was born as an obstacle
+  // — a phantom the iMPC then dodged. The pair's measured separation and direction must win.
+  Perception p;
+  const Scene s;
+  const Eigen::Isometry3d still = Eigen::Isometry3d::Identity();  // the gyro saw no rotation
+  TargetMeasurements z;
+  p.process(render_spheres(kD455, {{s.target_i}, {s.target_j}}, 0.0), &z, &still);
+  ASSERT_EQ(z.count, 2);
+  // The camera moved 0.5 m left (a translation the gyro cannot see); j is hidden this frame, and i
+  // now sits where j was.
+  const Eigen::Vector3d shift(0.5, 0, 0);
+  p.process(render_spheres(kD455, {{s.target_i + shift}}, 0.025), &z, &still);
+  p.process(render_spheres(kD455, {{s.target_j + shift}, {s.target_i + shift}}, 0.05), &z, &still);
+  ASSERT_NE(find(z, 0), nullptr);
+  ASSERT_NE(find(z, 1), nullptr);
+  EXPECT_LT((find(z, 0)->camera_p - (s.target_i + shift)).norm(), 0.02);
+  EXPECT_LT((find(z, 1)->camera_p - (s.target_j + shift)).norm(), 0.02);
+  EXPECT_EQ(find(z, kObstacleId), nullptr) << "the partner was taken for an obstacle";
+}
+
 // --- Four targets (the IBVS comparison's layout) ---------------------------------------------
 
 // A 0.4 m × 0.6 m rectangle 1.5 m below a downward camera (C: x right, y down the image).

@@ -49,6 +49,16 @@ TEST(Sweep, ShardsSplitTheRunsExactlyOnce) {
   }
 }
 
+TEST(Sweep, AnExpectationThatNeverHeldKeepsItsNullValue) {
+  // summary.json writes an infinite recovery time ("never recovered") as null.
+  nlohmann::json summary = {{"passed", false},
+                            {"expectations", {{{"text", "recovered"}, {"passed", false}, {"value", nullptr}, {"limit", 2.68}}}}};
+  const nlohmann::json r = sweep_record(0, 1, 1, summary);
+  ASSERT_EQ(r["expectations"].size(), 1u);
+  EXPECT_TRUE(r["expectations"][0]["value"].is_null());
+  EXPECT_EQ(r["expectations"][0]["limit"], 2.68);
+}
+
 TEST(Sweep, RecordsMergeAcrossShardFilesAndACutLineIsSkipped) {
   const std::string dir = temp_dir("merge");
   nlohmann::json passed = {{"passed", true}, {"min_clearance_m", 0.3}, {"parameters", {{"speed_mps", 7.4}}}};

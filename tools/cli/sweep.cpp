@@ -54,8 +54,10 @@ nlohmann::json sweep_record(int index, std::uint64_t seed, int exit_code, const 
   r["expectations"] = nlohmann::json::array();
   if (summary.contains("expectations")) {
     for (const auto& e : summary["expectations"]) {
+      // A value may be null: summary.json writes "never" (an infinite recovery time) as null.
+      auto raw = [&](const char* key) { return e.contains(key) ? e[key] : nlohmann::json(nullptr); };
       r["expectations"].push_back({{"text", e.value("text", "")}, {"passed", e.value("passed", false)},
-                                   {"value", e.value("value", 0.0)}, {"limit", e.value("limit", 0.0)}});
+                                   {"value", raw("value")}, {"limit", raw("limit")}});
     }
   }
   r["impc_solve_us"] = summary.value("impc_solve_us", nlohmann::json::object());
