@@ -2,11 +2,15 @@
 //   Λ_N = M_N,  Λ_k = M_k + A_kᵀ Λ_{k+1} A_k,     λ_k = M_k c_k + m_k + A_kᵀ λ_{k+1},
 //   H_ij = B_iᵀ Λ_{i+1} Φ(i+1, j+1) B_j (i ≥ j),   h_j = B_jᵀ λ_{j+1} + R (ū_j - u_h),
 // where c_k is the free response of δx_0 and (M_k, m_k) the Gauss–Newton model of the stage cost.
-// Cost O(N n³ + N² n m²) and no N·n × N·m prediction matrix.
+// No N·n × N·m prediction matrix. The products with A_k and B_k run over their nonzeros only (A_k
+// is a quarter to a third full), H by block rows (B_iᵀ Λ_{i+1} A_i ⋯ A_{j+1}) B_j: cost
+// O(N n nnz(A) + N² m nnz(A)) instead of O(N n³ + N² n² m); see linearise_and_condense.
 #include "control/impc.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <stdexcept>
 
@@ -196,6 +200,79 @@ double Impc<L>::nonlinear_cost() const {
   return cost;
 }
 
+namespace {
+
+// Where the stage Jacobians A_k (or B_k) can be nonzero: the union of their nonzero entries over the
+// horizon, by column. The robocentric A_k are a quarter to a third full (avoidance: 65 of 256
+// entries — the rotations on the diagonal blocks, the Δt couplings, the gravity columns; hover: 35
+// of 100), B_k about half. At these sizes Eigen's dense products go through its blocked GEMM,
+// packing included, which was most of a solve (profile: 75 % of the avoidance solve in
+// gebp_kernel/gemm_pack); products over this pattern do a third of the arithmetic without it.
+template <int Rows, int Cols = Rows>
+struct Pattern {
+  std::array<std::uint16_t, Cols + 1> start;  // column c's entries are [start[c], start[c + 1])
+  std::array<std::uint8_t, Rows * Cols> row;
+
+  template <class Mat>
+  Pattern(const std::vector<Mat>& A, int stages) {
+    static_assert(Rows <= 255, "row indices are bytes");
+    Eigen::Array<bool, Rows, Cols> used = Eigen::Array<bool, Rows, Cols>::Constant(false);
+    for (int k = 0; k < stages; ++k) used = used || (A[k].array() != 0.0);
+    int count = 0;
+    for (int c = 0; c < Cols; ++c) {
+      start[c] = static_cast<std::uint16_t>(count);
+      for (int r = 0; r < Rows; ++r) {  // branch-free: every entry is written, used ones are kept
+        row[count] = static_cast<std::uint8_t>(r);
+        count += used(r, c);
+      }
+    }
+    start[Cols] = static_cast<std::uint16_t>(count);
+  }
+};
+
+// out = X A with A zero outside the pattern: column c of the product is Σ_r A(r, c) X.col(r),
+// summed in a local column (registers) and stored once. X and out are fixed-size and column-major;
+// X's columns are mapped with their alignment known, so each term is a short run of aligned packet
+// operations without run-time peeling.
+template <class MatX, class MatA, int Rows, int Cols, class Out>
+void times_sparse(const MatX& X, const MatA& A, const Pattern<Rows, Cols>& pattern, Out& out) {
+  constexpr int n = MatX::RowsAtCompileTime;
+  static_assert(n == Out::RowsAtCompileTime && !MatX::IsRowMajor && !Out::IsRowMajor, "column-major, same height");
+  using Column = Eigen::Matrix<double, n, 1>;
+  constexpr int kAlign = n % 2 == 0 ? Eigen::Aligned16 : Eigen::Unaligned;
+  for (int c = 0; c < Cols; ++c) {
+    Column sum = Column::Zero();
+    for (int k = pattern.start[c]; k < pattern.start[c + 1]; ++k) {
+      const int r = pattern.row[k];
+      sum += A(r, c) * Eigen::Map<const Column, kAlign>(X.data() + n * r);
+    }
+    Eigen::Map<Column, kAlign>(out.data() + n * c) = sum;
+  }
+}
+
+// Block rows i0 … i0+K-1 of the condensed Hessian's lower block triangle, H_ij = V_ij B_j (i ≥ j)
+// with V_ii = B_iᵀ Λ_{i+1} and V_i,j-1 = V_ij A_j. W stacks the K rows' V_ij while j sweeps down
+// from the chunk's last row: row i joins at j = i (before that its V is zero, so the blocks written
+// above the diagonal stay zero), and one sparse product per j advances all of them, sharing the
+// per-entry overhead of the sparse products among K rows.
+template <int K, class MatX, class MatU, class MatBL, int kN, int kM>
+void condense_rows(int i0, const std::vector<MatX>& A, const std::vector<MatU>& B, const std::vector<MatBL>& BtLambda,
+                   const Pattern<kN>& a_pattern, const Pattern<kN, kM>& b_pattern, Eigen::MatrixXd& H) {
+  using Stack = Eigen::Matrix<double, kM * K, kN>;
+  Stack W = Stack::Zero(), WA;
+  for (int j = i0 + K - 1; j >= 0; --j) {
+    if (j >= i0) W.template middleRows<kM>(kM * (j - i0)) = BtLambda[j];
+    Eigen::Matrix<double, kM * K, kM> Hj;
+    times_sparse(W, B[j], b_pattern, Hj);
+    H.template block<kM * K, kM>(kM * i0, kM * j) = Hj;
+    if (j == 0) break;
+    times_sparse(W, A[j], a_pattern, WA);
+    W = WA;
+  }
+}
+
+}  // namespace
+
 template <class L>
 void Impc<L>::linearise_and_condense(const Tangent& dx0) {
   const int N = settings_.horizon;
@@ -204,17 +281,46 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
     Model::step_jacobians(x_bar_[k], body_input_from_command(u_[k]), settings_.dt, &A_[k], &F_in);
     B_[k] = Model::command_jacobian(F_in);
   }
-  // Gauss–Newton stage costs on δx_k (Eq. (18)): e ≈ e0 + E δx.
+  const Pattern<kN> pattern(A_, N);
+
+  // Gauss–Newton stage costs on δx_k (Eq. (18)): e ≈ e0 + E δx. E = ∂e/∂δx is block-diagonal
+  // (identity on vectors, the 2×2 chart change on spheres; see boxminus_jacobian), so Eᵀ W E and
+  // Eᵀ w are formed block by block.
   for (int k = 1; k <= N; ++k) {
     const Tangent e0 = x_bar_[k].boxminus(goal_.x_h);
-    const MatX E = x_bar_[k].boxminus_jacobian(goal_.x_h);
     if (k == N) {
-      const MatX PE = terminal_ * E;
-      M_[k].noalias() = E.transpose() * PE;
-      m_[k].noalias() = E.transpose() * (terminal_ * e0);
+      std::array<Mat2, L::kParts> Es;  // the sphere parts' blocks of E
+      MatX PE = terminal_;             // terminal_ E: the sphere columns mix
+      for (int i = 0; i < L::kParts; ++i) {
+        const Part p = L::kOrder[i];
+        if (geometry_of(p) != Geometry::kSphere) continue;
+        const int t = L::tangent(p);
+        Es[i] = s2::boxminus_jacobian(x_bar_[k][p], goal_.x_h[p]);
+        PE.template middleCols<2>(t) = (terminal_.template middleCols<2>(t) * Es[i]).eval();
+      }
+      M_[k] = PE;  // Eᵀ (terminal_ E): the sphere rows mix
+      m_[k].noalias() = terminal_ * e0;
+      for (int i = 0; i < L::kParts; ++i) {
+        const Part p = L::kOrder[i];
+        if (geometry_of(p) != Geometry::kSphere) continue;
+        const int t = L::tangent(p);
+        M_[k].template middleRows<2>(t) = (Es[i].transpose() * PE.template middleRows<2>(t)).eval();
+        m_[k].template segment<2>(t) = (Es[i].transpose() * m_[k].template segment<2>(t)).eval();
+      }
     } else {
-      M_[k].noalias() = E.transpose() * q_diag_.asDiagonal() * E;
-      m_[k].noalias() = E.transpose() * q_diag_.cwiseProduct(e0);
+      M_[k].setZero();
+      m_[k] = q_diag_.cwiseProduct(e0);
+      for (Part p : L::kOrder) {
+        const int t = L::tangent(p);
+        if (geometry_of(p) == Geometry::kSphere) {
+          const Mat2 Es = s2::boxminus_jacobian(x_bar_[k][p], goal_.x_h[p]);
+          M_[k].template block<2, 2>(t, t).noalias() =
+              Es.transpose() * q_diag_.template segment<2>(t).asDiagonal() * Es;
+          m_[k].template segment<2>(t) = (Es.transpose() * m_[k].template segment<2>(t)).eval();
+        } else {
+          M_[k].template block<3, 3>(t, t).diagonal() = q_diag_.template segment<3>(t);
+        }
+      }
     }
     if constexpr (L::has(Part::kPObs)) {
       // (23): r = d² - ‖p_obs‖², active when positive; ∂r/∂δp_obs = -2 p̄_obsᵀ.
@@ -235,27 +341,36 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
   lambda_[N].noalias() = M_[N] * c_[N];
   lambda_[N] += m_[N];
   for (int k = N - 1; k >= 1; --k) {
-    MatX LA;
-    LA.noalias() = Lambda_[k + 1] * A_[k];
-    Lambda_[k] = M_[k];
-    Lambda_[k].noalias() += A_[k].transpose() * LA;
+    // Λ_k = M_k + A_kᵀ Λ_{k+1} A_k as ((Λ_{k+1} A_k)ᵀ A_k), Λ symmetric.
+    MatX LA, AtL;
+    times_sparse(Lambda_[k + 1], A_[k], pattern, LA);
+    AtL = LA.transpose();
+    times_sparse(AtL, A_[k], pattern, Lambda_[k]);
+    Lambda_[k] += M_[k];
     lambda_[k] = m_[k];
     lambda_[k].noalias() += M_[k] * c_[k];
     lambda_[k].noalias() += A_[k].transpose() * lambda_[k + 1];
   }
+  const Pattern<kN, kM> b_pattern(B_, N);
   for (int j = 0; j < N; ++j) {
-    BtLambda_[j].noalias() = B_[j].transpose() * Lambda_[j + 1];
+    Eigen::Matrix<double, kN, kM> LB;  // B_jᵀ Λ_{j+1} = (Λ_{j+1} B_j)ᵀ, Λ symmetric
+    times_sparse(Lambda_[j + 1], B_[j], b_pattern, LB);
+    BtLambda_[j] = LB.transpose();
     h_.template segment<kM>(kM * j).noalias() = B_[j].transpose() * lambda_[j + 1];
     h_.template segment<kM>(kM * j) += settings_.R.cwiseProduct(u_[j] - goal_.u_h);
   }
-  for (int j = 0; j < N; ++j) {
-    MatU G = B_[j];  // Φ(i+1, j+1) B_j, starting at i = j
-    for (int i = j; i < N; ++i) {
-      H_.template block<kM, kM>(kM * i, kM * j).noalias() = BtLambda_[i] * G;
-      if (i + 1 < N) G = (A_[i + 1] * G).eval();
+  // Lower block triangle: H_ij = V_ij B_j with V_ij = B_iᵀ Λ_{i+1} A_i ⋯ A_{j+1} (V_ii = B_iᵀ Λ_{i+1}),
+  // kChunk block rows at a time (the last chunk takes the remainder).
+  constexpr int kChunk = 4;
+  for (int i0 = 0; i0 < N; i0 += kChunk) {
+    switch (std::min(kChunk, N - i0)) {
+      case 4: condense_rows<4>(i0, A_, B_, BtLambda_, pattern, b_pattern, H_); break;
+      case 3: condense_rows<3>(i0, A_, B_, BtLambda_, pattern, b_pattern, H_); break;
+      case 2: condense_rows<2>(i0, A_, B_, BtLambda_, pattern, b_pattern, H_); break;
+      default: condense_rows<1>(i0, A_, B_, BtLambda_, pattern, b_pattern, H_); break;
     }
-    H_.template block<kM, kM>(kM * j, kM * j).diagonal() += settings_.R;
   }
+  for (int i = 0; i < N; ++i) H_.template block<kM, kM>(kM * i, kM * i).diagonal() += settings_.R;
 }
 
 template <class L>

@@ -112,6 +112,10 @@ class Impc {
   /// The planned inputs and the predicted states of the last solve (k = 0..N-1 and 0..N).
   const std::vector<Vec4>& planned_inputs() const { return u_; }
   const std::vector<State>& predicted_states() const { return x_bar_; }
+  /// The condensed QP (20) in δu of the last linearisation: H (its lower block triangle; the solver
+  /// reads no more) and h. For tests of the condensing against the explicit prediction matrix.
+  const Eigen::MatrixXd& condensed_hessian() const { return H_; }
+  const Eigen::VectorXd& condensed_gradient() const { return h_; }
 
  private:
   using MatX = typename Model::MatX;

@@ -179,6 +179,122 @@ TEST(Impc, IteratedSolutionIsALocalOptimumOfTheNonlinearCost) {
   }
 }
 
+TEST(Impc, AvoidanceSolutionWithAnObstacleInsideDIsALocalOptimum) {
+  // The same check for the avoidance layout (16 tangent dimensions, the sparse condensing over
+  // A_k's pattern, the obstacle cost (23) active), with a long horizon.
+  using L = AvoidLayout;
+  ImpcSettings s = ImpcSettings::paper_avoid();
+  s.horizon = 20;
+  s.reference = ImpcSettings::Reference::kRollout;
+  s.max_iterations = 200;
+  s.tolerance = 1e-8;  // Gauss–Newton converges linearly here (the obstacle residual is not zero)
+  s.terminal = ImpcSettings::Terminal::kWeights;
+  const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  ManifoldState<L> x = goal.x_h;
+  x[Part::kP] = Vec3(2.1, -0.1, 0.05);
+  x[Part::kV] = Vec3(0.2, 0.1, 0.0);
+  x[Part::kPObs] = Vec3(1.6, 0.15, -0.05);  // inside d = 2 m, closing at 6 m/s
+  x[Part::kVObs] = Vec3(-6.0, 0.0, 0.0);
+  Impc<L> impc(s, goal);
+  const ImpcResult r = impc.solve(x);
+  ASSERT_EQ(r.status, ImpcStatus::kOk) << to_string(r.status) << " after " << r.iterations << ", last step " << r.last_step_norm;
+  const auto& plan = impc.planned_inputs();
+  auto cost_of = [&](const std::vector<Vec4>& u) {
+    using M = RobocentricModel<L>;
+    auto xk = x;
+    double c = 0.0;
+    Eigen::Matrix<double, 16, 1> w, w_terminal;
+    w << s.Q.p, s.Q.v, Vec3::Zero(), Vec3::Zero(), s.Q.g, s.Q.r;  // Eq. (5): p, v, p_obs, v_obs, g, r
+    w_terminal << s.P_N.p, s.P_N.v, Vec3::Zero(), Vec3::Zero(), s.P_N.g, s.P_N.r;
+    for (int k = 0; k <= s.horizon; ++k) {
+      const auto e = xk.boxminus(goal.x_h);
+      c += e.dot((k == s.horizon ? w_terminal : w).cwiseProduct(e));
+      const double violation = std::max(s.safe_distance * s.safe_distance - xk[Part::kPObs].squaredNorm(), 0.0);
+      c += s.obstacle_weight * violation * violation;
+      if (k < s.horizon) {
+        const Vec4 du = u[k] - goal.u_h;
+        c += du.dot(s.R.cwiseProduct(du));
+        xk = M::step(xk, body_input_from_command(u[k]), s.dt);
+      }
+    }
+    return c;
+  };
+  const double best = cost_of(plan);
+  EXPECT_NEAR(best, r.cost, 1e-9 * best);
+  EXPECT_GT(r.active_bounds, 0) << "the dodge should saturate some inputs";
+  for (int k = 0; k < s.horizon; ++k) {
+    for (int i = 0; i < 4; ++i) {
+      for (double h : {-1e-4, 1e-4}) {
+        auto u = plan;
+        u[k][i] = std::clamp(u[k][i] + h, s.u_min[i], s.u_max[i]);
+        EXPECT_GE(cost_of(u), best - 1e-9 * best) << "k " << k << " input " << i;
+      }
+    }
+  }
+}
+
+TEST(Impc, CondensedQpEqualsTheExplicitPredictionMatrixForm) {
+  // H = Γᵀ M̄ Γ + R̄ and h = Γᵀ m̄, with Γ's block (k, j) = A_{k-1} ⋯ A_{j+1} B_j (k > j) built
+  // explicitly: the recursion and the sparse products over A_k's pattern must give the same QP.
+  // (The optimality tests cannot see an error in H: the gradient alone fixes the optimum.)
+  using L = AvoidLayout;
+  using M = RobocentricModel<L>;
+  constexpr int n = L::kTangentDim, m = 4;
+  ImpcSettings s = ImpcSettings::paper_avoid();
+  s.horizon = 12;
+  s.max_iterations = 1;
+  s.reference = ImpcSettings::Reference::kRollout;
+  s.terminal = ImpcSettings::Terminal::kWeights;
+  const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  ManifoldState<L> x = goal.x_h;
+  x[Part::kP] = Vec3(2.2, -0.3, 0.1);
+  x[Part::kV] = Vec3(0.4, -0.2, 0.3);
+  x[Part::kG] = Vec3(0.8, -0.6, 9.76).normalized() * 9.81;
+  x[Part::kPObs] = Vec3(1.5, 0.3, -0.2);
+  x[Part::kVObs] = Vec3(-5.0, -0.4, 0.2);
+  Impc<L> impc(s, goal);
+  impc.solve(x);  // the first solve linearises around the roll-out of u_h from x
+  const int N = s.horizon;
+  std::vector<ManifoldState<L>> xs{x};
+  std::vector<M::MatX> A(N);
+  std::vector<M::MatU> B(N);
+  for (int k = 0; k < N; ++k) {
+    M::MatIn F_in;
+    M::step_jacobians(xs[k], body_input_from_command(goal.u_h), s.dt, &A[k], &F_in);
+    B[k] = M::command_jacobian(F_in);
+    xs.push_back(M::step(xs[k], body_input_from_command(goal.u_h), s.dt));
+  }
+  Eigen::MatrixXd Gamma = Eigen::MatrixXd::Zero(N * n, N * m), Mbar = Eigen::MatrixXd::Zero(N * n, N * n);
+  Eigen::VectorXd mbar(N * n);
+  Eigen::Matrix<double, n, 1> w;
+  w << s.Q.p, s.Q.v, Vec3::Zero(), Vec3::Zero(), s.Q.g, s.Q.r;  // Eq. (5): p, v, p_obs, v_obs, g, r
+  for (int k = 1; k <= N; ++k) {
+    const M::MatX E = xs[k].boxminus_jacobian(goal.x_h);
+    M::MatX Mk = E.transpose() * w.asDiagonal() * E;
+    Eigen::Matrix<double, n, 1> mk = E.transpose() * w.cwiseProduct(xs[k].boxminus(goal.x_h));
+    const int t = L::tangent(Part::kPObs);
+    const Vec3 p_obs = xs[k][Part::kPObs];
+    const double violation = s.safe_distance * s.safe_distance - p_obs.squaredNorm();
+    ASSERT_GT(violation, 0.0) << "the obstacle should be inside d all horizon";
+    Mk.block<3, 3>(t, t) += s.obstacle_weight * 4.0 * p_obs * p_obs.transpose();
+    mk.segment<3>(t) += s.obstacle_weight * violation * -2.0 * p_obs;
+    Mbar.block<n, n>(n * (k - 1), n * (k - 1)) = Mk;
+    mbar.segment<n>(n * (k - 1)) = mk;
+    for (int j = 0; j < k; ++j) {
+      M::MatU G = B[j];
+      for (int i = j + 1; i < k; ++i) G = (A[i] * G).eval();
+      Gamma.block<n, m>(n * (k - 1), m * j) = G;
+    }
+  }
+  Eigen::MatrixXd H = Gamma.transpose() * Mbar * Gamma;
+  for (int j = 0; j < N; ++j) H.block<m, m>(m * j, m * j).diagonal() += s.R;
+  const Eigen::VectorXd h = Gamma.transpose() * mbar;
+  const Eigen::MatrixXd H_lower = H.triangularView<Eigen::Lower>();
+  const Eigen::MatrixXd got = impc.condensed_hessian().triangularView<Eigen::Lower>();
+  EXPECT_LT((got - H_lower).norm(), 1e-9 * H.norm()) << "max abs difference " << (got - H_lower).cwiseAbs().maxCoeff();
+  EXPECT_LT((impc.condensed_gradient() - h).norm(), 1e-9 * h.norm());
+}
+
 TEST(ImpcClosedLoop, HoverConvergesFromThePapersDisplacement) {
   ModelSimSpec spec;
   spec.scenario = ModelSimCase::kHoverDisplacement;

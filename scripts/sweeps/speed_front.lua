@@ -1,0 +1,26 @@
+-- How fast a ball can rvs dodge? The paper's episode 1 (a ball from straight ahead, between the
+-- targets, aimed at the hovering drone) at a random speed of 4-14 m/s. Sweep it:
+--   rvs sweep scripts/sweeps/speed_front.lua --runs 400 -j 2 --out runs/speed_front
+--   rvs plot runs/speed_front                       (success rate against speed)
+-- and with the paper's horizon: --set controller.horizon=4. Oracle perception (fast); pass
+-- --perception camera for the rendered pipeline. Each run replays alone with --seed S.
+
+scenario{ name = "speed-front", duration = 6, seed = 1, perception = "oracle" }
+
+drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
+targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }
+controller{ task = "avoid" }
+hover{ offset = {-0.5, 0, 0} }
+
+local speed = random.uniform(4, 14, "speed_mps")
+-- From 5 m ahead at the targets' height (episode 1: detected at about 2.5 m); a slow ball starts
+-- closer so that its arc can still reach.
+local distance = math.min(5.0, 0.9 * speed * speed / 9.81)
+
+at(2.5, function()
+  local p = drone.position()
+  throw{ from = {p[1] + distance, p[2], p[3]}, at = "drone", speed = speed, name = "ball" }
+end)
+
+expect{ no_collision = true }
+expect{ min_altitude = 0.3 }
