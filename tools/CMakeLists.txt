@@ -1,3 +1,4 @@
+add_subdirectory(view)
 add_subdirectory(cli)
 if(RVS_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -16,8 +16,20 @@ namespace {
 
 constexpr int kHudHeight = 32;
 
-// Camera frame (OpenCV optical: z forward, x right, y down) looking from `from` at `at` in the NED
-// world, with the image's "down" toward the ground.
+constexpr double kChaseHfovDeg = 75.0;
+
+RendererSettings chase_settings(int width, int height, double hfov_deg) {
+  RendererSettings s;
+  s.intrinsics = CameraIntrinsics::from_hfov(width, height, hfov_deg);
+  s.min_range = 0.05;
+  s.max_range = 30.0;  // inside the ground's 50 m extent
+  return s;
+}
+
+const cv::Scalar kTargetColour(80, 220, 60), kObstacleColour(40, 40, 235), kUnknownColour(170, 170, 170);
+
+}  // namespace
+
 Eigen::Isometry3d look_at(const Eigen::Vector3d& from, const Eigen::Vector3d& at) {
   const Eigen::Vector3d z = (at - from).normalized();
   const Eigen::Vector3d x = Eigen::Vector3d::UnitZ().cross(z).normalized();  // world down × forward
@@ -29,17 +41,39 @@ Eigen::Isometry3d look_at(const Eigen::Vector3d& from, const Eigen::Vector3d& at
   return T;
 }
 
-RendererSettings chase_settings(const VideoSpec& spec) {
-  RendererSettings s;
-  s.intrinsics = CameraIntrinsics::from_hfov(spec.chase_width, spec.chase_height, 75.0);
-  s.min_range = 0.05;
-  s.max_range = 30.0;  // inside the ground's 50 m extent
-  return s;
+ChaseView::ChaseView(int width, int height, double hfov_deg, const Model& drone, const Model& ball)
+    : renderer_(chase_settings(width, height, hfov_deg)), ball_(ball) {
+  drone_model_ = renderer_.add_model(drone);
 }
 
-const cv::Scalar kTargetColour(80, 220, 60), kObstacleColour(40, 40, 235), kUnknownColour(170, 170, 170);
+int ChaseView::ball_model(double radius) {
+  for (const auto& [r, handle] : ball_models_)
+    if (r == radius) return handle;
+  ball_models_.emplace_back(radius, renderer_.add_model(ball_.scaled_to_radius(radius)));
+  return ball_models_.back().second;
+}
 
-}  // namespace
+void ChaseView::render(const VideoState& s, const Eigen::Isometry3d& world_T_camera, cv::Mat* bgr) {
+  scene_.items.clear();
+  scene_.world_T_camera = world_T_camera;
+  SceneItem drone;
+  drone.model = drone_model_;
+  drone.world_T_item = s.world_T_body;
+  scene_.items.push_back(drone);
+  for (const auto& [p, r] : s.targets) {
+    SceneItem item;
+    item.model = ball_model(r);
+    item.world_T_item.translation() = p;
+    scene_.items.push_back(item);
+  }
+  for (const auto& [pose, r] : s.balls) {
+    SceneItem item;
+    item.model = ball_model(r);
+    item.world_T_item = pose;
+    scene_.items.push_back(item);
+  }
+  renderer_.render(scene_, bgr, nullptr);
+}
 
 // H.264 encoding costs tens of milliseconds a frame: a worker thread does it, so the game loop only
 // copies the frame into a short queue (and waits when the queue is full: no frame is dropped).
@@ -98,12 +132,11 @@ struct EpisodeVideo::Writer {
 
 EpisodeVideo::EpisodeVideo(const VideoSpec& spec, const CameraIntrinsics& onboard, const Model& drone, const Model& ball,
                            const Eigen::Vector3d& world_look_from, const Eigen::Vector3d& world_look_at)
-    : spec_(spec), onboard_(onboard), renderer_(chase_settings(spec)), world_T_chase_(look_at(world_look_from, world_look_at)),
-      ball_(ball) {
+    : spec_(spec), onboard_(onboard), chase_view_(spec.chase_width, spec.chase_height, kChaseHfovDeg, drone, ball),
+      world_T_chase_(look_at(world_look_from, world_look_at)) {
   if (!(spec.fps > 0.0) || !(spec.slowmo >= 1.0)) {
     throw std::invalid_argument("video: fps must be positive and slowmo >= 1 (1: no slow motion)");
   }
-  drone_model_ = renderer_.add_model(drone);
   const int width = spec.chase_width + onboard.width;
   const int height = std::max(spec.chase_height, onboard.height) + kHudHeight;
   canvas_.create(height + height % 2, width + width % 2, CV_8UC3);  // H.264 wants even sizes
@@ -120,51 +153,25 @@ void EpisodeVideo::slow_down_from(double t) {
   if (spec_.slowmo > 1.0) slow_.emplace_back(t, t + spec_.slowmo_window);
 }
 
-int EpisodeVideo::ball_model(double radius) {
-  for (const auto& [r, handle] : ball_models_)
-    if (r == radius) return handle;
-  ball_models_.emplace_back(radius, renderer_.add_model(ball_.scaled_to_radius(radius)));
-  return ball_models_.back().second;
-}
-
 void EpisodeVideo::write(VideoState s, const cv::Mat& onboard_bgr, const std::vector<VideoDetection>& detections) {
   s.slow = std::any_of(slow_.begin(), slow_.end(), [&](const auto& w) { return s.t >= w.first && s.t < w.second; });
   next_t_ = s.t + (s.slow ? 1.0 / (spec_.fps * spec_.slowmo) : 1.0 / spec_.fps);
 
-  scene_.items.clear();
-  scene_.world_T_camera = world_T_chase_;
-  SceneItem drone;
-  drone.model = drone_model_;
-  drone.world_T_item = s.world_T_body;
-  scene_.items.push_back(drone);
-  for (const auto& [p, r] : s.targets) {
-    SceneItem item;
-    item.model = ball_model(r);
-    item.world_T_item.translation() = p;
-    scene_.items.push_back(item);
-  }
-  for (const auto& [pose, r] : s.balls) {
-    SceneItem item;
-    item.model = ball_model(r);
-    item.world_T_item = pose;
-    scene_.items.push_back(item);
-  }
-  renderer_.render(scene_, &chase_, nullptr);
+  chase_view_.render(s, world_T_chase_, &chase_);
 
   canvas_.setTo(cv::Scalar(24, 24, 24));
   chase_.copyTo(canvas_(cv::Rect(0, 0, chase_.cols, chase_.rows)));
   cv::putText(canvas_, "third person", {10, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
-  draw_onboard(onboard_bgr, detections, s);
+  draw_onboard_panel(canvas_(cv::Rect(spec_.chase_width, 0, onboard_.width, onboard_.height)), onboard_bgr, detections, s);
   draw_hud(s);
   writer_->push(canvas_);
   ++frames_;
 }
 
-void EpisodeVideo::draw_onboard(const cv::Mat& bgr, const std::vector<VideoDetection>& detections, const VideoState& s) {
-  const cv::Rect area(spec_.chase_width, 0, onboard_.width, onboard_.height);
-  cv::Mat panel = canvas_(area);
+void draw_onboard_panel(cv::Mat panel, const cv::Mat& bgr, const std::vector<VideoDetection>& detections,
+                        const VideoState& s) {
   if (bgr.empty()) {
-    cv::putText(panel, "oracle perception: no camera image", {20, onboard_.height / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.7,
+    cv::putText(panel, "oracle perception: no camera image", {20, panel.rows / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.7,
                 cv::Scalar(200, 200, 200), 1, cv::LINE_AA);
     return;
   }
@@ -184,7 +191,7 @@ void EpisodeVideo::draw_onboard(const cv::Mat& bgr, const std::vector<VideoDetec
     char text[96];
     std::snprintf(text, sizeof text, "%s  obstacle %.2f m (d = %.1f m)", inside ? "AVOIDING" : "obstacle seen",
                   s.obstacle_distance, s.safe_distance);
-    cv::putText(panel, text, {10, onboard_.height - 14}, cv::FONT_HERSHEY_SIMPLEX, 0.65,
+    cv::putText(panel, text, {10, panel.rows - 14}, cv::FONT_HERSHEY_SIMPLEX, 0.65,
                 inside ? kObstacleColour : cv::Scalar(0, 200, 255), 2, cv::LINE_AA);
   }
 }

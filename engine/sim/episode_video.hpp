@@ -51,6 +51,38 @@ struct VideoDetection {
   bool has_depth = false;
 };
 
+/// Camera pose (OpenCV optical: z forward, x right, y down) at `from` looking at `at` in the NED
+/// world, with the image's "down" toward the ground.
+Eigen::Isometry3d look_at(const Eigen::Vector3d& from, const Eigen::Vector3d& at);
+
+/// The third-person view of a VideoState (the drone, the targets, the thrown balls) from any camera
+/// pose, drawn offscreen with the EGL renderer. The episode video and the operator window
+/// (tools/view) both draw with it. Not copyable; one thread at a time (see RgbdRenderer).
+class ChaseView {
+ public:
+  /// Throws RenderError when no EGL platform works.
+  ChaseView(int width, int height, double hfov_deg, const Model& drone, const Model& ball);
+  /// Renders `s` seen from world_T_camera into bgr (CV_8UC3, its buffer reused).
+  void render(const VideoState& s, const Eigen::Isometry3d& world_T_camera, cv::Mat* bgr);
+  const CameraIntrinsics& intrinsics() const { return renderer_.settings().intrinsics; }
+  /// Detaches the renderer's GL context from this thread (before another context is made current).
+  void release_context() { renderer_.release_context(); }
+
+ private:
+  int ball_model(double radius);
+
+  RgbdRenderer renderer_;
+  int drone_model_ = -1;
+  Model ball_;
+  std::vector<std::pair<double, int>> ball_models_;  // radius (m) → renderer handle
+  SceneSnapshot scene_;
+};
+
+/// Draws the onboard image into `panel` (its size) with the detections circled and named and the
+/// safe-distance state; a note instead when bgr is empty (oracle perception).
+void draw_onboard_panel(cv::Mat panel, const cv::Mat& bgr, const std::vector<VideoDetection>& detections,
+                        const VideoState& s);
+
 class EpisodeVideo {
  public:
   /// Opens the renderer and the H.264 writer. Throws RenderError (no EGL) or std::runtime_error
@@ -74,19 +106,13 @@ class EpisodeVideo {
   const std::string& path() const { return spec_.path; }
 
  private:
-  void draw_onboard(const cv::Mat& bgr, const std::vector<VideoDetection>& detections, const VideoState& s);
   void draw_hud(const VideoState& s);
-  int ball_model(double radius);
 
   struct Writer;
   VideoSpec spec_;
   CameraIntrinsics onboard_;
-  RgbdRenderer renderer_;
+  ChaseView chase_view_;
   Eigen::Isometry3d world_T_chase_;
-  int drone_model_ = -1;
-  Model ball_;
-  std::vector<std::pair<double, int>> ball_models_;
-  SceneSnapshot scene_;
   cv::Mat chase_, canvas_;
   std::unique_ptr<Writer> writer_;
   std::vector<std::pair<double, double>> slow_;  // [t0, t1) stretches

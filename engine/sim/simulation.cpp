@@ -235,7 +235,7 @@ class Simulation final : public SimulationControl {
       const auto start = std::chrono::steady_clock::now();
       onboard_.on_rgbd_frame(*frame);
       perception_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-      if (video_) keep_for_video(*frame);
+      if (video_ || keep_frames_) keep_for_video(*frame);
     }
   }
 
@@ -286,7 +286,11 @@ class Simulation final : public SimulationControl {
     }
   }
 
-  void write_video_frame() {
+  void write_video_frame() { video_->write(view_state(), video_onboard_, video_detections_); }
+
+ public:
+  /// What the episode video and the operator window draw now (true poses, onboard status).
+  VideoState view_state() const {
     VideoState v;
     v.t = time();
     v.world_T_body = world_.quadrotor_state().world_T_body;
@@ -305,10 +309,9 @@ class Simulation final : public SimulationControl {
     v.obstacle_tracked = st.obstacle_tracked;
     v.obstacle_distance = Vec3(st.estimate[Part::kPObs]).norm();
     v.safe_distance = avoid ? mpc.safe_distance : 0.0;
-    video_->write(std::move(v), video_onboard_, video_detections_);
+    return v;
   }
 
- public:
   // Starts the episode video (RunOptions::video): a fixed third-person camera behind, right of and
   // above the drone's start, looking between the drone and the targets.
   void enable_video(const VideoSpec& spec) {
@@ -320,6 +323,13 @@ class Simulation final : public SimulationControl {
     video_ = std::make_unique<EpisodeVideo>(spec, spec_.camera.intrinsics(), asset_.model, ball, from, at);
   }
   EpisodeVideo* video() { return video_.get(); }
+  /// Keeps the last onboard image and its detections (as for the video) for onboard_image().
+  void keep_onboard_frames() { keep_frames_ = true; }
+  const cv::Mat& onboard_image() const { return video_onboard_; }
+  const std::vector<VideoDetection>& onboard_detections() const { return video_detections_; }
+  int control_every() const { return control_every_; }
+  double position_error() const { return true_position_error(); }
+  const Model& drone_model() const { return asset_.model; }
 
  private:
   // The ball mesh scaled to a radius, uploaded the first time that radius is drawn.
@@ -450,6 +460,7 @@ class Simulation final : public SimulationControl {
   Random drop_rng_{1};
   int frames_dropped_ = 0;
   std::unique_ptr<EpisodeVideo> video_;  // null without --video
+  bool keep_frames_ = false;             // keep the onboard image without a video (rvs view)
   cv::Mat video_onboard_;
   std::vector<VideoDetection> video_detections_;
   SceneSnapshot scene_;
@@ -740,11 +751,31 @@ void evaluate(const ScenarioSpec& spec, const Simulation& sim, RunSummary* out) 
 
 }  // namespace
 
-RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
-  validate(spec);
-  Simulation sim(spec);
-  sim.set_script(options.script);
+struct LiveRun::State {
+  State(const ScenarioSpec& spec, const RunOptions& options) : spec(spec), options(options), sim(spec) {}
+  ScenarioSpec spec;
+  RunOptions options;
+  Simulation sim;
   RunSummary summary;
+  std::unique_ptr<TelemetryWriter> telemetry;
+  std::vector<double> row;
+  std::int64_t total = 0;
+  bool interrupted = false;
+  std::chrono::steady_clock::time_point wall_start;
+
+  void write_row() {
+    if (!telemetry) return;
+    sim.telemetry_row(&row);
+    telemetry->write_row(row.data(), row.size());
+  }
+};
+
+LiveRun::LiveRun(const ScenarioSpec& spec, const RunOptions& options) {
+  validate(spec);
+  s_ = std::make_unique<State>(spec, options);
+  Simulation& sim = s_->sim;
+  RunSummary& summary = s_->summary;
+  sim.set_script(options.script);
   summary.scenario = spec.name;
   summary.source = spec.source;
   summary.seed = spec.seed;
@@ -755,14 +786,13 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
   summary.u_min = mpc.u_min;
   summary.u_max = mpc.u_max;
   summary.safe_distance_m = spec.onboard.task == Task::kAvoid ? mpc.safe_distance : 0.0;
-  std::unique_ptr<TelemetryWriter> telemetry;
   if (options.write_files) {
     std::error_code ec;
     std::filesystem::create_directories(options.out_dir, ec);
     if (ec) throw std::runtime_error("cannot create output directory '" + options.out_dir + "': " + ec.message());
     summary.telemetry_path = options.out_dir + "/telemetry.csv";
     summary.summary_path = options.out_dir + "/summary.json";
-    telemetry = std::make_unique<TelemetryWriter>(summary.telemetry_path, telemetry_columns());
+    s_->telemetry = std::make_unique<TelemetryWriter>(summary.telemetry_path, telemetry_columns());
     if (options.video.enabled) {
       VideoSpec video = options.video;
       if (video.path.empty()) video.path = options.out_dir + "/episode.mp4";
@@ -770,22 +800,18 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
       summary.video_path = video.path;
     }
   }
-  const auto total = static_cast<std::int64_t>(std::llround(spec.duration / kPhysicsDt));
-  std::vector<double> row;
-  row.reserve(telemetry_columns().size());
-  const auto wall_start = std::chrono::steady_clock::now();
-  auto write = [&] {
-    if (!telemetry) return;
-    sim.telemetry_row(&row);
-    telemetry->write_row(row.data(), row.size());
-  };
-  write();
-  bool interrupted = false;
-  while (sim.tick() < total) {
-    if (options.stop && options.stop->load()) {
-      interrupted = true;
-      break;
-    }
+  s_->total = static_cast<std::int64_t>(std::llround(spec.duration / kPhysicsDt));
+  s_->row.reserve(telemetry_columns().size());
+  s_->wall_start = std::chrono::steady_clock::now();
+  s_->write_row();
+}
+
+LiveRun::~LiveRun() = default;
+
+int LiveRun::step_ticks(int n) {
+  int stepped = 0;
+  Simulation& sim = s_->sim;
+  while (stepped < n && !done()) {
     try {
       sim.step();
     } catch (const std::invalid_argument& e) {
@@ -793,26 +819,48 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
       // now is): stop, keep the telemetry, and say when.
       std::ostringstream msg;
       msg << "at t = " << sim.time() << " s: " << e.what();
-      summary.error = msg.str();
-      interrupted = true;
+      s_->summary.error = msg.str();
+      s_->interrupted = true;
       break;
     }
-    if (sim.tick() % sim.telemetry_every() == 0) write();
-    if (options.realtime && options.speed > 0.0) {
-      std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(sim.time() / options.speed));
-    }
+    ++stepped;
+    if (sim.tick() % sim.telemetry_every() == 0) s_->write_row();
   }
-  if (telemetry) telemetry->flush();
+  return stepped;
+}
+
+void LiveRun::stop() {
+  if (s_->sim.tick() < s_->total) s_->interrupted = true;
+}
+bool LiveRun::done() const { return s_->interrupted || s_->sim.tick() >= s_->total; }
+std::int64_t LiveRun::tick() const { return s_->sim.tick(); }
+std::int64_t LiveRun::total_ticks() const { return s_->total; }
+int LiveRun::control_period_ticks() const { return s_->sim.control_every(); }
+double LiveRun::time() const { return s_->sim.time(); }
+const ScenarioSpec& LiveRun::spec() const { return s_->spec; }
+const std::string& LiveRun::error() const { return s_->summary.error; }
+SimulationControl& LiveRun::control() { return s_->sim; }
+VideoState LiveRun::view_state() const { return s_->sim.view_state(); }
+void LiveRun::keep_onboard_frames() { s_->sim.keep_onboard_frames(); }
+const cv::Mat& LiveRun::onboard_image() const { return s_->sim.onboard_image(); }
+const std::vector<VideoDetection>& LiveRun::onboard_detections() const { return s_->sim.onboard_detections(); }
+double LiveRun::position_error() const { return s_->sim.position_error(); }
+const Model& LiveRun::drone_model() const { return s_->sim.drone_model(); }
+
+RunSummary LiveRun::finish() {
+  Simulation& sim = s_->sim;
+  RunSummary& summary = s_->summary;
+  if (s_->telemetry) s_->telemetry->flush();
   if (EpisodeVideo* video = sim.video()) {
     video->close();
     summary.video_frames = video->frames();
   }
-  summary.complete = !interrupted;
+  summary.complete = !s_->interrupted;
   summary.sim_time_s = sim.time();
-  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - s_->wall_start).count();
   summary.real_time_factor = summary.wall_time_s > 0.0 ? summary.sim_time_s / summary.wall_time_s : 0.0;
   summary.solve_us_median = percentile(sim.solve_us(), 0.5);
-  summary.perception = spec.perception == PerceptionMode::kCamera ? "camera" : "oracle";
+  summary.perception = s_->spec.perception == PerceptionMode::kCamera ? "camera" : "oracle";
   summary.frames_dropped = sim.frames_dropped();
   summary.frames_processed = sim.onboard().status().frames_processed;
   summary.measurements_rejected = sim.onboard().status().measurements_rejected;
@@ -821,13 +869,29 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
   summary.perception_ms_median = percentile(sim.perception_ms(), 0.5);
   summary.solve_us_p99 = percentile(sim.solve_us(), 0.99);
   summary.solve_us_max = sim.solve_us().empty() ? 0.0 : *std::max_element(sim.solve_us().begin(), sim.solve_us().end());
-  summary.telemetry_rows = telemetry ? telemetry->rows() : 0;
+  summary.telemetry_rows = s_->telemetry ? s_->telemetry->rows() : 0;
   summary.max_position_error_m = sim.max_position_error_after(0.0);
   summary.final_position_error_m = sim.error_track().empty() ? 0.0 : sim.error_track().back().second;
-  evaluate(spec, sim, &summary);
+  evaluate(s_->spec, sim, &summary);
   if (!summary.complete) summary.passed = false;
-  if (options.write_files) write_summary_json(summary, summary.summary_path);
+  if (s_->options.write_files) write_summary_json(summary, summary.summary_path);
   return summary;
+}
+
+RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
+  LiveRun run(spec, options);
+  const auto wall_start = std::chrono::steady_clock::now();
+  while (!run.done()) {
+    if (options.stop && options.stop->load()) {
+      run.stop();
+      break;
+    }
+    run.step_ticks(1);
+    if (options.realtime && options.speed > 0.0) {
+      std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(run.time() / options.speed));
+    }
+  }
+  return run.finish();
 }
 
 void validate_scenario(const ScenarioSpec& spec) { validate(spec); }

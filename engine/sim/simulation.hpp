@@ -113,6 +113,57 @@ struct RunOptions {
 
 class Simulation;
 
+/// One run that the caller steps: what run_scenario() does in a loop, opened up for the operator
+/// window (rvs view), which steps it at its own pace and draws it between steps. Telemetry rows and
+/// the summary are the same as run_scenario()'s for the same ticks. Not copyable.
+class LiveRun {
+ public:
+  /// Validates the spec, builds the world and opens telemetry.csv (options.write_files). Throws as
+  /// run_scenario() does. options.realtime, speed and stop are the caller's to apply.
+  LiveRun(const ScenarioSpec& spec, const RunOptions& options);
+  ~LiveRun();
+  LiveRun(const LiveRun&) = delete;
+  LiveRun& operator=(const LiveRun&) = delete;
+
+  /// Steps up to n 1 kHz ticks, fewer at the end of the run or when a scenario error stops it
+  /// (error() says why). Returns the ticks stepped.
+  int step_ticks(int n);
+  /// Ends the run early: finish() marks the summary incomplete.
+  void stop();
+  /// At the end of the duration, stopped, or stopped by an error.
+  bool done() const;
+
+  std::int64_t tick() const;
+  std::int64_t total_ticks() const;   ///< the duration in ticks
+  int control_period_ticks() const;   ///< ticks between two iMPC solves
+  double time() const;                ///< s
+  const ScenarioSpec& spec() const;
+  /// The scenario error that stopped the run ("at t = … s: …"), or empty.
+  const std::string& error() const;
+
+  /// The running simulation as the script sees it (queries and actions).
+  SimulationControl& control();
+  /// What the video draws now (poses, clearance, position error, the onboard status).
+  VideoState view_state() const;
+  /// Keeps the last onboard image and its detections from now on (camera perception).
+  void keep_onboard_frames();
+  /// The last onboard image (empty before the first frame, or with oracle perception).
+  const cv::Mat& onboard_image() const;
+  const std::vector<VideoDetection>& onboard_detections() const;
+  /// m, the true distance from the hover goal now (0 before the goal is set); no allocation.
+  double position_error() const;
+  /// The quadrotor's mesh as loaded for this run (to draw it).
+  const Model& drone_model() const;
+
+  /// Evaluates the expectations, writes summary.json (options.write_files) and returns the summary.
+  /// Call once, after the last step.
+  RunSummary finish();
+
+ private:
+  struct State;
+  std::unique_ptr<State> s_;
+};
+
 /// Runs the scenario to its end (or until *stop), writing telemetry as it goes and the summary at
 /// the end. Throws std::invalid_argument / AssetError / std::runtime_error for bad specs, assets
 /// or output paths — before any file is written where possible.

@@ -6,3 +6,14 @@ set_tests_properties(plot_test PROPERTIES LABELS unit TIMEOUT 300)
 rvs_add_test(NAME sweep_test SOURCES sweep_test.cpp LIBS rvs_sweep LABELS scenario)
 target_compile_definitions(sweep_test PRIVATE RVS_BINARY="$<TARGET_FILE:rvs>" RVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(sweep_test rvs)
+
+# rvs view's recording and replay, headless (no window).
+rvs_add_test(NAME operator_session_test SOURCES operator_session_test.cpp LIBS rvs_operator rvs_test_support LABELS scenario)
+
+# rvs view's window under xvfb-run (label window; the session test skips, saying why, without
+# xvfb-run): a scripted session, its screenshot, and the saved scenario replayed by rvs run.
+find_package(nlohmann_json REQUIRED)
+rvs_add_test(NAME view_window_test SOURCES view_window_test.cpp LIBS rvs_test_support nlohmann_json::nlohmann_json
+  opencv_core opencv_imgcodecs LABELS window)
+target_compile_definitions(view_window_test PRIVATE RVS_BINARY="$<TARGET_FILE:rvs>")
+add_dependencies(view_window_test rvs)

@@ -15,5 +15,5 @@ target_link_libraries(rvs_sweep PUBLIC rvs_engine_core nlohmann_json::nlohmann_j
 rvs_target_defaults(rvs_sweep)
 
 add_executable(rvs rvs_main.cpp)
-target_link_libraries(rvs PRIVATE rvs_model_sim rvs_sweep rvs_engine CLI11::CLI11)
+target_link_libraries(rvs PRIVATE rvs_model_sim rvs_sweep rvs_engine rvs_view CLI11::CLI11)
 rvs_target_defaults(rvs)

@@ -23,6 +23,7 @@
 #include "engine/sim/simulation.hpp"
 #include "model_sim.hpp"
 #include "sweep.hpp"
+#include "view_window.hpp"
 
 namespace {
 
@@ -33,6 +34,7 @@ using rvs::engine::ScenarioScriptLua;
 constexpr int kExitOk = 0;
 constexpr int kExitFailedExpectation = 1;
 constexpr int kExitBadScenario = 2;  // the script, its --set overrides or the command line
+constexpr int kExitNoDisplay = 3;    // rvs view without a display
 constexpr int kExitAsset = 4;
 constexpr int kExitIo = 5;
 constexpr int kExitInterrupted = 130;
@@ -460,6 +462,22 @@ int run_model_sim_command(const rvs::tools::ModelSimSpec& spec, const std::strin
   return kExitOk;
 }
 
+// rvs view: the operator window; the verdict of its last session is the exit code, as for `run`.
+int view_command(const rvs::view::ViewOptions& options) {
+  const rvs::view::ViewResult r = rvs::view::run_view(options);
+  print_summary(*r.script, r.summary);
+  std::printf("window     %d frames in %.2f s (%.1f frames/s)\n", r.frames, r.wall_s, r.wall_s > 0.0 ? r.frames / r.wall_s : 0.0);
+  if (!options.screenshot_path.empty()) std::printf("screenshot %s\n", options.screenshot_path.c_str());
+  if (!options.save_scenario_path.empty()) std::printf("scenario   %s\n", options.save_scenario_path.c_str());
+  const rvs::engine::RunSummary& s = r.summary;
+  if (!s.error.empty()) {
+    std::fprintf(stderr, "rvs: scenario '%s' (%s): %s\n", s.scenario.c_str(), s.source.c_str(), s.error.c_str());
+    return kExitBadScenario;
+  }
+  if (!s.complete) return kExitInterrupted;
+  return s.passed ? kExitOk : kExitFailedExpectation;
+}
+
 // The options `run`, `check` and `test` share.
 void add_scenario_options(CLI::App* app, ScenarioArgs* args, std::uint64_t* seed) {
   app->add_option("--seed", *seed, "Random seed (wins over scenario{seed = …})");
@@ -473,8 +491,8 @@ void add_scenario_options(CLI::App* app, ScenarioArgs* args, std::uint64_t* seed
 int main(int argc, char** argv) {
   CLI::App app{"rvs — robocentric visual servoing quadrotor simulator"};
   app.require_subcommand(1);
-  app.footer("Exit codes: 0 passed, 1 an expectation failed, 2 bad script or arguments, 4 bad asset,\n"
-             "5 an output could not be written, 130 interrupted.");
+  app.footer("Exit codes: 0 passed, 1 an expectation failed, 2 bad script or arguments, 3 no display (view),\n"
+             "4 bad asset, 5 an output could not be written, 130 interrupted.");
 
   rvs::tools::ModelSimSpec spec;
   std::string case_name = "hover", out_path;
@@ -569,6 +587,27 @@ int main(int argc, char** argv) {
   sweep->add_flag("--merge", sweep_merge, "Only rebuild summary.json from the JSON lines in --out");
   sweep->add_flag("--keep", sweep_keep, "Keep every run's telemetry under OUT/runs/<seed>/");
 
+  rvs::view::ViewOptions view_options;
+  CLI::App* view = app.add_subcommand(
+      "view", "Open the operator window: the scene, the onboard image, live plots; throw, push, record, save as scenario");
+  view->footer("Controls: left click the 3D view throws a ball at the drone (speed slider), right drag orbits, the\n"
+               "wheel zooms, WASD / arrow keys push the drone; pause, step, speed 0.1-1x, reset, reload, Save as scenario.\n"
+               "Examples:\n  rvs view scripts/default.lua\n"
+               "  xvfb-run -a -s \"-screen 0 1280x800x24\" rvs view --actions a.json --exit-after 8 \\\n"
+               "      --screenshot shot.png --save-scenario session.lua   # no screen: a virtual X server\n"
+               "Exit codes as for run (the last session's verdict); 3: no display.");
+  view->add_option("file", view_options.file, "Scenario (.lua); default scripts/default.lua");
+  view->add_option("--out", view_options.out_dir, "The session's telemetry.csv and summary.json")->capture_default_str();
+  view->add_option("--speed", view_options.speed, "Simulated seconds per wall second")->capture_default_str()->check(CLI::Range(0.1, 1.0));
+  view->add_option("--throw-speed", view_options.throw_speed, "Throw speed (m/s) to start with")->capture_default_str()->check(CLI::PositiveNumber);
+  view->add_option("--actions", view_options.actions_path,
+                   "JSON list of timed operator actions to make, e.g. [{\"t\": 3, \"click\": [0.5, 0.45]}, "
+                   "{\"t\": 1, \"key\": \"right\", \"hold\": 0.3}]");
+  view->add_option("--exit-after", view_options.exit_after, "Close after this much simulated time (s) or at the run's end");
+  view->add_option("--screenshot", view_options.screenshot_path, "Write the last frame of the window here (PNG)");
+  view->add_option("--save-scenario", view_options.save_scenario_path, "On exit, save the session as a scenario (.lua)");
+  view->add_option("--size", view_options.width, "Window width (px); the height follows at 1280 x 800")->check(CLI::Range(640, 4096));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -593,6 +632,11 @@ int main(int argc, char** argv) {
       if (test->count("--seed")) test_args.seed = test_seed;
       return test_command(self_path(argv[0]), test_paths, jobs, junit, test_out, test_args);
     }
+    if (*view) {
+      if (view_options.file.empty()) view_options.file = default_scenario();
+      view_options.height = view_options.width * 800 / 1280;
+      return view_command(view_options);
+    }
     if (*plot) return plot_command(plot_dir, plot_out, plot_only);
     if (*report) {
       std::vector<std::string> args = {"--rvs", self_path(argv[0])};
@@ -604,6 +648,9 @@ int main(int argc, char** argv) {
       return sweep_command(self_path(argv[0]), sweep_args, sweep_runs, sweep_jobs, sweep_shard, sweep_out, sweep_merge,
                            sweep_keep);
     }
+  } catch (const rvs::view::NoDisplayError& e) {
+    std::cerr << "rvs: " << e.what() << "\n";
+    return kExitNoDisplay;
   } catch (const rvs::engine::AssetError& e) {
     std::cerr << "rvs: asset error: " << e.what() << "\n";
     return kExitAsset;

@@ -40,6 +40,45 @@ TEST(Simulation, SameSeedGivesByteIdenticalTelemetryAndADifferentSeedDoesNot) {
   EXPECT_NE(ta, read_file(c.out_dir + "/telemetry.csv"));
 }
 
+// rvs view steps a LiveRun a frame at a time: any chunking must write what run_scenario() writes.
+TEST(Simulation, LiveRunSteppedInUnevenChunksWritesTheSameTelemetryAsRunScenario) {
+  RunOptions a, b;
+  a.out_dir = temp_dir("live_a");
+  b.out_dir = temp_dir("live_b");
+  const ScenarioSpec spec = short_avoid();
+  const RunSummary whole = run_scenario(spec, a);
+  LiveRun live(spec, b);
+  EXPECT_EQ(live.total_ticks(), 4000);
+  int chunk = 1;
+  while (!live.done()) {
+    const std::int64_t before = live.tick();
+    EXPECT_EQ(live.step_ticks(chunk), std::min<std::int64_t>(chunk, 4000 - before));
+    chunk = chunk % 37 + 3;
+  }
+  EXPECT_EQ(live.tick(), 4000);
+  EXPECT_EQ(live.step_ticks(5), 0) << "nothing to step after the end";
+  const RunSummary chunked = live.finish();
+  EXPECT_TRUE(chunked.complete);
+  EXPECT_EQ(chunked.collisions.size(), whole.collisions.size());
+  EXPECT_EQ(chunked.min_clearance_m, whole.min_clearance_m);
+  EXPECT_EQ(read_file(a.out_dir + "/telemetry.csv"), read_file(b.out_dir + "/telemetry.csv"));
+}
+
+TEST(Simulation, LiveRunStoppedEarlyIsIncomplete) {
+  RunOptions o;
+  o.out_dir = temp_dir("live_stop");
+  LiveRun live(short_avoid(), o);
+  EXPECT_EQ(live.step_ticks(500), 500);
+  EXPECT_DOUBLE_EQ(live.time(), 0.5);
+  EXPECT_GT(live.view_state().world_T_body.translation().norm(), 1.0) << "the drone starts 1.5 m up";
+  live.stop();
+  EXPECT_TRUE(live.done());
+  const RunSummary s = live.finish();
+  EXPECT_FALSE(s.complete);
+  EXPECT_FALSE(s.passed);
+  EXPECT_NEAR(s.sim_time_s, 0.5, 1e-12);
+}
+
 TEST(Simulation, HoversInFrontOfTwoTargetsWithOraclePerception) {
   ScenarioSpec spec;
   spec.perception = PerceptionMode::kOracle;

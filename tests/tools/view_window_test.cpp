@@ -1,0 +1,107 @@
+// `rvs view` under a virtual X server (xvfb-run): the window opens, a scripted key push and a
+// scripted click throw are made, the screenshot shows a real frame, and the saved scenario replays
+// with `rvs run` to the same verdict, collisions, events and byte-identical telemetry.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <set>
+#include <sys/wait.h>
+
+#include "support/temp_files.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using rvs::testing::read_file;
+
+int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
+
+bool on_path(const std::string& program) {
+  return std::system(("command -v " + program + " > /dev/null 2>&1").c_str()) == 0;
+}
+
+nlohmann::json summary(const std::string& dir) { return nlohmann::json::parse(read_file(dir + "/summary.json")); }
+
+TEST(ViewWindow, ScriptedSessionScreenshotAndReplayUnderXvfb) {
+  if (!on_path("xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed (Debian: xvfb): the window test needs a virtual X server";
+  const std::string dir = rvs::testing::fresh_temp_dir("rvs_view_test_", "session");
+  fs::create_directories(dir);
+  const std::string actions = dir + "/actions.json", shot = dir + "/shot.png", saved = dir + "/saved.lua";
+  // A push to the right for 0.25 s at 0.5 s, then, at 3.0 s, a click just above the 3D view's
+  // centre (the drone): a ball from behind it, where its camera does not look.
+  std::ofstream(actions) << R"([{"t": 0.5, "key": "right", "hold": 0.25}, {"t": 3.0, "click": [0.5, 0.47], "speed": 7.4}])";
+  const std::string view = std::string("xvfb-run -a -s \"-screen 0 1280x800x24\" ") + RVS_BINARY +
+                           " view scripts/default.lua --actions " + actions + " --screenshot " + shot +
+                           " --save-scenario " + saved + " --exit-after 8 --out " + dir + "/view > " + dir + "/view.log 2>&1";
+  const int view_code = exit_code(std::system(view.c_str()));
+  ASSERT_TRUE(view_code == 0 || view_code == 1) << "exit " << view_code << "\n" << read_file(dir + "/view.log");
+
+  // The screenshot is the window, drawn: its size, many colours, not one flat field.
+  const cv::Mat image = cv::imread(shot, cv::IMREAD_COLOR);
+  ASSERT_FALSE(image.empty()) << read_file(dir + "/view.log");
+  EXPECT_EQ(image.cols, 1280);
+  EXPECT_EQ(image.rows, 800);
+  std::set<int> colours;
+  for (int y = 0; y < image.rows; y += 2) {
+    for (int x = 0; x < image.cols; x += 2) {
+      const cv::Vec3b p = image.at<cv::Vec3b>(y, x);
+      colours.insert(p[0] << 16 | p[1] << 8 | p[2]);
+    }
+  }
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(image, mean, stddev);
+  std::printf("screenshot: %zu distinct colours, grey stddev %.1f\n", colours.size(), (stddev[0] + stddev[1] + stddev[2]) / 3);
+  EXPECT_GT(colours.size(), 500u) << "the scene, the onboard image and the plots have many shades";
+  EXPECT_GT(stddev[1], 20.0);
+
+  // The session: both operator actions took effect and are in the saved file.
+  const nlohmann::json live = summary(dir + "/view");
+  EXPECT_TRUE(live["complete"].get<bool>());
+  int operator_throws = 0, operator_pushes = 0;
+  for (const auto& e : live["events"]) {
+    operator_throws += e["name"] == "operator throw";
+    operator_pushes += e["name"] == "operator push";
+  }
+  EXPECT_EQ(operator_throws, 1);
+  EXPECT_EQ(operator_pushes, 3) << "0.25 s held: three 0.1 s pushes";
+  const std::string text = read_file(saved);
+  EXPECT_NE(text.find("at(3.000, function() throw{"), std::string::npos) << text;
+
+  // Headless replay: the same outcome.
+  const std::string run = std::string(RVS_BINARY) + " run " + saved + " --no-video --out " + dir + "/replay > " + dir +
+                          "/replay.log 2>&1";
+  const int run_code = exit_code(std::system(run.c_str()));
+  EXPECT_EQ(run_code, view_code) << read_file(dir + "/replay.log");
+  const nlohmann::json replay = summary(dir + "/replay");
+  EXPECT_EQ(replay["passed"], live["passed"]);
+  EXPECT_EQ(replay["collisions"].size(), live["collisions"].size());
+  EXPECT_EQ(replay["events"].size(), live["events"].size());
+  EXPECT_EQ(replay["min_clearance_m"], live["min_clearance_m"]);
+  EXPECT_EQ(read_file(dir + "/replay/telemetry.csv"), read_file(dir + "/view/telemetry.csv"));
+  std::printf("session: %s, %zu collisions, min clearance %.4f m\n", live["passed"].get<bool>() ? "passed" : "failed",
+              live["collisions"].size(), live["min_clearance_m"].get<double>());
+}
+
+TEST(ViewWindow, WithoutADisplaySaysSoAndExits3) {
+  const std::string dir = rvs::testing::fresh_temp_dir("rvs_view_test_", "nodisplay");
+  fs::create_directories(dir);
+  const std::string cmd = std::string("env -u DISPLAY -u WAYLAND_DISPLAY ") + RVS_BINARY + " view scripts/default.lua --out " +
+                          dir + " > " + dir + "/log 2>&1";
+  EXPECT_EQ(exit_code(std::system(cmd.c_str())), 3);
+  EXPECT_NE(read_file(dir + "/log").find("xvfb-run"), std::string::npos) << read_file(dir + "/log");
+}
+
+TEST(ViewWindow, ABadScriptExits2BeforeAnyWindow) {
+  const std::string dir = rvs::testing::fresh_temp_dir("rvs_view_test_", "bad");
+  fs::create_directories(dir);
+  std::ofstream(dir + "/bad.lua") << "scenario{ duration = -1 }\n";
+  const std::string cmd = std::string("env -u DISPLAY ") + RVS_BINARY + " view " + dir + "/bad.lua > " + dir + "/log 2>&1";
+  EXPECT_EQ(exit_code(std::system(cmd.c_str())), 2) << read_file(dir + "/log");
+  EXPECT_NE(read_file(dir + "/log").find("bad.lua"), std::string::npos) << read_file(dir + "/log");
+}
+
+}  // namespace
