@@ -69,7 +69,7 @@ TEST(OperatorSession, SavedSessionReplaysToByteIdenticalTelemetry) {
   EXPECT_EQ(live.actions[1].kind, OperatorAction::Kind::kThrow);
   EXPECT_EQ(live.actions[1].tick, 2000);
   EXPECT_NEAR(live.actions[1].world_velocity.norm(), 8.0, 1e-9) << "aimed at the slider's speed";
-  EXPECT_NE(live.rejection.find("speed"), std::string::npos) << live.rejection;
+  EXPECT_NE(live.rejection.find("cannot reach"), std::string::npos) << live.rejection;
   // The script's own events and the operator's, in firing order: at 2.0 s the operator's first.
   std::vector<std::string> names;
   for (const auto& e : live.summary.events) names.push_back(e.name);
@@ -115,7 +115,8 @@ TEST(OperatorSession, ClicksThrowFromTheSphereAroundTheDrone) {
 
 TEST(OperatorSession, KeysPushInTheDronesHorizontalFrame) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = so3::Exp(Eigen::Vector3d(0.3, 0.0, M_PI / 2));  // yawed 90°, rolled: the roll is ignored
+  // Yawed 90° and rolled 0.3 rad: the roll is ignored.
+  T.linear() = so3::Exp(Eigen::Vector3d(0.0, 0.0, M_PI / 2)) * so3::Exp(Eigen::Vector3d(0.3, 0.0, 0.0));
   const Eigen::Vector3d forward = horizontal_push(T, 1, 0, 3.0);
   EXPECT_TRUE(forward.isApprox(Eigen::Vector3d(0.0, 3.0, 0.0), 1e-9)) << forward.transpose();
   const Eigen::Vector3d right = horizontal_push(T, 0, 1, 3.0);

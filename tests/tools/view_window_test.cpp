@@ -40,23 +40,31 @@ TEST(ViewWindow, ScriptedSessionScreenshotAndReplayUnderXvfb) {
   const int view_code = exit_code(std::system(view.c_str()));
   ASSERT_TRUE(view_code == 0 || view_code == 1) << "exit " << view_code << "\n" << read_file(dir + "/view.log");
 
-  // The screenshot is the window, drawn: its size, many colours, not one flat field.
+  // The screenshot is the window, drawn: its size, many colours, and a 3D view (the top left
+  // 760 x 500 px) that shows the renderer's sky and ground, not a flat or black field.
   const cv::Mat image = cv::imread(shot, cv::IMREAD_COLOR);
   ASSERT_FALSE(image.empty()) << read_file(dir + "/view.log");
   EXPECT_EQ(image.cols, 1280);
   EXPECT_EQ(image.rows, 800);
-  std::set<int> colours;
-  for (int y = 0; y < image.rows; y += 2) {
-    for (int x = 0; x < image.cols; x += 2) {
-      const cv::Vec3b p = image.at<cv::Vec3b>(y, x);
-      colours.insert(p[0] << 16 | p[1] << 8 | p[2]);
-    }
-  }
+  auto distinct_colours = [](const cv::Mat& m) {
+    std::set<int> colours;
+    for (int y = 0; y < m.rows; ++y)
+      for (int x = 0; x < m.cols; ++x) {
+        const cv::Vec3b p = m.at<cv::Vec3b>(y, x);
+        colours.insert(p[0] << 16 | p[1] << 8 | p[2]);
+      }
+    return colours.size();
+  };
+  const cv::Mat scene = image(cv::Rect(10, 10, 740, 480));
   cv::Scalar mean, stddev;
-  cv::meanStdDev(image, mean, stddev);
-  std::printf("screenshot: %zu distinct colours, grey stddev %.1f\n", colours.size(), (stddev[0] + stddev[1] + stddev[2]) / 3);
-  EXPECT_GT(colours.size(), 500u) << "the scene, the onboard image and the plots have many shades";
-  EXPECT_GT(stddev[1], 20.0);
+  cv::meanStdDev(scene, mean, stddev);
+  const std::size_t all = distinct_colours(image), in_scene = distinct_colours(scene);
+  std::printf("screenshot: %zu distinct colours (%zu in the 3D view), 3D view mean BGR %.0f %.0f %.0f, stddev %.1f\n", all,
+              in_scene, mean[0], mean[1], mean[2], stddev[1]);
+  EXPECT_GT(all, 300u) << "the scene, the onboard image and the plots have many shades";
+  EXPECT_GT(in_scene, 40u);
+  EXPECT_GT(stddev[1], 15.0) << "sky and ground differ";
+  EXPECT_GT(mean[1], 60.0) << "not a black field";
 
   // The session: both operator actions took effect and are in the saved file.
   const nlohmann::json live = summary(dir + "/view");

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 
@@ -28,12 +29,18 @@ engine::BallFlight default_flight() {
   return f;
 }
 
-// %.17g: a double printed so that Lua reads back the very same double.
-std::string vec3(const Eigen::Vector3d& v) {
-  char text[96];
-  std::snprintf(text, sizeof text, "{%.17g, %.17g, %.17g}", v.x(), v.y(), v.z());
+// The shortest of %.15g … %.17g that reads back as the very same double (Lua's tonumber is
+// strtod): the replay gets exactly the recorded value, and 0.1 stays 0.1 in the file.
+std::string number(double x) {
+  char text[32];
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(text, sizeof text, "%.*g", digits, x);
+    if (std::strtod(text, nullptr) == x) break;
+  }
   return text;
 }
+
+std::string vec3(const Eigen::Vector3d& v) { return "{" + number(v.x()) + ", " + number(v.y()) + ", " + number(v.z()) + "}"; }
 
 // at(t) fires on tick llround(t / 1 ms): three decimals name the tick exactly.
 std::string at_time(std::int64_t tick) {
@@ -115,9 +122,7 @@ std::string session_scenario(const std::string& original_text, const std::string
       out << "throw{ from = " << vec3(a.world_from) << ", velocity = " << vec3(a.world_velocity) << ", name = \""
           << kThrowName << "\" }";
     } else {
-      char duration[32];
-      std::snprintf(duration, sizeof duration, "%.17g", a.duration);
-      out << "push{ force = " << vec3(a.world_force) << ", frame = \"world\", duration = " << duration << ", name = \""
+      out << "push{ force = " << vec3(a.world_force) << ", frame = \"world\", duration = " << number(a.duration) << ", name = \""
           << kPushName << "\" }";
     }
     out << " end)\n";

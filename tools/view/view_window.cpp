@@ -391,7 +391,9 @@ class ViewWindow {
       const DriverAction& d = driver_[driver_next_++];
       if (d.click) {
         if (d.speed > 0.0) throw_speed_ = d.speed;
-        throw_from_pixel(d.x * kSceneWidth, d.y * kSceneHeight);
+        // Seen around the drone where it is now, not as last drawn: the same click at the same
+        // tick makes the same throw however fast the frames come.
+        throw_from_pixel(d.x * kSceneWidth, d.y * kSceneHeight, run_->control().drone_position());
       } else {
         driver_hold_until_[direction_slot(d.body_x, d.body_y)] = tick + d.hold_ticks;
       }
@@ -410,24 +412,18 @@ class ViewWindow {
     held_x_ = x;
     held_y_ = y;
     if ((x || y) && tick >= push_until_) {
-      operator_->request_push(horizontal_push(pose_now(), x, y, push_force_), kPushChunkTicks * 1e-3);
+      // The attitude now (view_state() allocates, but only here, once per 0.1 s push).
+      const Eigen::Isometry3d world_T_body = run_->view_state().world_T_body;
+      operator_->request_push(horizontal_push(world_T_body, x, y, push_force_), kPushChunkTicks * 1e-3);
       push_until_ = tick + kPushChunkTicks;
     }
   }
 
-  // The drone's position now and its attitude as last drawn (at most a frame old): enough to turn
-  // a key into a horizontal direction; the world force is what is recorded.
-  Eigen::Isometry3d pose_now() const {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.translation() = run_->control().drone_position();
-    T.linear() = yaw_R_;
-    return T;
-  }
-
-  // A click on the 3D view at pixel (u, v): a ball from the sphere around the drone, at it.
-  void throw_from_pixel(double u, double v) {
+  // A click on the 3D view at pixel (u, v) of the image drawn with the orbit camera around `pivot`:
+  // a ball from the sphere around the drone, at it.
+  void throw_from_pixel(double u, double v, const Eigen::Vector3d& pivot) {
     const CameraIntrinsics& k = chase_->intrinsics();
-    const Eigen::Isometry3d T = orbit_.world_T_camera(pivot_);
+    const Eigen::Isometry3d T = orbit_.world_T_camera(pivot);
     const Eigen::Vector3d ray = T.linear() * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
     const Eigen::Vector3d from = throw_origin(T.translation(), ray, run_->control().drone_position(), kThrowRadius);
     operator_->request_throw(from, throw_speed_);
@@ -438,7 +434,6 @@ class ViewWindow {
   void draw_frame(bool last_frame) {
     const engine::VideoState state = run_->view_state();
     pivot_ = state.world_T_body.translation();
-    yaw_R_ = state.world_T_body.linear();
     glfwMakeContextCurrent(nullptr);  // one current context per thread: the renderer's now
     chase_->render(state, orbit_.world_T_camera(pivot_), &scene_bgr_);
     chase_->release_context();
@@ -492,7 +487,7 @@ class ViewWindow {
     if (!ImGui::IsItemHovered()) return;
     const ImGuiIO& io = ImGui::GetIO();
     if (ImGui::IsMouseClicked(ImGuiMouseButton_Left) && !run_->done()) {
-      throw_from_pixel(io.MousePos.x - origin.x, io.MousePos.y - origin.y);
+      throw_from_pixel(io.MousePos.x - origin.x, io.MousePos.y - origin.y, pivot_);  // as the operator saw it
     }
     if (ImGui::IsMouseDragging(ImGuiMouseButton_Right)) orbit_.orbit(io.MouseDelta.x, io.MouseDelta.y);
     if (io.MouseWheel != 0.f) orbit_.zoom(io.MouseWheel);
@@ -506,7 +501,7 @@ class ViewWindow {
     std::snprintf(overlay, sizeof overlay, "clearance %.3f m", clearance_plot_.last());
     ImGui::PlotLines("##clearance", clearance_plot_.values.data(), clearance_plot_.count, clearance_plot_.offset(), overlay,
                      0.f, 3.f, ImVec2(kSceneWidth, 110));
-    ImGui::TextDisabled("last 10 s: position error 0 … 1 m, clearance 0 … 3 m");
+    ImGui::TextDisabled("the last 10 s: true position error (scale 0 - 1 m), clearance to the nearest ball (0 - 3 m)");
   }
 
   void draw_status(const engine::VideoState& s) {
@@ -522,6 +517,7 @@ class ViewWindow {
 
   void draw_controls() {
     ImGui::Separator();
+    ImGui::PushItemWidth(kOnboardShownWidth - 130);  // room for the labels
     if (ImGui::Button(paused_ ? "Run" : "Pause")) paused_ = !paused_;
     ImGui::SameLine();
     if (ImGui::Button("Step 1 ms")) step_request_ += 1;
@@ -545,6 +541,7 @@ class ViewWindow {
         message_ = e.what();
       }
     }
+    ImGui::PopItemWidth();
   }
 
   ViewOptions options_;
@@ -563,7 +560,6 @@ class ViewWindow {
   cv::Mat scene_bgr_, onboard_bgr_;
   OrbitCamera orbit_;
   Eigen::Vector3d pivot_ = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d yaw_R_ = Eigen::Matrix3d::Identity();
   RingPlot error_plot_, clearance_plot_;
   bool paused_ = false;
   float speed_ = 1.f, throw_speed_ = 7.f, push_force_ = 3.f;
