@@ -34,7 +34,10 @@ TEST(ViewWindow, ScriptedSessionScreenshotAndReplayUnderXvfb) {
   // A push to the right for 0.25 s at 0.5 s, then, at 3.0 s, a click just above the 3D view's
   // centre (the drone): a ball from behind it, where its camera does not look.
   std::ofstream(actions) << R"([{"t": 0.5, "key": "right", "hold": 0.25}, {"t": 3.0, "click": [0.5, 0.47], "speed": 7.4}])";
-  const std::string view = std::string("xvfb-run -a -s \"-screen 0 1280x800x24\" ") + RVS_BINARY +
+  // -f: our own authority file, so that xvfb-run has no temporary folder of its own to remove (its
+  // cleanup once failed with exit 5 after rvs had finished); -e: the X server's messages.
+  const std::string xvfb = "xvfb-run -a -f " + dir + "/Xauthority -e " + dir + "/xvfb.log -s \"-screen 0 1280x800x24\" ";
+  const std::string view = xvfb + RVS_BINARY +
                            " view scripts/default.lua --actions " + actions + " --screenshot " + shot +
                            " --save-scenario " + saved + " --exit-after 8 --out " + dir + "/view > " + dir + "/view.log 2>&1";
   const int view_code = exit_code(std::system(view.c_str()));
@@ -58,13 +61,21 @@ TEST(ViewWindow, ScriptedSessionScreenshotAndReplayUnderXvfb) {
   const cv::Mat scene = image(cv::Rect(10, 10, 740, 480));
   cv::Scalar mean, stddev;
   cv::meanStdDev(scene, mean, stddev);
-  const std::size_t all = distinct_colours(image), in_scene = distinct_colours(scene);
-  std::printf("screenshot: %zu distinct colours (%zu in the 3D view), 3D view mean BGR %.0f %.0f %.0f, stddev %.1f\n", all,
-              in_scene, mean[0], mean[1], mean[2], stddev[1]);
+  // The renderer's unlit sky and ground checker (RendererSettings' defaults, × 255, BGR).
+  auto share_near = [&](const cv::Vec3b& colour) {
+    cv::Mat near;
+    cv::inRange(scene, cv::Scalar(colour[0] - 3, colour[1] - 3, colour[2] - 3), cv::Scalar(colour[0] + 3, colour[1] + 3, colour[2] + 3), near);
+    return cv::countNonZero(near) / static_cast<double>(scene.total());
+  };
+  const double sky = share_near({191, 171, 158}), dark = share_near({87, 87, 87}), light = share_near({112, 112, 112});
+  const std::size_t all = distinct_colours(image);
+  std::printf("screenshot: %zu distinct colours; 3D view: sky %.0f %%, ground squares %.0f %% + %.0f %%, stddev %.1f\n", all,
+              100 * sky, 100 * dark, 100 * light, stddev[1]);
   EXPECT_GT(all, 300u) << "the scene, the onboard image and the plots have many shades";
-  EXPECT_GT(in_scene, 40u);
+  EXPECT_GT(sky, 0.05);
+  EXPECT_GT(dark, 0.05);
+  EXPECT_GT(light, 0.05);
   EXPECT_GT(stddev[1], 15.0) << "sky and ground differ";
-  EXPECT_GT(mean[1], 60.0) << "not a black field";
 
   // The session: both operator actions took effect and are in the saved file.
   const nlohmann::json live = summary(dir + "/view");
