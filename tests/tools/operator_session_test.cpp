@@ -7,6 +7,7 @@
 
 #include "engine/scenario/scenario_script.hpp"
 #include "manifold/so3.hpp"
+#include "support/allocation_counter.hpp"
 #include "support/temp_files.hpp"
 
 namespace rvs::view {
@@ -95,6 +96,20 @@ TEST(OperatorSession, SavedSessionReplaysToByteIdenticalTelemetry) {
   // And the actions matter: the same script without them flies differently.
   run_live(plain_dir, false);
   EXPECT_NE(read_file(plain_dir + "/telemetry.csv"), telemetry);
+}
+
+// The window wraps every run's script: on a tick without operator actions it must cost nothing.
+TEST(OperatorSession, TicksWithoutActionsAllocateNothing) {
+  auto script = ScenarioScriptLua::load_string(kScript, "operator_test.lua");
+  OperatorScript op(script.get());
+  RunOptions o;
+  o.write_files = false;
+  o.script = &op;
+  LiveRun live(script->spec(), o);
+  live.step_ticks(10);
+  const rvs::testing::AllocationScope scope;
+  for (int i = 0; i < 100; ++i) op.on_tick(0.5, live.control());  // no script event at 0.5 s either
+  EXPECT_EQ(scope.allocations(), 0u);
 }
 
 TEST(OperatorSession, ClicksThrowFromTheSphereAroundTheDrone) {

@@ -463,7 +463,10 @@ int run_model_sim_command(const rvs::tools::ModelSimSpec& spec, const std::strin
 }
 
 // rvs view: the operator window; the verdict of its last session is the exit code, as for `run`.
-int view_command(const rvs::view::ViewOptions& options) {
+int view_command(rvs::view::ViewOptions options) {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  options.stop = &g_stop;  // Ctrl-C closes the window as its close button does: summary written
   const rvs::view::ViewResult r = rvs::view::run_view(options);
   print_summary(*r.script, r.summary);
   std::printf("window     %d frames in %.2f s (%.1f frames/s)\n", r.frames, r.wall_s, r.wall_s > 0.0 ? r.frames / r.wall_s : 0.0);

@@ -230,7 +230,7 @@ class ViewWindow {
   ViewResult run() {
     const auto open = Clock::now();
     auto last = open;
-    while (!glfwWindowShouldClose(window_)) {
+    while (!glfwWindowShouldClose(window_) && !(options_.stop && options_.stop->load())) {
       glfwPollEvents();
       const auto now = Clock::now();
       const double wall_dt = std::chrono::duration<double>(now - last).count();
@@ -297,7 +297,6 @@ class ViewWindow {
         engine::ScenarioScriptLua::load_string(text, path_);  // check before dropping the session
         text_ = text;
       }
-      if (!finished_) run_->stop();
       start_session();
       message_ = reload ? "reloaded " + path_ : "reset";
     } catch (const std::exception& e) {
@@ -339,7 +338,9 @@ class ViewWindow {
                            "). Without a screen: xvfb-run -a -s \"-screen 0 1280x800x24\" rvs view …; or `rvs run --video`.");
     }
     glfwMakeContextCurrent(window_);
-    glfwSwapInterval(0);  // pacing is ours (real time × speed), not the monitor's
+    // Frames wait for the monitor where there is one; the simulation's pace is wall time × speed
+    // whatever the frame rate (Xvfb has no vertical sync: frames come as fast as llvmpipe draws).
+    glfwSwapInterval(1);
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();
     ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini left in the working directory

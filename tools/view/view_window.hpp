@@ -4,6 +4,7 @@
 // is recorded and can be saved as a scenario that replays the session headless (operator_session.hpp).
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -33,6 +34,7 @@ struct ViewOptions {
   double exit_after = -1.0;             ///< s of simulated time (or the run's end); < 0: until closed
   std::string save_scenario_path;       ///< the session as a scenario, written on exit
   int width = 1280, height = 800;       ///< px, the window
+  const std::atomic<bool>* stop = nullptr;  ///< set (e.g. by SIGINT) to close as if by the window
 };
 
 /// What a view session ends with: the last run's summary, and the script it ran.
