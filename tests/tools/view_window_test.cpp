@@ -27,7 +27,10 @@ bool on_path(const std::string& program) {
 nlohmann::json summary(const std::string& dir) { return nlohmann::json::parse(read_file(dir + "/summary.json")); }
 
 TEST(ViewWindow, ScriptedSessionScreenshotAndReplayUnderXvfb) {
-  if (!on_path("xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed (Debian: xvfb): the window test needs a virtual X server";
+  if (!on_path("xvfb-run") || !on_path("xauth")) {
+    GTEST_SKIP() << "xvfb-run or xauth is not installed (Debian: xvfb xauth; tools/setup installs both): the window "
+                    "test needs a virtual X server";
+  }
   const std::string dir = rvs::testing::fresh_temp_dir("rvs_view_test_", "session");
   fs::create_directories(dir);
   const std::string actions = dir + "/actions.json", shot = dir + "/shot.png", saved = dir + "/saved.lua";
