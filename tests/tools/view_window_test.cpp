@@ -126,4 +126,14 @@ TEST(ViewWindow, ABadScriptExits2BeforeAnyWindow) {
   EXPECT_NE(read_file(dir + "/log").find("bad.lua"), std::string::npos) << read_file(dir + "/log");
 }
 
+TEST(ViewWindow, ABadActionsFileExits2NamingTheAction) {
+  const std::string dir = rvs::testing::fresh_temp_dir("rvs_view_test_", "bad_actions");
+  fs::create_directories(dir);
+  std::ofstream(dir + "/a.json") << R"([{"t": 1, "click": [0.5, 0.5]}, {"t": 2, "key": "right", "hold": "long"}])";
+  const std::string cmd = std::string("env -u DISPLAY ") + RVS_BINARY + " view scripts/default.lua --actions " + dir +
+                          "/a.json --out " + dir + " > " + dir + "/log 2>&1";
+  EXPECT_EQ(exit_code(std::system(cmd.c_str())), 2) << read_file(dir + "/log");
+  EXPECT_NE(read_file(dir + "/log").find("action 2: \"hold\""), std::string::npos) << read_file(dir + "/log");
+}
+
 }  // namespace

@@ -108,7 +108,7 @@ std::vector<DriverAction> load_driver(const std::string& path) {
       } catch (const std::invalid_argument& e) {
         throw std::invalid_argument(where + e.what());
       }
-      const double hold = a.value("hold", 0.0);
+      const double hold = a.contains("hold") && a["hold"].is_number() ? a["hold"].get<double>() : 0.0;
       if (!(hold > 0.0)) throw std::invalid_argument(where + "\"hold\" must be how long the key is held (s, > 0)");
       d.hold_ticks = std::llround(hold * 1000.0);
     } else {
