@@ -602,14 +602,15 @@ int main(int argc, char** argv) {
   view->add_option("file", view_options.file, "Scenario (.lua); default scripts/default.lua");
   view->add_option("--out", view_options.out_dir, "The session's telemetry.csv and summary.json")->capture_default_str();
   view->add_option("--speed", view_options.speed, "Simulated seconds per wall second")->capture_default_str()->check(CLI::Range(0.1, 1.0));
-  view->add_option("--throw-speed", view_options.throw_speed, "Throw speed (m/s) to start with")->capture_default_str()->check(CLI::PositiveNumber);
+  view->add_option("--throw-speed", view_options.throw_speed, "Throw speed (m/s) to start with")->capture_default_str()->check(CLI::Range(2.0, 15.0));
   view->add_option("--actions", view_options.actions_path,
                    "JSON list of timed operator actions to make, e.g. [{\"t\": 3, \"click\": [0.5, 0.45]}, "
                    "{\"t\": 1, \"key\": \"right\", \"hold\": 0.3}]");
   view->add_option("--exit-after", view_options.exit_after, "Close after this much simulated time (s) or at the run's end");
   view->add_option("--screenshot", view_options.screenshot_path, "Write the last frame of the window here (PNG)");
   view->add_option("--save-scenario", view_options.save_scenario_path, "On exit, save the session as a scenario (.lua)");
-  view->add_option("--size", view_options.width, "Window width (px); the height follows at 1280 x 800")->check(CLI::Range(640, 4096));
+  view->add_option("--size", view_options.width, "Window width (px; the layout needs 1280); the height follows at 16:10")
+      ->check(CLI::Range(1280, 4096));
 
   try {
     app.parse(argc, argv);
