@@ -5,7 +5,7 @@
 -- and with the paper's horizon: --set controller.horizon=4. Oracle perception (fast); pass
 -- --perception camera for the rendered pipeline. Each run replays alone with --seed S.
 
-scenario{ name = "speed-front", duration = 6, seed = 1, perception = "oracle" }
+scenario{ name = "speed-front", duration = 8, seed = 1, perception = "oracle" }
 
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
 targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }
@@ -13,13 +13,13 @@ controller{ task = "avoid" }
 hover{ offset = {-0.5, 0, 0} }
 
 local speed = random.uniform(4, 14, "speed_mps")
--- From 5 m ahead at the targets' height (episode 1: detected at about 2.5 m); a slow ball starts
--- closer so that its arc can still reach.
+-- As scripts/default.lua (episode 1): at t = 3 s, from 5 m ahead and 0.1 m above the drone; a slow
+-- ball starts closer so that its arc can still reach.
 local distance = math.min(5.0, 0.9 * speed * speed / 9.81)
 
-at(2.5, function()
+at(3.0, function()
   local p = drone.position()
-  throw{ from = {p[1] + distance, p[2], p[3]}, at = "drone", speed = speed, name = "ball" }
+  throw{ from = {p[1] + distance, p[2], p[3] - 0.1}, at = "drone", speed = speed, name = "ball" }
 end)
 
 expect{ no_collision = true }
