@@ -5,7 +5,7 @@
 -- run replays alone with `rvs run scripts/sweeps/envelope.lua --seed S`.
 -- Oracle perception keeps a run at ~0.3 s; pass --perception camera for the rendered pipeline.
 
-scenario{ name = "envelope", duration = 6, seed = 1, perception = "oracle" }
+scenario{ name = "envelope", duration = 7, seed = 1, perception = "oracle" }
 
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
 targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }
@@ -25,7 +25,9 @@ local from = { distance * math.cos(el) * math.cos(az),
                distance * math.cos(el) * math.sin(az),
                -1.5 - distance * math.sin(el) }
 
-at(2.5, function()
+-- At t = 3 s as in scripts/default.lua: the drone has settled at p_h (at 2.5 s it is still closing
+-- the 0.5 m hover excitation, which cost 10-25 points of success in every speed bin).
+at(3.0, function()
   throw{ from = from, at = "drone", speed = speed, name = "ball" }
 end)
 
