@@ -4,6 +4,10 @@
 -- Each run draws speed, azimuth and elevation from its own seed (summary.json "parameters"), so any
 -- run replays alone with `rvs run scripts/sweeps/envelope.lua --seed S`.
 -- Oracle perception keeps a run at ~0.3 s; pass --perception camera for the rendered pipeline.
+-- Measured (oracle, 300 runs each, 2026-12-13): N = 20: 52 %, N = 15: 50 %, N = 4: 36 %. The
+-- elevation decides (N = 20): level throws (0-15 deg) 68 % (82 % from within the camera's
+-- +-43.5 deg), 15-30 deg 59 %, 30-45 deg 28 %: above 28 deg the ball starts outside the camera's
+-- vertical field of view (+-28 deg) and is seen late; almost all failures are contacts.
 
 scenario{ name = "envelope", duration = 7, seed = 1, perception = "oracle" }
 

@@ -4,6 +4,11 @@
 --   rvs plot runs/speed_front                       (success rate against speed)
 -- and with the paper's horizon: --set controller.horizon=4. Oracle perception (fast); pass
 -- --perception camera for the rendered pipeline. Each run replays alone with --seed S.
+-- Measured (oracle, 200 runs each, seeds 1-200, 2026-12-13): success (no contact, never below 0.3 m)
+--   N = 20 (rvs_avoid_settings): 93 %; 7.4 +- 0.5 m/s 24/24; every 1 m/s bin from 4 to 8 m/s 100 %,
+--           8-9 87 %, 9-11 >= 96 %, 11-12 78 %, 12-13 94 %, 13-14 83 %
+--   N = 15: 81 %; 7.4 +- 0.5 m/s 19/24 (79 %); >= 90 % only at 4-6 and 10-11 m/s
+--   N = 4 (the paper's): 22.5 %; 7.4 +- 0.5 m/s 13/24 (54 %); no bin reaches 90 %
 
 scenario{ name = "speed-front", duration = 8, seed = 1, perception = "oracle" }
 
