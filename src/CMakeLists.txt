@@ -5,11 +5,13 @@ add_library(rvs_onboard
   manifold/so3.cpp
   manifold/s2.cpp
   estimation/iterated_ekf.cpp
+  estimation/filter_health.cpp
   control/box_qp.cpp
   control/impc.cpp
   perception/blob_detector.cpp
   perception/target_tracker.cpp
   flight_computer/flight_computer.cpp
+  flight_computer/imu_sanity.cpp
 )
 target_include_directories(rvs_onboard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rvs_onboard PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_features2d)

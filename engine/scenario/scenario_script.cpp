@@ -173,6 +173,20 @@ void apply_camera(Impl& self, Fields& f) {
   self.spec.onboard.body_p_camera = f.vec3("position", self.spec.onboard.body_p_camera, "{x, y, z} (m, body FRD, from the CoM)");
 }
 
+// imu{ spike_rate, spike_gyro, spike_accel }: single corrupted samples (issue 9).
+void apply_imu_faults(ImuSpec& m, Fields& f) {
+  m.spike_rate = f.number("spike_rate", m.spike_rate, Range::kNonNegative, "spikes/s");
+  if (m.spike_rate > m.rate_hz) {
+    f.bad("spike_rate", "= " + fmt(m.spike_rate) + " spikes/s exceeds the sample rate " + fmt(m.rate_hz) +
+                            " Hz: at most one spike per sample (e.g. spike_rate = 2)");
+  }
+  m.spike_gyro = f.number("spike_gyro", m.spike_gyro, Range::kNonNegative, "rad/s");
+  m.spike_accel = f.number("spike_accel", m.spike_accel, Range::kNonNegative, "m/s^2");
+  if (m.spike_rate > 0.0 && m.spike_gyro == 0.0 && m.spike_accel == 0.0) {
+    f.bad("spike_rate", "is set but spike_gyro and spike_accel are 0: give a spike size, e.g. spike_gyro = 20 (rad/s)");
+  }
+}
+
 void apply_imu(Impl& self, Fields& f) {
   ImuSpec& m = self.spec.imu;
   m.rate_hz = f.number("rate_hz", m.rate_hz, Range::kPositive, "Hz");
@@ -184,6 +198,7 @@ void apply_imu(Impl& self, Fields& f) {
   m.accel_turn_on_bias = f.number("accel_turn_on_bias", m.accel_turn_on_bias, Range::kNonNegative, "m/s^2");
   m.gyro_range = f.number("gyro_range", m.gyro_range, Range::kPositive, "rad/s");
   m.accel_range = f.number("accel_range", m.accel_range, Range::kPositive, "m/s^2");
+  apply_imu_faults(m, f);
 }
 
 void apply_airframe(Impl& self, Fields& f) {
@@ -269,7 +284,7 @@ const std::vector<std::string>& section_keys(const std::string& section) {
                                                   "disparity_sigma", "baseline", "speckle", "pixel_sigma", "frame_drop", "position"};
   static const std::vector<std::string> imu = {"rate_hz", "gyro_noise_density", "accel_noise_density", "gyro_random_walk",
                                                "accel_random_walk", "gyro_turn_on_bias", "accel_turn_on_bias", "gyro_range",
-                                               "accel_range"};
+                                               "accel_range", "spike_rate", "spike_gyro", "spike_accel"};
   static const std::vector<std::string> airframe = {"motor_time_constant", "motor_max_thrust", "yaw_moment_coefficient",
                                                     "linear_drag", "controller_gyro_noise"};
   static const std::vector<std::string> hover = {"offset", "delay"};
@@ -350,10 +365,33 @@ void read_event_reference(Fields& f, lua_State* L, ExpectClause* c) {
   c->after_event = f.integer("after_event", 0, 1, 1000000);
 }
 
+// expect{ commands_bounded = true, max_filter_resets = n, min_filter_resets = n, min_collisions = n,
+// min_imu_rejected = n } (issue 9).
+void read_fault_expectations(Fields& f, const ExpectClause& base, std::vector<ExpectClause>* out) {
+  using Kind = ExpectClause::Kind;
+  if (f.has("commands_bounded")) {
+    if (!f.boolean("commands_bounded", true)) {
+      f.bad("commands_bounded", "= false checks nothing; leave it out, or write commands_bounded = true");
+    }
+    ExpectClause c = base;
+    c.kind = Kind::kCommandsBounded;
+    out->push_back(c);
+  }
+  for (auto [key, kind] : {std::pair{"max_filter_resets", Kind::kMaxFilterResets}, std::pair{"min_filter_resets", Kind::kMinFilterResets},
+                           std::pair{"min_collisions", Kind::kMinCollisions}, std::pair{"min_imu_rejected", Kind::kMinImuRejected}}) {
+    if (!f.has(key)) continue;
+    ExpectClause c = base;
+    c.kind = kind;
+    c.limit = f.integer(key, 0, 0, 100000000);
+    out->push_back(c);
+  }
+}
+
 int l_expect(Impl& self, lua_State* L) {
   self.declaring("expect{}");
   Fields f(L, 1, "expect{}",
-           {"no_collision", "min_clearance", "min_altitude", "position_error", "orientation_error", "recovered", "max_solve_ms"});
+           {"no_collision", "min_clearance", "min_altitude", "position_error", "orientation_error", "recovered", "max_solve_ms",
+            "commands_bounded", "max_filter_resets", "min_filter_resets", "min_collisions", "min_imu_rejected"});
   ExpectClause base;
   base.where = caller_where(L);
   std::vector<ExpectClause>& out = self.spec.expect.clauses;
@@ -390,6 +428,7 @@ int l_expect(Impl& self, lua_State* L) {
     }
     out.push_back(c);
   }
+  read_fault_expectations(f, base, &out);
   if (f.has("recovered")) {
     f.push("recovered");
     Fields g(L, -1, "expect{} recovered", {"position_error", "orientation_error", "within", "after_event"});
@@ -575,6 +614,31 @@ int l_wind(Impl& self, lua_State* L) {
   return 1;
 }
 
+// imu_freeze{ duration = s }: the IMU driver repeats its last sample (issue 9).
+int l_imu_freeze(Impl& self, lua_State* L) {
+  SimulationControl& sim = self.running("imu_freeze{…}");
+  Fields f(L, 1, "imu_freeze{}", {"duration", "name"});
+  if (!f.has("duration")) f.bad("duration", "is missing: how long the IMU driver repeats its last sample (s)");
+  const double duration = f.number("duration", 0.0, Range::kPositive, "s");
+  lua_pushinteger(L, sim.imu_freeze(duration, event_name(f)));
+  return 1;
+}
+
+// depth_holes{ duration = s, fraction = p, size = px }: blocks of the depth image go missing.
+int l_depth_holes(Impl& self, lua_State* L) {
+  SimulationControl& sim = self.running("depth_holes{…}");
+  Fields f(L, 1, "depth_holes{}", {"duration", "fraction", "size", "name"});
+  if (!f.has("duration")) f.bad("duration", "is missing: how long frames lose depth (s)");
+  if (!f.has("fraction")) f.bad("fraction", "is missing: the probability that a block of the depth image is lost, e.g. 0.3");
+  DepthHoles holes;
+  const double duration = f.number("duration", 0.0, Range::kPositive, "s");
+  holes.fraction = f.number("fraction", 0.0, Range::kNonNegative);
+  if (holes.fraction > 1.0) f.bad("fraction", "= " + fmt(holes.fraction) + ": a probability, from 0 to 1");
+  holes.size_px = f.integer("size", holes.size_px, 1, 4096);
+  lua_pushinteger(L, sim.depth_holes(holes, duration, event_name(f)));
+  return 1;
+}
+
 // ---- queries and random ---------------------------------------------------------------------------
 
 void push_vec3(lua_State* L, const Eigen::Vector3d& v) {
@@ -702,6 +766,8 @@ void Impl::install() {
   set_function(L, *this, "spin", thunk<l_spin>);
   set_function(L, *this, "dropout", thunk<l_dropout>);
   set_function(L, *this, "wind", thunk<l_wind>);
+  set_function(L, *this, "imu_freeze", thunk<l_imu_freeze>);
+  set_function(L, *this, "depth_holes", thunk<l_depth_holes>);
   set_function(L, *this, "clearance", thunk<l_clearance>);
   // drone{…} declares the start; drone.position() / drone.velocity() query the running drone.
   lua_newtable(L);
@@ -724,7 +790,8 @@ void Impl::install() {
   lua_pop(L, 1);
   lua_pop(L, 1);
   for (const char* name : {"scenario", "controller", "hover", "camera", "imu", "airframe", "targets", "expect", "at", "every",
-                           "when", "throw", "push", "spin", "dropout", "wind", "clearance", "drone", "sim", "random"}) {
+                           "when", "throw", "push", "spin", "dropout", "wind", "imu_freeze", "depth_holes", "clearance", "drone",
+                           "sim", "random"}) {
     lua.add_known_global(name);
   }
 }

@@ -1,6 +1,7 @@
 // Stereo-like depth noise (see depth_noise.hpp for the model and what it costs).
 #include "engine/sensors/depth_noise.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -71,6 +72,17 @@ void DepthNoise::apply(cv::Mat* depth) {
     until_speckle_ += 1 + next_speckle_gap();
   }
   until_speckle_ -= total;  // the gap carries over into the next frame
+}
+
+void punch_depth_holes(cv::Mat* depth, const DepthHoles& holes, Random* rng) {
+  CV_Assert(depth->type() == CV_32F && holes.size_px > 0);
+  for (int y = 0; y < depth->rows; y += holes.size_px) {
+    for (int x = 0; x < depth->cols; x += holes.size_px) {
+      if (!(rng->uniform() < holes.fraction)) continue;
+      const cv::Rect block(x, y, std::min(holes.size_px, depth->cols - x), std::min(holes.size_px, depth->rows - y));
+      (*depth)(block).setTo(0.f);
+    }
+  }
 }
 
 }  // namespace rvs::engine

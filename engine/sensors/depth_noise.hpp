@@ -19,6 +19,17 @@ struct DepthNoiseSpec {
   double min_range = 0.33, max_range = 6.0;  ///< m; a noisy depth outside becomes 0
 };
 
+/// Depth holes, a fault (issue 9): the stereo matcher loses whole regions (glare, texture-less
+/// patches) for some frames. The image is tiled in square blocks; each is missing with probability
+/// `fraction`, drawn afresh every frame.
+struct DepthHoles {
+  double fraction = 0.0;  ///< probability that a block is missing, [0, 1]
+  int size_px = 32;       ///< block side (px)
+};
+
+/// Sets the missing blocks of a CV_32F depth image to 0 (missing depth); one draw per block.
+void punch_depth_holes(cv::Mat* depth, const DepthHoles& holes, Random* rng);
+
 /// Adds noise to depth images in place.
 ///
 /// Cost: a per-pixel Box–Muller or polar normal is ~20 ns, 8 ms for a 848 × 480 frame — a third of

@@ -24,6 +24,19 @@ Eigen::Vector3d ImuModel::saturate(const Eigen::Vector3d& v, double range) {
   return v.cwiseMax(-range).cwiseMin(range);
 }
 
+// One Bernoulli draw per sample (p = spike_rate / rate_hz) and, always, a direction for each
+// sensor: the fault stream advances the same way whether a spike happens or not.
+void ImuModel::add_spike(ImuSample* out, bool apply) {
+  if (!(spec_.spike_rate > 0.0)) return;
+  const bool spike = fault_rng_.uniform() < spec_.spike_rate / spec_.rate_hz && apply;
+  const Eigen::Vector3d dg(fault_rng_.normal(), fault_rng_.normal(), fault_rng_.normal());
+  const Eigen::Vector3d da(fault_rng_.normal(), fault_rng_.normal(), fault_rng_.normal());
+  if (!spike) return;
+  ++spikes_;
+  out->gyro += spec_.spike_gyro * dg.normalized();
+  out->accel += spec_.spike_accel * da.normalized();
+}
+
 void ImuModel::reset(const ImuTruth& truth) {
   started_ = true;
   t_previous_ = truth.t;
@@ -64,10 +77,26 @@ bool ImuModel::step(const ImuTruth& truth, ImuSample* out) {
   const Eigen::Vector3d gyro_noise = draw(spec_.gyro_noise_density / sqrt_T);
   const Eigen::Vector3d accel_noise = draw(spec_.accel_noise_density / sqrt_T);
   out->t = truth.t;
-  out->gyro = saturate(rate_integral_ / T + gyro_bias_ + gyro_noise, spec_.gyro_range);
-  out->accel = saturate(force_integral_ / T + accel_bias_ + accel_noise, spec_.accel_range);
+  out->gyro = rate_integral_ / T + gyro_bias_ + gyro_noise;
+  out->accel = force_integral_ / T + accel_bias_ + accel_noise;
   gyro_bias_ += draw(spec_.gyro_random_walk * sqrt_T);
   accel_bias_ += draw(spec_.accel_random_walk * sqrt_T);
+  // A frozen driver repeats its last sample. Every draw above (and the spike draws) still happens,
+  // so the streams, and every sample after the freeze, are the same as without the fault.
+  const bool frozen = has_output_ && out->t < frozen_until_;
+  add_spike(out, !frozen);
+  if (frozen) {
+    out->gyro = last_output_.gyro;
+    out->accel = last_output_.accel;
+    ++frozen_;
+  } else {
+    const Eigen::Vector3d gyro = saturate(out->gyro, spec_.gyro_range), accel = saturate(out->accel, spec_.accel_range);
+    saturated_ += gyro != out->gyro || accel != out->accel;
+    out->gyro = gyro;
+    out->accel = accel;
+  }
+  last_output_ = *out;
+  has_output_ = true;
 
   interval_ = 0.0;
   rate_integral_.setZero();

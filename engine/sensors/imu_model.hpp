@@ -1,9 +1,11 @@
 // The onboard IMU (400 Hz, FRD at the CoM): true rate and specific force plus white noise, bias
-// random walks (Kalibr units), a turn-on bias and saturation.
+// random walks (Kalibr units), a turn-on bias and saturation; and the driver faults of issue 9:
+// spikes (single corrupted samples) and a frozen driver that repeats its last sample.
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 
 #include "engine/core/random.hpp"
 #include "interface/flight_computer.hpp"
@@ -19,8 +21,13 @@ struct ImuSpec {
   double accel_random_walk = 4.0e-4;    ///< σ_ba, m/s³/√Hz
   double gyro_turn_on_bias = 5.0e-3;    ///< std of the bias drawn at power-up (rad/s, per axis)
   double accel_turn_on_bias = 5.0e-2;   ///< std of the bias drawn at power-up (m/s², per axis)
-  double gyro_range = 34.906585039886591;  ///< ±2000 °/s (rad/s)
-  double accel_range = 156.9064;           ///< ±16 g (m/s²)
+  double gyro_range = 34.906585039886591;  ///< ±2000 °/s (rad/s): a reading clips here
+  double accel_range = 235.359600;         ///< ±24 g (m/s², BMI088's widest range): clips here
+  // Faults (off by default). Spikes come from their own random stream (set_fault_stream), so
+  // turning them on changes no other draw.
+  double spike_rate = 0.0;   ///< mean spikes per second; each corrupts one sample (Bernoulli per sample)
+  double spike_gyro = 0.0;   ///< rad/s added to a spiking sample's rate, in a random direction
+  double spike_accel = 0.0;  ///< m/s² added to a spiking sample's specific force, in a random direction
   Eigen::Vector3d world_gravity{0.0, 0.0, 9.81};  ///< m/s², W (must match the world's)
 };
 
@@ -47,6 +54,17 @@ class ImuModel {
   /// after its time) fills `out` and returns true. The first call without reset() only resets.
   bool step(const ImuTruth& truth, ImuSample* out);
 
+  /// The fault stream (spike times and directions). Default: a fixed seed.
+  void set_fault_stream(Random rng) { fault_rng_ = rng; }
+  /// A frozen driver: samples due before t_until repeat the last sample's values (with their own,
+  /// advancing timestamps), as when the sensor's data registers stop updating.
+  void freeze_until(double t_until) { frozen_until_ = std::max(frozen_until_, t_until); }
+
+  /// What was injected so far (samples).
+  int spikes_injected() const { return spikes_; }
+  int saturated_samples() const { return saturated_; }  ///< a component clipped at the range
+  int frozen_samples() const { return frozen_; }
+
   const Eigen::Vector3d& gyro_bias() const { return gyro_bias_; }    ///< rad/s, B (truth)
   const Eigen::Vector3d& accel_bias() const { return accel_bias_; }  ///< m/s², B (truth)
   /// Noise-free specific force of the last physics step (m/s², B), for tests and telemetry.
@@ -56,6 +74,7 @@ class ImuModel {
  private:
   Eigen::Vector3d draw(double sigma);
   static Eigen::Vector3d saturate(const Eigen::Vector3d& v, double range);
+  void add_spike(ImuSample* out, bool apply);
 
   ImuSpec spec_;
   Random rng_;
@@ -74,6 +93,13 @@ class ImuModel {
   double interval_ = 0.0;
   Eigen::Vector3d rate_integral_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d force_integral_ = Eigen::Vector3d::Zero();
+
+  // Faults.
+  Random fault_rng_{0x1f2e3d4c5b6a7988ULL};
+  double frozen_until_ = -1.0;
+  bool has_output_ = false;
+  ImuSample last_output_;
+  int spikes_ = 0, saturated_ = 0, frozen_ = 0;
 };
 
 }  // namespace rvs::engine

@@ -79,6 +79,7 @@ void RgbdCamera::run() {
         const auto start = std::chrono::steady_clock::now();
         renderer_.render(job_scene_, &f.bgr, &f.depth);
         noise_.apply(&f.depth);
+        if (job_holes_.fraction > 0.0) punch_depth_holes(&f.depth, job_holes_, &hole_rng_);
         render_ms_[job_slot_] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
       }
     } catch (...) {
@@ -128,7 +129,7 @@ void RgbdCamera::release_delivered() {
   delivered_pending_ = false;
 }
 
-void RgbdCamera::capture(double t, const Eigen::Isometry3d& world_T_body, SceneSnapshot* scene) {
+void RgbdCamera::capture(double t, const Eigen::Isometry3d& world_T_body, SceneSnapshot* scene, const DepthHoles& holes) {
   wait_idle();  // the previous frame is finished; the thread is free
   release_delivered();
   const int n = static_cast<int>(queue_.size());
@@ -142,6 +143,7 @@ void RgbdCamera::capture(double t, const Eigen::Isometry3d& world_T_body, SceneS
   job_scene_.items = scene->items;  // reuses its capacity
   job_scene_.ground = scene->ground;
   job_scene_.backdrop = scene->backdrop;
+  job_holes_ = holes;
   queue_[slot].t_capture = t;
   rendered_[slot] = false;
   job_slot_ = slot;

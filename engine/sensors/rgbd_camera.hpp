@@ -39,8 +39,13 @@ class RgbdCamera {
   int add_model(const Model& model);
 
   /// Captures a frame at time t from the drone pose: scene->world_T_camera is set here, the items
-  /// are the caller's. The frame waits `latency` before deliver() hands it out.
-  void capture(double t, const Eigen::Isometry3d& world_T_body, SceneSnapshot* scene);
+  /// are the caller's. The frame waits `latency` before deliver() hands it out. `holes`: a fault,
+  /// blocks of its depth image lost (drawn from the fault stream, on the camera thread, in
+  /// capture order).
+  void capture(double t, const Eigen::Isometry3d& world_T_body, SceneSnapshot* scene, const DepthHoles& holes = {});
+
+  /// The fault stream (depth holes); set before the first capture. Default: a fixed seed.
+  void set_fault_stream(Random rng) { hole_rng_ = rng; }
 
   /// The oldest captured frame whose delivery time has come, or null. Valid until the next capture.
   const RgbdFrame* deliver(double t);
@@ -62,6 +67,7 @@ class RgbdCamera {
   Eigen::Isometry3d body_T_camera_;
   RgbdRenderer renderer_;
   DepthNoise noise_;
+  Random hole_rng_{0x6d3b9e2c41a5f087ULL};
   std::string platform_;
   // Frames in flight: at most ⌈latency · rate⌉ + 1; their pixel buffers are allocated once.
   std::vector<RgbdFrame> queue_;
@@ -76,6 +82,7 @@ class RgbdCamera {
   std::condition_variable changed_;
   Job job_ = Job::kNone;
   SceneSnapshot job_scene_;
+  DepthHoles job_holes_;
   int job_slot_ = -1;
   const Model* job_model_ = nullptr;
   int job_handle_ = -1;

@@ -85,6 +85,12 @@ struct ExpectClause {
     kOrientationError,  ///< true direction error ‖r ⊟ r_h‖ < limit (rad) from `after` s on
     kRecovered,         ///< errors below the bounds for good within limit (s) of the reference
     kMaxSolveTime,      ///< slowest iMPC solve <= limit (ms, wall clock: machine dependent)
+    // Faults (issue 9): the stack survived what was injected, and the injection happened.
+    kCommandsBounded,   ///< every command finite and inside the task's [u_min, u_max] (limit unused)
+    kMaxFilterResets,   ///< filter re-initialisations <= limit
+    kMinFilterResets,   ///< filter re-initialisations >= limit (the fault was detected)
+    kMinCollisions,     ///< contacts >= limit (a ball that must hit did hit)
+    kMinImuRejected,    ///< IMU samples the flight computer replaced >= limit
   };
   Kind kind = Kind::kNoCollision;
   double limit = 0.0;

@@ -70,7 +70,11 @@ const std::vector<std::string>& telemetry_columns() {
       "motor_0_N", "motor_1_N", "motor_2_N", "motor_3_N",
       "true_position_error_m", "true_direction_error_rad", "clearance_m", "min_clearance_m",
       "impc_iterations", "impc_qp_iterations", "impc_cost", "obstacle_tracked",
-      "p_h_x_m", "p_h_y_m", "p_h_z_m", "targets_seen", "obstacle_seen"};
+      "p_h_x_m", "p_h_y_m", "p_h_z_m", "targets_seen", "obstacle_seen",
+      // Faults (issue 9): the onboard mode (OnboardMode: 0 nominal, 1 prediction-only, 2 degraded
+      // IMU, 3 re-initialising, 4 acquiring), filter re-initialisations and replaced IMU samples so
+      // far, the windowed mean NIS / dof, and whether an IMU freeze / depth holes are in force.
+      "onboard_mode", "filter_resets", "imu_rejected", "mean_nis", "imu_frozen", "depth_holes"};
   return columns;
 }
 
@@ -106,6 +110,7 @@ class Simulation final : public SimulationControl {
     prev_pose_ = start;
     if (spec_.perception == PerceptionMode::kCamera) setup_camera();
     drop_rng_ = rng_.fork();  // last, so that other streams do not change with it
+    setup_fault_streams();
   }
 
   /// One 1 kHz tick.
@@ -117,6 +122,7 @@ class Simulation final : public SimulationControl {
       const auto start = std::chrono::steady_clock::now();
       const RateThrustCommand cmd = onboard_.compute_command(t);
       solve_us_.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count());
+      monitor_command(cmd);
       plant_.set_command(cmd);
     }
     plant_.step(&world_);
@@ -130,6 +136,7 @@ class Simulation final : public SimulationControl {
     collision_.step(t, t_next, prev_pose_, pose, motions_);
     prev_pose_ = pose;
     track_errors();
+    track_fault_response();
     if (video_ && video_->due(time())) write_video_frame();
   }
 
@@ -183,6 +190,7 @@ class Simulation final : public SimulationControl {
     }
     row->push_back(targets_seen);
     row->push_back(obstacle_seen);
+    fault_columns(row);
   }
 
  private:
@@ -221,14 +229,14 @@ class Simulation final : public SimulationControl {
   void sense(double t) {
     const bool frame_due = tick_ % camera_every_ == 0 && !frame_lost();
     if (!camera_) {
-      if (frame_due) oracle_.capture(t, world_.quadrotor_state().world_T_body, visible_objects());
+      if (frame_due) oracle_.capture(t, world_.quadrotor_state().world_T_body, objects_behind_depth_holes());
       TargetMeasurements z;
       while (oracle_.deliver(t, &z)) onboard_.on_measurements(z);
       return;
     }
     if (frame_due) {
       fill_scene();
-      camera_->capture(t, world_.quadrotor_state().world_T_body, &scene_);
+      camera_->capture(t, world_.quadrotor_state().world_T_body, &scene_, active_depth_holes());
     }
     while (const RgbdFrame* frame = camera_->deliver(t)) {
       render_ms_.push_back(camera_->last_render_ms());
@@ -247,6 +255,110 @@ class Simulation final : public SimulationControl {
     return lost;
   }
 
+  // ---- faults (issue 9): injection and the onboard response, apart from the flight code ----------
+
+  // After every other stream: a scenario without faults draws exactly what it drew before.
+  void setup_fault_streams() {
+    imu_.set_fault_stream(rng_.fork());
+    hole_rng_ = rng_.fork();
+    if (camera_) camera_->set_fault_stream(hole_rng_.fork());
+    const auto n = static_cast<std::size_t>(64);
+    faults_.filter_resets.reserve(n);
+  }
+
+  bool depth_holes_active() const { return time() < holes_until_ && holes_.fraction > 0.0; }
+  DepthHoles active_depth_holes() {
+    if (!depth_holes_active()) return {};
+    ++faults_.depth_hole_frames;
+    return holes_;
+  }
+  // Oracle perception has no depth image: a hole over an object loses it, with the probability
+  // that a block is missing.
+  const std::vector<OracleObject>& objects_behind_depth_holes() {
+    visible_objects();
+    if (!depth_holes_active()) return objects_;
+    ++faults_.depth_hole_frames;
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < objects_.size(); ++i) {
+      if (!(hole_rng_.uniform() < holes_.fraction)) objects_[kept++] = objects_[i];
+    }
+    objects_.resize(kept);
+    return objects_;
+  }
+
+  // What the flight controller receives must be finite and inside the task's bounds.
+  void monitor_command(const RateThrustCommand& cmd) {
+    const ImpcSettings& mpc = spec_.onboard.task == Task::kAvoid ? spec_.onboard.avoid_mpc : spec_.onboard.hover_mpc;
+    const Vec4 u(cmd.body_rate.x(), cmd.body_rate.y(), cmd.body_rate.z(), cmd.thrust_acc);
+    ++faults_.commands;
+    if (!u.allFinite()) {
+      ++faults_.commands_non_finite;
+      return;
+    }
+    constexpr double kSlack = 1e-9;  // bounds are compared in doubles
+    faults_.commands_out_of_bounds += ((u - mpc.u_min).array() < -kSlack).any() || ((u - mpc.u_max).array() > kSlack).any();
+    faults_.max_abs_command = faults_.max_abs_command.cwiseMax(u.cwiseAbs());
+  }
+
+  // Per tick: time in each degraded mode, and each re-initialisation with how long it took to fly
+  // on the new filter again.
+  void track_fault_response() {
+    const OnboardFaultStatus& f = onboard_.status().faults;
+    if (f.mode == OnboardMode::kPredictionOnly) faults_.prediction_only_s += kPhysicsDt;
+    if (f.mode == OnboardMode::kDegradedImu) faults_.degraded_imu_s += kPhysicsDt;
+    if (f.mode == OnboardMode::kReinitialising) faults_.reinitialising_s += kPhysicsDt;
+    faults_.max_mean_nis = std::max(faults_.max_mean_nis, f.mean_nis);
+    if (f.filter_resets > faults_.filter_reset_count) {
+      faults_.filter_reset_count = f.filter_resets;
+      if (faults_.filter_resets.size() < faults_.filter_resets.capacity()) {
+        faults_.filter_resets.push_back({time(), to_string(f.last_reset_reason), -1.0});
+      }
+    }
+    if (!faults_.filter_resets.empty() && faults_.filter_resets.back().recovered_after < 0.0 &&
+        f.mode != OnboardMode::kReinitialising && onboard_.status().initialised) {
+      faults_.filter_resets.back().recovered_after = time() - faults_.filter_resets.back().t;
+    }
+  }
+
+  void fault_columns(std::vector<double>* row) const {
+    const OnboardFaultStatus& f = onboard_.status().faults;
+    row->push_back(static_cast<double>(static_cast<int>(f.mode)));
+    row->push_back(f.filter_resets);
+    row->push_back(f.imu_rejected.total());
+    row->push_back(f.mean_nis);
+    row->push_back(time() < imu_frozen_until_ ? 1.0 : 0.0);
+    row->push_back(depth_holes_active() ? 1.0 : 0.0);
+  }
+
+ public:
+  /// Injected counts (from the sensors) and the onboard response so far.
+  FaultReport fault_report() const {
+    FaultReport r = faults_;
+    r.frames_dropped = frames_dropped_;
+    r.imu_spikes = imu_.spikes_injected();
+    r.imu_saturated = imu_.saturated_samples();
+    r.imu_frozen = imu_.frozen_samples();
+    const FlightComputerStatus& st = onboard_.status();
+    r.frames_processed = st.frames_processed;
+    r.measurements_rejected = st.measurements_rejected;
+    r.imu_rejected = st.faults.imu_rejected;
+    r.commands_repaired = st.faults.commands_repaired;
+    return r;
+  }
+
+  int imu_freeze(double duration, const std::string& name) override {
+    imu_frozen_until_ = std::max(imu_frozen_until_, time() + duration);
+    imu_.freeze_until(imu_frozen_until_);
+    return record_event("imu_freeze", name, time() + duration);
+  }
+
+  int depth_holes(const DepthHoles& holes, double duration, const std::string& name) override {
+    holes_ = holes;
+    holes_until_ = time() + duration;
+    return record_event("depth_holes", name, time() + duration);
+  }
+
+ private:
   // What the onboard camera can see: the targets (unless hidden by a dropout) and the thrown balls.
   // The drone's own airframe is behind the camera and not drawn.
   void fill_scene() {
@@ -449,6 +561,10 @@ class Simulation final : public SimulationControl {
   std::unique_ptr<RgbdCamera> camera_;  // null with oracle perception
   Random drop_rng_{1};
   int frames_dropped_ = 0;
+  Random hole_rng_{2};
+  DepthHoles holes_;
+  double holes_until_ = -1.0, imu_frozen_until_ = -1.0;
+  FaultReport faults_;
   std::unique_ptr<EpisodeVideo> video_;  // null without --video
   cv::Mat video_onboard_;
   std::vector<VideoDetection> video_detections_;
@@ -624,6 +740,40 @@ double recovery_time(const Simulation& sim, double t0, double position_bound, do
   return since < 0.0 ? std::numeric_limits<double>::infinity() : since - t0;
 }
 
+// The fault clauses (issue 9): counts from the run's FaultReport and collisions.
+void evaluate_fault_clause(const ExpectClause& c, const RunSummary& s, std::ostringstream* text, ExpectationResult* r) {
+  using Kind = ExpectClause::Kind;
+  const FaultReport& f = s.faults;
+  switch (c.kind) {
+    case Kind::kCommandsBounded:
+      *text << "every command finite and inside [u_min, u_max] (" << f.commands << " commands)";
+      r->value = f.commands_non_finite + f.commands_out_of_bounds;
+      r->passed = r->value == 0.0 && f.commands > 0;
+      break;
+    case Kind::kMaxFilterResets:
+      *text << "filter re-initialisations <= " << c.limit;
+      r->value = f.filter_reset_count;
+      r->passed = r->value <= c.limit;
+      break;
+    case Kind::kMinFilterResets:
+      *text << "filter re-initialisations >= " << c.limit << " (the divergence was detected)";
+      r->value = f.filter_reset_count;
+      r->passed = r->value >= c.limit;
+      break;
+    case Kind::kMinCollisions:
+      *text << "contacts >= " << c.limit;
+      r->value = static_cast<double>(s.collisions.size());
+      r->passed = r->value >= c.limit;
+      break;
+    case Kind::kMinImuRejected:
+      *text << "IMU samples rejected onboard >= " << c.limit;
+      r->value = f.imu_rejected.total();
+      r->passed = r->value >= c.limit;
+      break;
+    default: break;
+  }
+}
+
 void evaluate_clause(const ExpectClause& c, const Simulation& sim, RunSummary* out) {
   using Kind = ExpectClause::Kind;
   std::string why, label;
@@ -687,6 +837,13 @@ void evaluate_clause(const ExpectClause& c, const Simulation& sim, RunSummary* o
       text << "slowest iMPC solve <= " << c.limit << " ms";
       r.value = out->solve_us_max * 1e-3;
       r.passed = r.value <= c.limit;
+      break;
+    case Kind::kCommandsBounded:
+    case Kind::kMaxFilterResets:
+    case Kind::kMinFilterResets:
+    case Kind::kMinCollisions:
+    case Kind::kMinImuRejected:
+      evaluate_fault_clause(c, *out, &text, &r);
       break;
   }
   if (!why.empty()) {
@@ -816,6 +973,7 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
   summary.frames_dropped = sim.frames_dropped();
   summary.frames_processed = sim.onboard().status().frames_processed;
   summary.measurements_rejected = sim.onboard().status().measurements_rejected;
+  summary.faults = sim.fault_report();
   summary.camera_platform = sim.camera_platform();
   summary.render_ms_median = percentile(sim.render_ms(), 0.5);
   summary.perception_ms_median = percentile(sim.perception_ms(), 0.5);
@@ -831,6 +989,38 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
 }
 
 void validate_scenario(const ScenarioSpec& spec) { validate(spec); }
+
+namespace {
+
+// summary.json "faults": what was injected, then how the onboard stack responded.
+nlohmann::ordered_json faults_json(const FaultReport& f) {
+  nlohmann::ordered_json j;
+  j["frames_dropped"] = f.frames_dropped;
+  j["frames_processed"] = f.frames_processed;
+  j["measurements_rejected"] = f.measurements_rejected;
+  j["injected"] = {{"imu_spikes", f.imu_spikes}, {"imu_saturated_samples", f.imu_saturated},
+                   {"imu_frozen_samples", f.imu_frozen}, {"depth_hole_frames", f.depth_hole_frames}};
+  const ImuSanityCounts& r = f.imu_rejected;
+  j["imu_rejected"] = {{"total", r.total()}, {"non_finite", r.non_finite}, {"saturated", r.saturated},
+                       {"spikes", r.spikes}, {"frozen", r.frozen}, {"replaced_by_command", r.replaced_by_command}};
+  j["filter_resets"] = f.filter_reset_count;
+  j["filter_reset_events"] = nlohmann::json::array();
+  for (const auto& e : f.filter_resets) {
+    nlohmann::ordered_json x = {{"t", e.t}, {"reason", e.reason}};
+    if (e.recovered_after >= 0.0) x["recovered_after_s"] = e.recovered_after;
+    else x["recovered_after_s"] = nullptr;
+    j["filter_reset_events"].push_back(x);
+  }
+  j["time_in_mode_s"] = {{"prediction_only", f.prediction_only_s}, {"degraded_imu", f.degraded_imu_s},
+                         {"reinitialising", f.reinitialising_s}};
+  j["max_mean_nis"] = f.max_mean_nis;
+  const Vec4& m = f.max_abs_command;
+  j["commands"] = {{"count", f.commands}, {"non_finite", f.commands_non_finite}, {"out_of_bounds", f.commands_out_of_bounds},
+                   {"repaired_onboard", f.commands_repaired}, {"max_abs", {m[0], m[1], m[2], m[3]}}};
+  return j;
+}
+
+}  // namespace
 
 void write_summary_json(const RunSummary& s, const std::string& path) {
   nlohmann::ordered_json j;
@@ -869,8 +1059,7 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
   j["limits"] = {{"u_min", vec4(s.u_min)}, {"u_max", vec4(s.u_max)}};
   if (s.safe_distance_m > 0.0) j["limits"]["safe_distance_m"] = s.safe_distance_m;
   j["perception"] = s.perception;
-  j["faults"] = {{"frames_dropped", s.frames_dropped}, {"frames_processed", s.frames_processed},
-                 {"measurements_rejected", s.measurements_rejected}};
+  j["faults"] = faults_json(s.faults);
   if (!s.video_path.empty()) j["video"] = {{"path", s.video_path}, {"frames", s.video_frames}};
   if (s.perception == "camera") {
     j["camera"] = {{"platform", s.camera_platform}, {"render_ms_median", s.render_ms_median},

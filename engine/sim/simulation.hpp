@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/sensors/depth_noise.hpp"
 #include "engine/sim/episode_video.hpp"
 #include "engine/sim/scenario_spec.hpp"
 
@@ -26,7 +27,7 @@ struct ExpectationResult {
 /// Something that happened to the drone during a run, numbered in firing order from 1.
 struct EventRecord {
   int index = 0;
-  std::string kind;      ///< "throw", "push", "spin", "torque", "dropout", "wind"
+  std::string kind;      ///< "throw", "push", "spin", "torque", "dropout", "wind", "imu_freeze", "depth_holes"
   std::string name;      ///< the script's name for it, if any
   double t = 0.0;        ///< s, when it started
   double t_end = 0.0;    ///< s, when it ended (a push: when the force stops)
@@ -36,6 +37,36 @@ struct CollisionRecord {
   double t = 0.0;          ///< s
   std::string object;      ///< "ball 0", "target 1", …
   Eigen::Vector3d world_p = Eigen::Vector3d::Zero();  ///< contact point on the drone (m, W)
+};
+
+/// A filter the flight computer declared diverged and re-initialised.
+struct FilterResetRecord {
+  double t = 0.0;               ///< s (simulated)
+  std::string reason;           ///< to_string(FilterFault)
+  double recovered_after = -1;  ///< s until it flew on a re-initialised filter again (-1: never)
+};
+
+/// The faults a run injected and how the onboard stack responded (summary.json "faults").
+struct FaultReport {
+  // Injected (engine side).
+  int frames_dropped = 0;         ///< camera frames lost to CameraSpec::frame_drop
+  int imu_spikes = 0;             ///< IMU samples with a spike (ImuSpec::spike_rate)
+  int imu_saturated = 0;          ///< IMU samples clipped at the sensor's range
+  int imu_frozen = 0;             ///< IMU samples repeated by a frozen driver (imu_freeze{})
+  int depth_hole_frames = 0;      ///< frames captured with depth holes (depth_holes{})
+  // The onboard response.
+  int frames_processed = 0;       ///< RGB-D frames onboard perception processed (camera perception)
+  int measurements_rejected = 0;  ///< by the filter's innovation gate
+  ImuSanityCounts imu_rejected;   ///< IMU samples the flight computer replaced, by verdict
+  std::vector<FilterResetRecord> filter_resets;
+  int filter_reset_count = 0;     ///< all of them (filter_resets keeps the first 64)
+  double prediction_only_s = 0.0, degraded_imu_s = 0.0, reinitialising_s = 0.0;  ///< time in each mode
+  int commands = 0;               ///< commands the flight controller received
+  int commands_non_finite = 0;    ///< of those, with NaN or Inf (must stay 0)
+  int commands_out_of_bounds = 0; ///< outside the task's [u_min, u_max] (must stay 0)
+  int commands_repaired = 0;      ///< the flight computer's own repairs (repair_command)
+  Vec4 max_abs_command = Vec4::Zero();  ///< per component (rad/s, rad/s, rad/s, m/s²)
+  double max_mean_nis = 0.0;      ///< the largest windowed mean NIS / dof seen
 };
 
 struct RunSummary {
@@ -59,6 +90,7 @@ struct RunSummary {
   int frames_dropped = 0;         ///< camera frames lost to CameraSpec::frame_drop
   int frames_processed = 0;       ///< RGB-D frames onboard perception processed (camera perception)
   int measurements_rejected = 0;  ///< by the filter's innovation gate
+  FaultReport faults;             ///< everything injected and the stack's response
   std::string camera_platform;  ///< the EGL platform that rendered (camera perception)
   double render_ms_median = 0.0, perception_ms_median = 0.0;  ///< per frame (camera perception)
   std::size_t telemetry_rows = 0;
@@ -88,6 +120,11 @@ class SimulationControl {
   virtual int dropout(int index, double duration, const std::string& name) = 0;
   /// A force on the drone (N, W) for `duration` s; duration <= 0: until the end of the run.
   virtual int wind(const Eigen::Vector3d& world_force, double duration, const std::string& name) = 0;
+  /// Faults (issue 9). The IMU driver repeats its last sample for `duration` s.
+  virtual int imu_freeze(double duration, const std::string& name) = 0;
+  /// Frames captured in the next `duration` s lose blocks of their depth image (oracle
+  /// perception: each object is lost with probability holes.fraction).
+  virtual int depth_holes(const DepthHoles& holes, double duration, const std::string& name) = 0;
 };
 
 /// A scenario's run-time part (the Lua script's at/every/when events).

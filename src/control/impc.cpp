@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -18,6 +19,7 @@ const char* to_string(ImpcStatus status) {
     case ImpcStatus::kNotConverged: return "not converged";
     case ImpcStatus::kQpFailed: return "QP failed";
     case ImpcStatus::kRejectedNonFinite: return "rejected: non-finite state";
+    case ImpcStatus::kNumericalFailure: return "numerical failure: non-finite inputs";
   }
   return "?";
 }
@@ -322,6 +324,17 @@ ImpcResult Impc<L>::solve(const State& x_init) {
   if (result.status == ImpcStatus::kQpFailed) roll_out(x_init);
   if (settings_.max_iterations == 1 && result.status == ImpcStatus::kNotConverged) {
     result.status = ImpcStatus::kOk;  // N_iter = 1 is a real-time iteration by design, not a failure
+  }
+  // The MPC never returns NaN: a finite but absurd x_init (a diverged filter's) can overflow the
+  // roll-out, and NaN would then spread through the warm start into every later solve.
+  bool finite = true;
+  for (const Vec4& u : u_) finite = finite && u.allFinite();
+  if (!finite) {
+    has_warm_start_ = false;
+    result.status = ImpcStatus::kNumericalFailure;
+    result.command = clamp(goal_.u_h);
+    result.cost = 0.0;
+    return result;
   }
   has_warm_start_ = true;
   result.command = u_[0];

@@ -72,6 +72,8 @@ enum class ImpcStatus {
   kNotConverged,        ///< N_iter reached with ‖δu‖ above tolerance (the command is still usable)
   kQpFailed,            ///< the QP failed; the command is the warm start's first input, clamped
   kRejectedNonFinite,   ///< x_init was not finite; the command is the hover input u_h
+  kNumericalFailure,    ///< the solve produced non-finite inputs (e.g. an overflowing roll-out from an
+                        ///< absurd x_init); the command is u_h and the warm start is dropped
 };
 const char* to_string(ImpcStatus status);
 

@@ -72,22 +72,34 @@ double IteratedEkf<TL>::corrected_thrust() const {
 }
 
 template <class TL>
-EkfStatus IteratedEkf<TL>::add_imu(const ImuSample& imu) {
-  if (!std::isfinite(imu.t) || !imu.gyro.allFinite() || !imu.accel.allFinite()) {
+EkfStatus IteratedEkf<TL>::add_imu(const ImuSample& imu, double noise_scale) {
+  if (!std::isfinite(imu.t) || !imu.gyro.allFinite() || !imu.accel.allFinite() || !(noise_scale >= 1.0)) {
     return EkfStatus::kRejectedNonFinite;
   }
   if (has_imu_ && imu.t < time_) return EkfStatus::kRejectedOutOfOrder;
   if (initialised_) propagate_to(imu.t);
   else time_ = imu.t;
   held_ = imu;
+  held_noise_scale_ = noise_scale;
   has_imu_ = true;
   if (initialised_) push_history();
   return initialised_ ? EkfStatus::kOk : EkfStatus::kNotInitialised;
 }
 
 template <class TL>
+void IteratedEkf<TL>::reset() {
+  initialised_ = false;
+  obstacle_tracked_ = false;
+  history_size_ = 0;
+  last_nis_ = 0.0;
+  last_dof_ = 0;
+}
+
+template <class TL>
 void IteratedEkf<TL>::propagate_to(double t) {
-  const ImuNoise& q = settings_.imu;
+  ImuNoise q = settings_.imu;
+  q.gyro_noise_density *= held_noise_scale_;
+  q.accel_noise_density *= held_noise_scale_;
   const int tg = Layout::tangent(Part::kBg);
   const int ta = Layout::tangent(Part::kBa);
   double remaining = t - time_;
@@ -184,6 +196,7 @@ void IteratedEkf<TL>::push_history() {
   s.state = state_;
   s.cov = cov_;
   s.held = held_;
+  s.held_noise_scale = held_noise_scale_;
 }
 
 template <class TL>
@@ -214,12 +227,14 @@ EkfStatus IteratedEkf<TL>::add_measurement(const TaskMeasurement& z) {
   cov_ = from.cov;
   time_ = from.t;
   held_ = from.held;
+  held_noise_scale_ = from.held_noise_scale;
   propagate_to(z.t_capture);
   const EkfStatus status = update(z);
   for (int k = back - 1; k >= 0; --k) {
     Snapshot& s = history_[(history_head_ - k + size) % size];
     propagate_to(s.t);
     held_ = s.held;
+    held_noise_scale_ = s.held_noise_scale;
     s.state = state_;
     s.cov = cov_;
   }
@@ -302,6 +317,7 @@ EkfStatus IteratedEkf<TL>::update(const TaskMeasurement& z) {
     if (llt.info() != Eigen::Success) return EkfStatus::kRejectedByGate;
     if (iteration == 0) {
       last_nis_ = r.dot(llt.solve(r));
+      last_dof_ = m;
       if (last_nis_ > settings_.innovation_gate) return EkfStatus::kRejectedByGate;
     }
     K = llt.solve(PHt.transpose()).transpose();

@@ -86,7 +86,12 @@ class IteratedEkf {
   explicit IteratedEkf(const EkfSettings& settings = {});
 
   /// Feeds one IMU sample (propagates to its time with the previous sample, then holds it).
-  EkfStatus add_imu(const ImuSample& imu);
+  /// noise_scale multiplies the IMU noise densities while this sample is in force: a sample the
+  /// flight computer replaced (imu_sanity.hpp) is a guess, not a measurement.
+  EkfStatus add_imu(const ImuSample& imu, double noise_scale = 1.0);
+  /// Forgets the estimate: the next measurement (with the IMU near rest) initialises the filter
+  /// again, as at power-up. For a diverged filter (filter_health.hpp). Allocates nothing.
+  void reset();
   /// Applies one frame of measurements at its capture time (initialises the filter if needed).
   EkfStatus add_measurement(const TaskMeasurement& z);
 
@@ -102,6 +107,8 @@ class IteratedEkf {
   double corrected_thrust() const;
   /// Normalised innovation squared of the last update (for consistency checks and telemetry).
   double last_nis() const { return last_nis_; }
+  /// Degrees of freedom of that update (the measurement's dimension).
+  int last_dof() const { return last_dof_; }
   int last_iterations() const { return last_iterations_; }
   const EkfSettings& settings() const { return settings_; }
 
@@ -114,6 +121,7 @@ class IteratedEkf {
     State state;
     Covariance cov;
     ImuSample held;  // the sample in force from t on
+    double held_noise_scale = 1.0;
   };
 
   bool try_initialise(const TaskMeasurement& z);
@@ -131,7 +139,9 @@ class IteratedEkf {
   State state_;
   Covariance cov_ = Covariance::Identity();
   ImuSample held_;
+  double held_noise_scale_ = 1.0;
   double last_nis_ = 0.0;
+  int last_dof_ = 0;
   int last_iterations_ = 0;
 
   std::vector<Snapshot> history_;  // ring buffer, allocated once

@@ -32,12 +32,22 @@ std::string FlightComputerSettings::validate() const {
   if (!(ekf.target_sigma > 0 && ekf.direction_sigma > 0 && ekf.obstacle_sigma > 0)) {
     return "filter: measurement sigmas must be positive";
   }
+  if (std::string e = filter_health.validate(); !e.empty()) return e;
+  if (!(imu_sanity.gyro_range > 0.0 && imu_sanity.accel_range > 0.0)) return "IMU sanity: the ranges must be positive";
   return {};
 }
 
 struct FlightComputer::Pipeline {
   virtual ~Pipeline() = default;
   virtual EkfStatus imu(const ImuSample& s) = 0;
+  /// An IMU sample the sanity check replaced (noise_scale > 1); a pipeline without a filter
+  /// health monitor treats it as any sample.
+  virtual EkfStatus imu_scaled(const ImuSample& s, double noise_scale) {
+    (void)noise_scale;
+    return imu(s);
+  }
+  /// The filter's health and re-initialisations (fills the filter fields of `faults`).
+  virtual void report_health(OnboardFaultStatus* faults) const { (void)faults; }
   virtual EkfStatus measure(const TaskMeasurement& z) = 0;
   virtual void command(double t, const FlightComputerSettings& settings, FlightComputerStatus* status,
                        RateThrustCommand* out) = 0;
@@ -49,17 +59,33 @@ template <class L>
 class TaskPipeline final : public FlightComputer::Pipeline {
  public:
   TaskPipeline(const FlightComputerSettings& s, const ImpcSettings& mpc)
-      : filter_(s.ekf), mpc_(mpc, HoverGoal<L>{}) {}
+      : filter_(s.ekf), mpc_(mpc, HoverGoal<L>{}), health_(s.filter_health) {}
 
-  EkfStatus imu(const ImuSample& s) override {
-    const EkfStatus st = filter_.add_imu(s);
+  EkfStatus imu(const ImuSample& s) override { return imu_scaled(s, 1.0); }
+  EkfStatus imu_scaled(const ImuSample& s, double noise_scale) override {
+    const EkfStatus st = filter_.add_imu(s, noise_scale);
     if (filter_.initialised() && init_time_ < 0.0) init_time_ = filter_.time();
+    if (filter_.initialised()) check_state();
     return st;
   }
   EkfStatus measure(const TaskMeasurement& z) override {
     const EkfStatus st = filter_.add_measurement(z);
     if (filter_.initialised() && init_time_ < 0.0) init_time_ = filter_.time();
+    if (st == EkfStatus::kOk || st == EkfStatus::kRejectedByGate) {
+      if (st == EkfStatus::kOk) last_accepted_t_ = z.t_capture;
+      const FilterFault f = health_.observe_update(st, filter_.last_nis(), filter_.last_dof());
+      if (f != FilterFault::kNone) reinitialise(f);
+      else check_state();
+    }
     return st;
+  }
+  void report_health(OnboardFaultStatus* faults) const override {
+    faults->filter_resets = resets_;
+    faults->last_reset_t = last_reset_t_;
+    faults->last_reset_reason = last_reset_reason_;
+    faults->mean_nis = health_.mean_nis();
+    faults->gate_rejections_in_a_row = health_.consecutive_rejections();
+    faults->last_accepted_t = last_accepted_t_;
   }
 
   void command(double t, const FlightComputerSettings& settings, FlightComputerStatus* status,
@@ -81,6 +107,9 @@ class TaskPipeline final : public FlightComputer::Pipeline {
     }
     status->goal_set = goal_set_;
     if (!goal_set_) return;
+    // Re-initialised (a diverged filter): hover thrust until the new velocity estimate has settled,
+    // as at power-up; the goal is kept.
+    if (resets_ > 0 && filter_.time() - init_time_ < settings.goal_delay) return;
     status->p_h = goal_.x_h[Part::kP];
     status->position_error = (x[Part::kP] - goal_.x_h[Part::kP]).norm();
     if constexpr (L::has(Part::kR)) {
@@ -114,12 +143,44 @@ class TaskPipeline final : public FlightComputer::Pipeline {
     status->covariance_trace = filter_.covariance().trace();
   }
 
+  // A diverged filter is no better than none: non-finite or exploded covariance, checked after
+  // every step. The obstacle's block is left out (it is parked at 100 m σ while untracked).
+  void check_state() {
+    const auto& P = filter_.covariance();
+    double trace = P.trace();
+    if constexpr (L::has(Part::kPObs)) {
+      using FL = typename IteratedEkf<L>::Layout;
+      for (Part p : {Part::kPObs, Part::kVObs}) trace -= P.diagonal().segment(FL::tangent(p), tangent_size(p)).sum();
+    }
+    const bool finite = filter_.state().x.allFinite() && P.allFinite();
+    const FilterFault f = health_.observe_state(finite, trace);
+    if (f != FilterFault::kNone) reinitialise(f);
+  }
+
+  // Start the filter again from the next measurements, as at power-up. The goal stays: p_h and r_h
+  // are where the targets should be in the body frame, whatever the filter thought before. The
+  // warm start was planned from the diverged estimate and goes.
+  void reinitialise(FilterFault why) {
+    ++resets_;
+    last_reset_t_ = filter_.time();
+    last_reset_reason_ = why;
+    filter_.reset();
+    health_.reset();
+    mpc_.reset();
+    init_time_ = -1.0;  // set again when the filter initialises
+  }
+
   IteratedEkf<L> filter_;
   Impc<L> mpc_;
   HoverGoal<L> goal_;
   bool goal_set_ = false;
   double init_time_ = -1.0;
   Vec4 last_command_ = Vec4(0.0, 0.0, 0.0, 9.81);
+  FilterHealth health_;
+  int resets_ = 0;
+  double last_reset_t_ = -1.0;
+  FilterFault last_reset_reason_ = FilterFault::kNone;
+  double last_accepted_t_ = -1.0;
 };
 
 }  // namespace
@@ -135,7 +196,8 @@ perception::PerceptionSettings perception_for(const FlightComputerSettings& s) {
 }  // namespace
 
 FlightComputer::FlightComputer(const FlightComputerSettings& settings)
-    : settings_(settings), perception_(perception_for(settings)) {
+    : settings_(settings), perception_(perception_for(settings)), imu_sanity_(settings.imu_sanity) {
+  last_command_.thrust_acc = settings_.ekf.gravity;
   if (std::string e = settings_.validate(); !e.empty()) throw std::invalid_argument(e);
   switch (settings_.task) {
     case Task::kHoverOneTarget:
@@ -152,8 +214,15 @@ FlightComputer::FlightComputer(const FlightComputerSettings& settings)
 
 FlightComputer::~FlightComputer() = default;
 
-void FlightComputer::on_imu(const ImuSample& imu) {
-  pipeline_->imu(imu);
+void FlightComputer::on_imu(const ImuSample& raw) {
+  // The driver is not trusted (issue 9): what reaches the filter is checked, and replaced if bad.
+  ImuSample imu;
+  double noise_scale = 1.0;
+  imu_sanity_.check(raw, last_command_, status_.gyro_bias, status_.accel_bias, &imu, &noise_scale);
+  pipeline_->imu_scaled(imu, noise_scale);
+  update_fault_status();
+  if (!std::isfinite(imu.t)) return;
+  last_imu_t_ = imu.t;
   gyro_[gyro_next_] = {imu.t, imu.gyro - status_.gyro_bias};
   gyro_next_ = (gyro_next_ + 1) % kGyroHistory;
   gyro_count_ = std::min(gyro_count_ + 1, kGyroHistory);
@@ -209,6 +278,7 @@ void FlightComputer::on_measurements(const TargetMeasurements& z) {
   status_.last_measurement_status = st;
   if (st == EkfStatus::kOk) ++status_.measurements_used;
   else if (st != EkfStatus::kNotInitialised) ++status_.measurements_rejected;
+  update_fault_status();
 }
 
 void FlightComputer::on_rgbd_frame(const RgbdFrame& frame) {
@@ -226,7 +296,51 @@ void FlightComputer::on_rgbd_frame(const RgbdFrame& frame) {
 RateThrustCommand FlightComputer::compute_command(double t) {
   RateThrustCommand out;
   pipeline_->command(t, settings_, &status_, &out);
+  repair_command(&out);
+  last_command_ = out;
+  update_fault_status();
   return out;
+}
+
+// ---- fault handling (issue 9) ----------------------------------------------------------------------
+
+const char* to_string(OnboardMode mode) {
+  switch (mode) {
+    case OnboardMode::kNominal: return "nominal";
+    case OnboardMode::kPredictionOnly: return "prediction-only";
+    case OnboardMode::kDegradedImu: return "degraded IMU";
+    case OnboardMode::kReinitialising: return "re-initialising";
+    case OnboardMode::kAcquiring: return "acquiring";
+  }
+  return "?";
+}
+
+// The last line of defence: whatever happened upstream, the flight controller gets a finite
+// command inside the task's bounds (a non-finite one becomes level hover thrust).
+void FlightComputer::repair_command(RateThrustCommand* cmd) {
+  const ImpcSettings& mpc = settings_.task == Task::kAvoid ? settings_.avoid_mpc : settings_.hover_mpc;
+  Vec4 u(cmd->body_rate.x(), cmd->body_rate.y(), cmd->body_rate.z(), cmd->thrust_acc);
+  bool repaired = false;
+  if (!u.allFinite()) {
+    u = Vec4(0.0, 0.0, 0.0, settings_.ekf.gravity);
+    repaired = true;
+  }
+  const Vec4 bounded = u.cwiseMax(mpc.u_min).cwiseMin(mpc.u_max);
+  repaired = repaired || bounded != u;
+  cmd->body_rate = bounded.head<3>();
+  cmd->thrust_acc = bounded[3];
+  status_.faults.commands_repaired += repaired;
+}
+
+void FlightComputer::update_fault_status() {
+  OnboardFaultStatus& f = status_.faults;
+  f.imu_rejected = imu_sanity_.counts();
+  pipeline_->report_health(&f);
+  if (!status_.initialised && f.filter_resets == 0) f.mode = OnboardMode::kAcquiring;
+  else if (f.filter_resets > 0 && f.last_accepted_t < f.last_reset_t) f.mode = OnboardMode::kReinitialising;
+  else if (imu_sanity_.bad_run() > 0) f.mode = OnboardMode::kDegradedImu;
+  else if (last_imu_t_ - f.last_accepted_t > settings_.prediction_only_after) f.mode = OnboardMode::kPredictionOnly;
+  else f.mode = OnboardMode::kNominal;
 }
 
 }  // namespace rvs

@@ -9,7 +9,10 @@
 #include <string>
 
 #include "control/impc.hpp"
+#include "estimation/filter_health.hpp"
 #include "estimation/iterated_ekf.hpp"
+#include "flight_computer/imu_sanity.hpp"
+#include "flight_computer/onboard_faults.hpp"
 #include "interface/flight_computer.hpp"
 #include "interface/rgbd_frame.hpp"
 #include "perception/perception.hpp"
@@ -72,6 +75,11 @@ struct FlightComputerSettings {
   Vec3 body_p_camera = Vec3(0.10, 0.0, 0.0);
   /// Ball detection and identities for RgbdFrames (the tracker's target count follows the task).
   perception::PerceptionSettings perception;
+  /// Fault handling (issue 9): which IMU samples are not trusted, when the filter has diverged.
+  ImuSanitySettings imu_sanity;
+  FilterHealthSettings filter_health;
+  /// No measurement accepted for this long: the stack is flying on IMU prediction alone (s).
+  double prediction_only_after = 0.1;
   /// Empty when usable; otherwise a message naming the parameter.
   std::string validate() const;
 };
@@ -96,6 +104,8 @@ struct FlightComputerStatus {
   /// The last camera frame's measurements (what perception reported, camera frame C).
   TargetMeasurements last_observations;
   int frames_processed = 0;
+  /// Faults met and how the stack responded (onboard_faults.hpp).
+  OnboardFaultStatus faults;
 };
 
 class FlightComputer {
@@ -131,6 +141,13 @@ class FlightComputer {
   int gyro_count_ = 0, gyro_next_ = 0;
   double last_frame_t_ = -1.0;
   Eigen::Isometry3d camera_motion(double t_before, double t_now) const;
+
+  // Fault handling (issue 9), kept apart from the flight logic above.
+  ImuSanity imu_sanity_;
+  RateThrustCommand last_command_;  // in force: the IMU replacement across long gaps
+  double last_imu_t_ = 0.0;
+  void update_fault_status();
+  void repair_command(RateThrustCommand* cmd);
 
  public:
   const perception::Perception& perception() const { return perception_; }

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "model_sim.hpp"
 #include "support/allocation_counter.hpp"
 #include "support/random_samples.hpp"
@@ -79,6 +81,40 @@ TEST(Impc, RejectsNonFiniteStatesWithAFiniteCommand) {
   EXPECT_EQ(r.status, ImpcStatus::kRejectedNonFinite);
   EXPECT_TRUE(r.command.allFinite());
   EXPECT_EQ(r.command, goal.u_h);
+}
+
+// A diverged filter can hand the controller a finite but absurd state. Linearised at the hover
+// point the solve just saturates; rolled out from the state, the QP fails (BoxQpSolver refuses the
+// overflowing problem) and the clamped warm start is used. Either way the MPC must return a finite
+// command inside the bounds, and its next solve from a sane state must not inherit the absurdity.
+// (Impc::solve's last guard, kNumericalFailure, is defence in depth: no input found reaches it.)
+TEST(Impc, NeverReturnsNaNFromAnAbsurdFiniteState) {
+  const auto goal = make_hover_goal<HoverTwoTargetsLayout>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  for (auto reference : {ImpcSettings::Reference::kHoverPoint, ImpcSettings::Reference::kRollout}) {
+    ImpcSettings settings = ImpcSettings::paper_hover();
+    settings.reference = reference;
+    Impc<HoverTwoTargetsLayout> impc(settings, goal);
+    for (double big : {1e10, 1e100, 1e200, 1e300}) {
+      ManifoldState<HoverTwoTargetsLayout> x = goal.x_h;
+      x[Part::kP] = Vec3(big, -big, big);
+      x[Part::kV] = Vec3(big, 0.0, -big);
+      ASSERT_TRUE(x.all_finite());
+      const ImpcResult r = impc.solve(x);
+      std::printf("[ absurd state ] reference %d, |x| ~ %.0e: %s, command (%.2f, %.2f, %.2f, %.2f)\n",
+                  static_cast<int>(reference), big, to_string(r.status), r.command[0], r.command[1], r.command[2], r.command[3]);
+      EXPECT_TRUE(r.command.allFinite());
+      EXPECT_TRUE((r.command.array() >= settings.u_min.array()).all() && (r.command.array() <= settings.u_max.array()).all());
+      if (r.status == ImpcStatus::kNumericalFailure) {
+        EXPECT_EQ(r.command, goal.u_h);
+      }
+      const ImpcResult next = impc.solve(goal.x_h);
+      EXPECT_TRUE(next.command.allFinite());
+    }
+    // After the absurd states, a sane one is solved as if they had never been.
+    Impc<HoverTwoTargetsLayout> fresh(settings, goal);
+    impc.reset();
+    EXPECT_LT((impc.solve(goal.x_h).command - fresh.solve(goal.x_h).command).norm(), 1e-9);
+  }
 }
 
 TEST(Impc, AtTheHoverPointCommandsHover) {

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "support/allocation_counter.hpp"
 #include "support/synthetic_flight.hpp"
 
@@ -268,6 +270,70 @@ TEST(IteratedEkf, InitialisesOnlyNearRestFromTheFirstMeasurement) {
   EXPECT_TRUE(filter.initialised());
   EXPECT_LT((filter.state()[Part::kG] - Vec3(0, 0, 9.81)).norm(), 1e-12);
   EXPECT_EQ(filter.state()[Part::kV], Vec3::Zero());
+}
+
+// A diverged filter is re-initialised by reset(): it waits for the next measurement near rest and
+// starts from it as at power-up, without allocating.
+TEST(IteratedEkf, ResetStartsAgainFromTheNextMeasurement) {
+  testing::SyntheticFlightSpec spec;
+  spec.duration = 2.0;
+  spec.excitation = 0.2;  // near rest: ‖a_m‖ stays within the initialisation tolerance of g
+  const auto flight = testing::synthetic_flight(spec, 800);
+  Filter filter(settings_for(spec));
+  const std::size_t half = flight.size() / 2;
+  fly(filter, std::vector<testing::SyntheticSample>(flight.begin(), flight.begin() + half), [](std::size_t, const Filter&) {});
+  ASSERT_TRUE(filter.initialised());
+  testing::AllocationScope scope;
+  filter.reset();
+  EXPECT_FALSE(filter.initialised());
+  std::size_t k = half;
+  for (; k < flight.size() && !filter.initialised(); ++k) {
+    EXPECT_EQ(filter.add_imu(flight[k].imu), EkfStatus::kNotInitialised);
+    if (flight[k].has_measurement) filter.add_measurement(flight[k].measurement);
+  }
+  EXPECT_EQ(scope.allocations(), 0u);
+  ASSERT_TRUE(filter.initialised());
+  EXPECT_LT(k - half, 12u) << "the first frame after the reset initialises it";
+  EXPECT_EQ(filter.state()[Part::kP], flight[k - 1].measurement.body_p);
+  EXPECT_EQ(filter.state()[Part::kV], Vec3::Zero());
+  // And it flies on from there: converged again one second later.
+  for (; k < flight.size(); ++k) {
+    filter.add_imu(flight[k].imu);
+    if (flight[k].has_measurement) filter.add_measurement(flight[k].measurement);
+  }
+  EXPECT_LT((filter.state()[Part::kP] - flight.back().truth[Part::kP]).norm(), 0.05);
+  EXPECT_LT((filter.state()[Part::kV] - flight.back().truth[Part::kV]).norm(), 0.2);
+}
+
+// A replaced IMU sample (noise_scale > 1) multiplies the IMU noise densities, so the prediction's
+// added covariance grows with the square of the scale while the mean is untouched; a scale below 1
+// is refused (it would claim a replaced sample is better than a real one).
+TEST(IteratedEkf, InflatedImuNoiseWidensThePrediction) {
+  testing::SyntheticFlightSpec spec;
+  spec.duration = 1.0;
+  const auto flight = testing::synthetic_flight(spec, 810);
+  std::vector<double> variance;
+  std::vector<Vec3> velocity;
+  for (double scale : {1.0, 30.0, 60.0}) {
+    Filter f(settings_for(spec));
+    fly(f, flight, [](std::size_t, const Filter&) {});
+    ImuSample next = flight.back().imu;
+    EXPECT_EQ(f.add_imu(next, 0.5), EkfStatus::kRejectedNonFinite);
+    f.add_imu(next, scale);
+    next.t += 0.1;  // 0.1 s on the held, replaced sample
+    f.add_imu(next, scale);
+    const int tv = Filter::Layout::tangent(Part::kV);
+    variance.push_back(f.covariance().block<3, 3>(tv, tv).trace());
+    velocity.push_back(f.state()[Part::kV]);
+  }
+  EXPECT_EQ(velocity[0], velocity[1]) << "the scale changes the covariance, not the mean";
+  EXPECT_EQ(velocity[0], velocity[2]);
+  // The propagated prior is the same in all three; only the noise term differs, by s²:
+  // (P60 - P1) / (P30 - P1) = (60² - 1) / (30² - 1).
+  std::printf("[ inflated noise ] velocity variance after 0.1 s: %.5g, %.5g, %.5g (scales 1, 30, 60)\n", variance[0],
+              variance[1], variance[2]);
+  EXPECT_GT(variance[1], variance[0]);
+  EXPECT_NEAR((variance[2] - variance[0]) / (variance[1] - variance[0]), 3599.0 / 899.0, 1e-3);
 }
 
 TEST(IteratedEkf, SteadyStateStepsDoNotAllocate) {

@@ -62,6 +62,14 @@ class FakeSim final : public SimulationControl {
   int wind(const Eigen::Vector3d&, double duration, const std::string&) override {
     return record("wind " + std::to_string(duration).substr(0, 3));
   }
+  int imu_freeze(double duration, const std::string&) override {
+    return record("imu_freeze " + std::to_string(duration).substr(0, 3));
+  }
+  DepthHoles last_holes;
+  int depth_holes(const DepthHoles& holes, double duration, const std::string&) override {
+    last_holes = holes;
+    return record("depth_holes " + std::to_string(duration).substr(0, 3));
+  }
   int record(const std::string& what) {
     calls.emplace_back(what, t);
     return static_cast<int>(calls.size());
@@ -202,6 +210,59 @@ TEST(ScenarioEvents, AtEveryAndWhenFireOnTheirTicks) {
   EXPECT_EQ(sim.pushes[0].frame, Frame::kWorld);
   EXPECT_DOUBLE_EQ(sim.pushes[0].duration, 1.5);
   EXPECT_FALSE(sim.throws[0].at_drone);
+}
+
+TEST(ScenarioFaults, ImuSpikesFreezeDepthHolesAndFaultExpectationsReachTheSpec) {
+  auto script = load(R"(
+    imu{ spike_rate = 2, spike_gyro = 30, spike_accel = 150, gyro_range = 20, accel_range = 100 }
+    at(1.0, function() imu_freeze{ duration = 0.5, name = "stuck" } end)
+    at(1.5, function() depth_holes{ duration = 2, fraction = 0.4, size = 24 } end)
+    expect{ commands_bounded = true, max_filter_resets = 2, min_filter_resets = 1, min_collisions = 1, min_imu_rejected = 5 }
+  )");
+  const ScenarioSpec& s = script->spec();
+  EXPECT_DOUBLE_EQ(s.imu.spike_rate, 2.0);
+  EXPECT_DOUBLE_EQ(s.imu.spike_gyro, 30.0);
+  EXPECT_DOUBLE_EQ(s.imu.spike_accel, 150.0);
+  EXPECT_DOUBLE_EQ(s.imu.gyro_range, 20.0);
+  EXPECT_DOUBLE_EQ(s.imu.accel_range, 100.0);
+  using Kind = ExpectClause::Kind;
+  const auto& c = s.expect.clauses;
+  ASSERT_EQ(c.size(), 5u);
+  EXPECT_EQ(c[0].kind, Kind::kCommandsBounded);
+  EXPECT_EQ(c[1].kind, Kind::kMaxFilterResets);
+  EXPECT_DOUBLE_EQ(c[1].limit, 2.0);
+  EXPECT_EQ(c[2].kind, Kind::kMinFilterResets);
+  EXPECT_EQ(c[3].kind, Kind::kMinCollisions);
+  EXPECT_EQ(c[4].kind, Kind::kMinImuRejected);
+  EXPECT_DOUBLE_EQ(c[4].limit, 5.0);
+  FakeSim sim;
+  sim.run(*script, 2.0);
+  ASSERT_EQ(sim.calls.size(), 2u);
+  EXPECT_EQ(sim.calls[0].first, "imu_freeze 0.5");
+  EXPECT_NEAR(sim.calls[0].second, 1.0, 1e-12);
+  EXPECT_EQ(sim.calls[1].first, "depth_holes 2.0");
+  EXPECT_DOUBLE_EQ(sim.last_holes.fraction, 0.4);
+  EXPECT_EQ(sim.last_holes.size_px, 24);
+}
+
+TEST(ScenarioFaults, FaultActionsSayWhatIsWrongAndWhatWouldBeRight) {
+  auto run_error = [](const std::string& text) {
+    auto script = load(text);
+    FakeSim sim;
+    try {
+      sim.run(*script, 0.2);
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string missing = run_error("at(0.1, function()\n  imu_freeze{}\nend)");
+  EXPECT_NE(missing.find("test.lua:2: imu_freeze{}: duration is missing"), std::string::npos) << missing;
+  const std::string typo = run_error("at(0.1, function()\n  depth_holes{ duration = 1, fracton = 0.3 }\nend)");
+  EXPECT_NE(typo.find("test.lua:2: depth_holes{}: unknown key 'fracton' (did you mean 'fraction'?)"), std::string::npos) << typo;
+  const std::string range = run_error("at(0.1, function()\n  depth_holes{ duration = 1, fraction = 3 }\nend)");
+  EXPECT_NE(range.find("fraction = 3: a probability, from 0 to 1"), std::string::npos) << range;
+  EXPECT_NE(load_error("imu_freeze{ duration = 1 }").find("acts on the running simulation: call it inside an event"), std::string::npos);
 }
 
 TEST(ScenarioEvents, QueriesSeeTheRunningSimulation) {
