@@ -86,7 +86,7 @@ class Simulation final : public SimulationControl {
       : spec_(spec), rng_(spec.seed), asset_(load_asset(resolve(spec.quadrotor_manifest))),
         params_(airframe(spec.airframe, asset_)), world_(WorldSpec{}), plant_(params_, rng_.fork()),
         imu_(spec.imu, rng_.fork()), oracle_(spec.camera, body_T_camera(spec.onboard), rng_.fork()),
-        collision_(asset_.model), onboard_(spec.onboard) {
+        collision_(asset_.model), onboard_(onboard_settings(spec)) {
     const Eigen::Isometry3d start = start_pose();
     QuadrotorBodySpec body = quadrotor_body_spec(params_, hull_points_from_model(asset_.model), start);
     body.hull_parts = hull_parts_from_model(asset_.model);  // contacts follow the mesh, as FCL's do
@@ -202,6 +202,13 @@ class Simulation final : public SimulationControl {
     p.mass = asset.mass.mass_kg;  // the manifest is the source of mass properties
     p.inertia = asset.mass.inertia_kg_m2;
     return p;
+  }
+  // The IMU driver knows the full scale it configured: the flight computer's saturation test uses it.
+  static FlightComputerSettings onboard_settings(const ScenarioSpec& spec) {
+    FlightComputerSettings s = spec.onboard;
+    s.imu_sanity.gyro_range = spec.imu.gyro_range;
+    s.imu_sanity.accel_range = spec.imu.accel_range;
+    return s;
   }
   static Eigen::Isometry3d body_T_camera(const FlightComputerSettings& s) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

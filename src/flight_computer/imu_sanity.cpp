@@ -80,7 +80,12 @@ ImuVerdict ImuSanity::check(const ImuSample& raw, const RateThrustCommand& comma
   // The replacement carries this sample's time (a non-finite one: none to carry, so the filter's
   // caller rejects it by time).
   out->t = raw.t;
-  if (has_good_ && bad_run_ <= settings_.hold_samples) {
+  if (verdict == ImuVerdict::kSaturated) {
+    // The truth is beyond the range: the clipped reading has its sign and is nearest to it (the
+    // last good sample, from before a 6 rad/s stab, would say the drone is not turning at all).
+    *out = raw;
+  } else if (has_good_ && bad_run_ <= settings_.hold_samples) {
+    *noise_scale = settings_.hold_noise_scale;
     out->gyro = last_good_.gyro;
     out->accel = last_good_.accel;
   } else {

@@ -2,7 +2,8 @@
 // Each sample is judged — non-finite, clipped at the sensor's full scale, a spike, or one of a run
 // of bit-identical samples (a frozen driver) — and a bad one is replaced before it reaches the
 // filter: by the last good sample across a short gap, by the commands the rate loop is tracking
-// across a long one. Replacements are propagated with inflated noise and counted.
+// across a long one. A clipped reading is kept (its sign and lower bound are the best information
+// there is) but trusted less. Replacements are propagated with inflated noise and counted.
 #pragma once
 
 #include <Eigen/Core>
@@ -27,7 +28,10 @@ struct ImuSanitySettings {
   /// A gap of more than this many replaced samples is bridged by the commands, not the last good
   /// sample (which grows stale while the drone manoeuvres).
   int hold_samples = 8;
-  /// The filter's IMU noise densities are scaled by this for replaced samples.
+  /// The filter's IMU noise densities are scaled by these for replaced samples: a few samples'
+  /// hold of the last good one is nearly right (the truth changes little in milliseconds); a
+  /// clipped reading or the commands can be off by the whole manoeuvre.
+  double hold_noise_scale = 3.0;
   double noise_scale = 30.0;
 };
 
@@ -54,7 +58,7 @@ class ImuSanity {
   /// Judges `raw` and writes what the filter should use into `out` (raw itself when good).
   /// `command`: the rate/thrust command in force, `gyro_bias`/`accel_bias`: the filter's bias
   /// estimates (a command-based replacement is a raw reading, so the biases are added back).
-  /// Returns the verdict; *noise_scale is 1 for a good sample, settings.noise_scale otherwise.
+  /// Returns the verdict; *noise_scale is 1 for a good sample, larger for a replaced one.
   ImuVerdict check(const ImuSample& raw, const RateThrustCommand& command, const Eigen::Vector3d& gyro_bias,
                    const Eigen::Vector3d& accel_bias, ImuSample* out, double* noise_scale);
 

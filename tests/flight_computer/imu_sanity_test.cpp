@@ -53,7 +53,7 @@ TEST(ImuSanity, GoodSamplesPassUnchanged) {
   EXPECT_EQ(sanity.counts().total(), 0);
 }
 
-TEST(ImuSanity, NonFiniteSaturatedAndSpikeSamplesAreReplacedByTheLastGoodOne) {
+TEST(ImuSanity, NonFiniteAndSpikeSamplesAreReplacedAndSaturatedOnesDistrusted) {
   ImuSanity sanity;
   Stream s;
   ImuSample good;
@@ -65,13 +65,14 @@ TEST(ImuSanity, NonFiniteSaturatedAndSpikeSamplesAreReplacedByTheLastGoodOne) {
   EXPECT_EQ(c.verdict, ImuVerdict::kNonFinite);
   EXPECT_EQ(c.out.gyro, good.gyro);
   EXPECT_EQ(c.out.t, nan.t);
-  EXPECT_EQ(c.scale, sanity.settings().noise_scale);
+  EXPECT_EQ(c.scale, sanity.settings().hold_noise_scale);
 
   ImuSample clipped = s.next();
   clipped.accel.x() = sanity.settings().accel_range;  // the sensor's full scale: the truth is beyond it
   c = check(&sanity, clipped);
   EXPECT_EQ(c.verdict, ImuVerdict::kSaturated);
-  EXPECT_EQ(c.out.accel, good.accel);
+  EXPECT_EQ(c.out.accel, clipped.accel) << "kept: its sign and lower bound are the best guess";
+  EXPECT_EQ(c.scale, sanity.settings().noise_scale);
 
   ImuSample spike = s.next();
   spike.gyro += Eigen::Vector3d(0.0, 20.0, 0.0);  // one sample, gone in the next
