@@ -105,5 +105,37 @@ TEST(DepthNoise, BadSpecsAreErrors) {
   EXPECT_THROW(DepthNoise(spec, Random(1)), std::invalid_argument);
 }
 
+// Depth holes (issue 9): whole blocks go missing with the given probability, nothing else changes.
+TEST(DepthHoles, BlocksGoMissingWithTheGivenProbability) {
+  cv::Mat depth(480, 848, CV_32F, cv::Scalar(2.5f));
+  const cv::Mat before = depth.clone();
+  Random rng(5);
+  punch_depth_holes(&depth, DepthHoles{0.0, 32}, &rng);
+  EXPECT_EQ(cv::countNonZero(depth != before), 0);
+  DepthHoles holes{0.3, 32};
+  int missing_blocks = 0, blocks = 0;
+  for (int frame = 0; frame < 20; ++frame) {
+    before.copyTo(depth);
+    punch_depth_holes(&depth, holes, &rng);
+    for (int y = 0; y < depth.rows; y += 32) {
+      for (int x = 0; x < depth.cols; x += 32) {
+        const cv::Mat block = depth(cv::Rect(x, y, std::min(32, depth.cols - x), std::min(32, depth.rows - y)));
+        const int zeros = static_cast<int>(block.total()) - cv::countNonZero(block);
+        ASSERT_TRUE(zeros == 0 || zeros == static_cast<int>(block.total())) << "a block is lost whole or not at all";
+        missing_blocks += zeros > 0;
+        ++blocks;
+      }
+    }
+    // What is not lost is untouched.
+    const cv::Mat kept = depth > 0.f;
+    EXPECT_EQ(cv::countNonZero((depth != before) & kept), 0);
+  }
+  // 20 frames of 27 x 15 blocks: 8100 draws, p = 0.3: σ = 41 blocks.
+  EXPECT_EQ(blocks, 20 * 27 * 15);
+  EXPECT_NEAR(missing_blocks, 0.3 * blocks, 4 * 41.2);
+  punch_depth_holes(&depth, DepthHoles{1.0, 100}, &rng);
+  EXPECT_EQ(cv::countNonZero(depth), 0);
+}
+
 }  // namespace
 }  // namespace rvs::engine

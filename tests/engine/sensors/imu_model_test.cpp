@@ -215,6 +215,82 @@ TEST(ImuModel, SaturatesAtItsRanges) {
   EXPECT_LT(std::abs(s.gyro.z() - 1.0), 0.1);
 }
 
+// Faults (issue 9). A sample stream of a slowly turning IMU, with the given faults.
+std::vector<ImuSample> fault_run(const ImuSpec& spec, double freeze_from = -1.0, double freeze_to = -1.0) {
+  ImuModel imu(spec, Random(12));
+  imu.set_fault_stream(Random(13));
+  ImuTruth truth;
+  imu.reset(truth);
+  std::vector<ImuSample> out;
+  ImuSample s;
+  for (int n = 1; n <= 4000; ++n) {
+    truth.t = n * 1e-3;
+    truth.body_rate = Eigen::Vector3d(std::sin(truth.t), 0.2, 0.0);
+    if (freeze_from >= 0.0 && std::abs(truth.t - freeze_from) < 1e-9) imu.freeze_until(freeze_to);
+    if (imu.step(truth, &s)) out.push_back(s);
+  }
+  return out;
+}
+
+TEST(ImuModel, SpikesCorruptSingleSamplesAtTheirRateAndChangeNoOtherDraw) {
+  const ImuSpec clean;
+  ImuSpec spiky;
+  spiky.spike_rate = 20.0;  // per second: 80 expected in 4 s
+  spiky.spike_gyro = 10.0;
+  spiky.spike_accel = 50.0;
+  const auto a = fault_run(clean), b = fault_run(spiky);
+  ASSERT_EQ(a.size(), b.size());
+  int spikes = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (a[k].gyro == b[k].gyro && a[k].accel == b[k].accel) continue;  // bit-identical: the streams are apart
+    ++spikes;
+    EXPECT_NEAR((b[k].gyro - a[k].gyro).norm(), 10.0, 1e-9) << k;
+    EXPECT_NEAR((b[k].accel - a[k].accel).norm(), 50.0, 1e-9) << k;
+  }
+  ImuModel counter(spiky, Random(12));
+  EXPECT_EQ(counter.spikes_injected(), 0);
+  // Binomial(1600, 20/400): 80 ± 8.7; ±4σ.
+  EXPECT_NEAR(spikes, 80, 35);
+}
+
+TEST(ImuModel, AFrozenDriverRepeatsItsLastSampleAndResumesOnTheSameStream) {
+  const ImuSpec spec;
+  const auto a = fault_run(spec), b = fault_run(spec, 1.0, 1.5 - 1e-6);  // set at 1 s, before that tick's sample
+  ASSERT_EQ(a.size(), b.size());
+  int frozen = 0;
+  const ImuSample* held = nullptr;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].t, b[k].t) << "timestamps advance through a freeze";
+    if (b[k].t > 1.0 - 1e-9 && b[k].t < 1.5 - 1e-6) {
+      if (!held) held = &b[k - 1];
+      EXPECT_EQ(b[k].gyro, held->gyro) << k;
+      EXPECT_EQ(b[k].accel, held->accel) << k;
+      ++frozen;
+    } else {
+      EXPECT_EQ(a[k].gyro, b[k].gyro) << "outside the freeze the samples are the same, k = " << k;
+      EXPECT_EQ(a[k].accel, b[k].accel) << k;
+    }
+  }
+  EXPECT_EQ(frozen, 200);  // 0.5 s at 400 Hz
+}
+
+TEST(ImuModel, CountsSaturatedSamples) {
+  ImuSpec spec;
+  spec.gyro_range = 0.5;  // |sin t| > 0.5 on (π/6, 5π/6) and (7π/6, 4) s: 2.43 s of the 4
+  ImuModel imu(spec, Random(12));
+  ImuTruth truth;
+  imu.reset(truth);
+  ImuSample s;
+  int clipped = 0;
+  for (int n = 1; n <= 4000; ++n) {
+    truth.t = n * 1e-3;
+    truth.body_rate = Eigen::Vector3d(std::sin(truth.t), 0.2, 0.0);
+    if (imu.step(truth, &s)) clipped += std::abs(s.gyro.x()) == 0.5;  // clipped exactly at the range
+  }
+  EXPECT_EQ(imu.saturated_samples(), clipped);
+  EXPECT_NEAR(clipped, (4.0 - 7.0 * M_PI / 6.0 + 4.0 * M_PI / 6.0) * 400, 10);
+}
+
 std::vector<double> samples_for(std::uint64_t seed) {
   ImuModel imu(ImuSpec{}, Random(seed));
   ImuTruth truth;
