@@ -366,7 +366,8 @@ void read_event_reference(Fields& f, lua_State* L, ExpectClause* c) {
 }
 
 // expect{ commands_bounded = true, max_filter_resets = n, min_filter_resets = n, min_collisions = n,
-// min_imu_rejected = n } (issue 9).
+// min_imu_rejected = n } (issue 9); max_estimate_error goes with position_error (a bound, or
+// {below, after, after_event}).
 void read_fault_expectations(Fields& f, const ExpectClause& base, std::vector<ExpectClause>* out) {
   using Kind = ExpectClause::Kind;
   if (f.has("commands_bounded")) {
@@ -391,7 +392,8 @@ int l_expect(Impl& self, lua_State* L) {
   self.declaring("expect{}");
   Fields f(L, 1, "expect{}",
            {"no_collision", "min_clearance", "min_altitude", "position_error", "orientation_error", "recovered", "max_solve_ms",
-            "commands_bounded", "max_filter_resets", "min_filter_resets", "min_collisions", "min_imu_rejected"});
+            "commands_bounded", "max_filter_resets", "min_filter_resets", "min_collisions", "min_imu_rejected",
+            "max_estimate_error"});
   ExpectClause base;
   base.where = caller_where(L);
   std::vector<ExpectClause>& out = self.spec.expect.clauses;
@@ -411,7 +413,8 @@ int l_expect(Impl& self, lua_State* L) {
     out.push_back(c);
   }
   for (auto [key, kind, unit] : {std::tuple{"position_error", Kind::kPositionError, "m"},
-                                 std::tuple{"orientation_error", Kind::kOrientationError, "rad"}}) {
+                                 std::tuple{"orientation_error", Kind::kOrientationError, "rad"},
+                                 std::tuple{"max_estimate_error", Kind::kMaxEstimateError, "m"}}) {
     if (!f.has(key)) continue;
     ExpectClause c = base;
     c.kind = kind;

@@ -91,6 +91,7 @@ struct ExpectClause {
     kMinFilterResets,   ///< filter re-initialisations >= limit (the fault was detected)
     kMinCollisions,     ///< contacts >= limit (a ball that must hit did hit)
     kMinImuRejected,    ///< IMU samples the flight computer replaced >= limit
+    kMaxEstimateError,  ///< ‖p̂ − p‖ (estimate vs truth) < limit (m) from `after` s on, while initialised
   };
   Kind kind = Kind::kNoCollision;
   double limit = 0.0;

@@ -305,6 +305,19 @@ class Simulation final : public SimulationControl {
     constexpr double kSlack = 1e-9;  // bounds are compared in doubles
     faults_.commands_out_of_bounds += ((u - mpc.u_min).array() < -kSlack).any() || ((u - mpc.u_max).array() > kSlack).any();
     faults_.max_abs_command = faults_.max_abs_command.cwiseMax(u.cwiseAbs());
+    track_estimate_error();
+  }
+
+  // ‖p̂ − p‖ right after a command: the estimate was just exported (at the newest IMU sample, at
+  // most 3 ms old), so this is the filter's error, not the 50 Hz export's lag behind a pitching
+  // drone (ω × p is 8 m/s at 3 rad/s and 2.5 m).
+  void track_estimate_error() {
+    if (!onboard_.status().initialised) return;
+    if (estimate_track_.capacity() == 0) estimate_track_.reserve(static_cast<std::size_t>(spec_.duration * 1000.0 / control_every_) + 16);
+    if (estimate_track_.size() == estimate_track_.capacity()) return;
+    const double e = (Vec3(onboard_.status().estimate[Part::kP]) - Vec3(true_state()[Part::kP])).norm();
+    estimate_track_.emplace_back(time(), e);
+    faults_.max_estimate_error_m = std::max(faults_.max_estimate_error_m, e);
   }
 
   // Per tick: time in each degraded mode, and each re-initialisation with how long it took to fly
@@ -338,6 +351,7 @@ class Simulation final : public SimulationControl {
   }
 
  public:
+  const std::vector<std::pair<double, double>>& estimate_track() const { return estimate_track_; }
   /// Injected counts (from the sensors) and the onboard response so far.
   FaultReport fault_report() const {
     FaultReport r = faults_;
@@ -572,6 +586,7 @@ class Simulation final : public SimulationControl {
   DepthHoles holes_;
   double holes_until_ = -1.0, imu_frozen_until_ = -1.0;
   FaultReport faults_;
+  std::vector<std::pair<double, double>> estimate_track_;  // (s, m): ‖p̂ − p‖ at each command
   std::unique_ptr<EpisodeVideo> video_;  // null without --video
   cv::Mat video_onboard_;
   std::vector<VideoDetection> video_detections_;
@@ -777,6 +792,7 @@ void evaluate_fault_clause(const ExpectClause& c, const RunSummary& s, std::ostr
       r->value = f.imu_rejected.total();
       r->passed = r->value >= c.limit;
       break;
+
     default: break;
   }
 }
@@ -851,6 +867,14 @@ void evaluate_clause(const ExpectClause& c, const Simulation& sim, RunSummary* o
     case Kind::kMinCollisions:
     case Kind::kMinImuRejected:
       evaluate_fault_clause(c, *out, &text, &r);
+      break;
+    case Kind::kMaxEstimateError:
+      text << "estimate error ||p^ - p|| < " << c.limit << " m " << from();
+      r.value = 0.0;
+      for (const auto& [t, e] : sim.estimate_track()) {
+        if (t >= t_ref + c.after) r.value = std::max(r.value, e);
+      }
+      r.passed = r.value < c.limit;
       break;
   }
   if (!why.empty()) {
@@ -1021,6 +1045,7 @@ nlohmann::ordered_json faults_json(const FaultReport& f) {
   j["time_in_mode_s"] = {{"prediction_only", f.prediction_only_s}, {"degraded_imu", f.degraded_imu_s},
                          {"reinitialising", f.reinitialising_s}};
   j["max_mean_nis"] = f.max_mean_nis;
+  j["max_estimate_error_m"] = f.max_estimate_error_m;
   const Vec4& m = f.max_abs_command;
   j["commands"] = {{"count", f.commands}, {"non_finite", f.commands_non_finite}, {"out_of_bounds", f.commands_out_of_bounds},
                    {"repaired_onboard", f.commands_repaired}, {"max_abs", {m[0], m[1], m[2], m[3]}}};

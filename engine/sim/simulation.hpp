@@ -67,6 +67,9 @@ struct FaultReport {
   int commands_repaired = 0;      ///< the flight computer's own repairs (repair_command)
   Vec4 max_abs_command = Vec4::Zero();  ///< per component (rad/s, rad/s, rad/s, m/s²)
   double max_mean_nis = 0.0;      ///< the largest windowed mean NIS / dof seen
+  /// The largest ‖p̂ − p‖ (m, target position in B: estimate against truth) while the filter was
+  /// initialised, at each command (just exported): whether the filter followed the truth.
+  double max_estimate_error_m = 0.0;
 };
 
 struct RunSummary {

@@ -217,7 +217,8 @@ TEST(ScenarioFaults, ImuSpikesFreezeDepthHolesAndFaultExpectationsReachTheSpec) 
     imu{ spike_rate = 2, spike_gyro = 30, spike_accel = 150, gyro_range = 20, accel_range = 100 }
     at(1.0, function() imu_freeze{ duration = 0.5, name = "stuck" } end)
     at(1.5, function() depth_holes{ duration = 2, fraction = 0.4, size = 24 } end)
-    expect{ commands_bounded = true, max_filter_resets = 2, min_filter_resets = 1, min_collisions = 1, min_imu_rejected = 5 }
+    expect{ commands_bounded = true, max_filter_resets = 2, min_filter_resets = 1, min_collisions = 1, min_imu_rejected = 5,
+            max_estimate_error = {below = 0.2, after = 1} }
   )");
   const ScenarioSpec& s = script->spec();
   EXPECT_DOUBLE_EQ(s.imu.spike_rate, 2.0);
@@ -227,14 +228,17 @@ TEST(ScenarioFaults, ImuSpikesFreezeDepthHolesAndFaultExpectationsReachTheSpec) 
   EXPECT_DOUBLE_EQ(s.imu.accel_range, 100.0);
   using Kind = ExpectClause::Kind;
   const auto& c = s.expect.clauses;
-  ASSERT_EQ(c.size(), 5u);
-  EXPECT_EQ(c[0].kind, Kind::kCommandsBounded);
-  EXPECT_EQ(c[1].kind, Kind::kMaxFilterResets);
-  EXPECT_DOUBLE_EQ(c[1].limit, 2.0);
-  EXPECT_EQ(c[2].kind, Kind::kMinFilterResets);
-  EXPECT_EQ(c[3].kind, Kind::kMinCollisions);
-  EXPECT_EQ(c[4].kind, Kind::kMinImuRejected);
-  EXPECT_DOUBLE_EQ(c[4].limit, 5.0);
+  ASSERT_EQ(c.size(), 6u);
+  EXPECT_EQ(c[0].kind, Kind::kMaxEstimateError);  // with the error bounds, before the fault counts
+  EXPECT_DOUBLE_EQ(c[0].limit, 0.2);
+  EXPECT_DOUBLE_EQ(c[0].after, 1.0);
+  EXPECT_EQ(c[1].kind, Kind::kCommandsBounded);
+  EXPECT_EQ(c[2].kind, Kind::kMaxFilterResets);
+  EXPECT_DOUBLE_EQ(c[2].limit, 2.0);
+  EXPECT_EQ(c[3].kind, Kind::kMinFilterResets);
+  EXPECT_EQ(c[4].kind, Kind::kMinCollisions);
+  EXPECT_EQ(c[5].kind, Kind::kMinImuRejected);
+  EXPECT_DOUBLE_EQ(c[5].limit, 5.0);
   FakeSim sim;
   sim.run(*script, 2.0);
   ASSERT_EQ(sim.calls.size(), 2u);
