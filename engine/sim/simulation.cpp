@@ -269,8 +269,8 @@ class Simulation final : public SimulationControl {
     imu_.set_fault_stream(rng_.fork());
     hole_rng_ = rng_.fork();
     if (camera_) camera_->set_fault_stream(hole_rng_.fork());
-    const auto n = static_cast<std::size_t>(64);
-    faults_.filter_resets.reserve(n);
+    faults_.filter_resets.reserve(64);  // nothing is allocated while stepping
+    estimate_track_.reserve(static_cast<std::size_t>(spec_.duration * 1000.0 / control_every_) + 16);
   }
 
   bool depth_holes_active() const { return time() < holes_until_ && holes_.fraction > 0.0; }
@@ -312,9 +312,7 @@ class Simulation final : public SimulationControl {
   // most 3 ms old), so this is the filter's error, not the 50 Hz export's lag behind a pitching
   // drone (ω × p is 8 m/s at 3 rad/s and 2.5 m).
   void track_estimate_error() {
-    if (!onboard_.status().initialised) return;
-    if (estimate_track_.capacity() == 0) estimate_track_.reserve(static_cast<std::size_t>(spec_.duration * 1000.0 / control_every_) + 16);
-    if (estimate_track_.size() == estimate_track_.capacity()) return;
+    if (!onboard_.status().initialised || estimate_track_.size() == estimate_track_.capacity()) return;
     const double e = (Vec3(onboard_.status().estimate[Part::kP]) - Vec3(true_state()[Part::kP])).norm();
     estimate_track_.emplace_back(time(), e);
     faults_.max_estimate_error_m = std::max(faults_.max_estimate_error_m, e);
@@ -788,7 +786,7 @@ void evaluate_fault_clause(const ExpectClause& c, const RunSummary& s, std::ostr
       r->passed = r->value >= c.limit;
       break;
     case Kind::kMinImuRejected:
-      *text << "IMU samples rejected onboard >= " << c.limit;
+      *text << "IMU samples distrusted onboard (replaced or down-weighted) >= " << c.limit;
       r->value = f.imu_rejected.total();
       r->passed = r->value >= c.limit;
       break;

@@ -37,20 +37,22 @@ ImuVerdict ImuSanity::judge(const ImuSample& raw) {
 
   const double g = settings_.saturation_margin * settings_.gyro_range;
   const double a = settings_.saturation_margin * settings_.accel_range;
-  if ((raw.gyro.array().abs() >= g).any() || (raw.accel.array().abs() >= a).any()) return ImuVerdict::kSaturated;
+  const bool saturated = (raw.gyro.array().abs() >= g).any() || (raw.accel.array().abs() >= a).any();
+  const ImuVerdict level = saturated ? ImuVerdict::kSaturated : ImuVerdict::kGood;
 
+  // The jump test comes first: a spike large enough to clip is still a spike.
   if (has_good_ && jumps(last_good_, raw, settings_)) {
     // A jump is a spike unless the next sample is near it too: then the truth itself stepped.
     if (has_candidate_ && !jumps(candidate_, raw, settings_)) {
       has_candidate_ = false;
-      return ImuVerdict::kGood;
+      return level;
     }
     candidate_ = raw;
     has_candidate_ = true;
     return ImuVerdict::kSpike;
   }
   has_candidate_ = false;
-  return ImuVerdict::kGood;
+  return level;
 }
 
 void ImuSanity::count(ImuVerdict verdict) {

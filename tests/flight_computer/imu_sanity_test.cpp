@@ -54,7 +54,9 @@ TEST(ImuSanity, GoodSamplesPassUnchanged) {
 }
 
 TEST(ImuSanity, NonFiniteAndSpikeSamplesAreReplacedAndSaturatedOnesDistrusted) {
-  ImuSanity sanity;
+  ImuSanitySettings settings;
+  settings.accel_range = 10.0;  // a ±1 g sensor at hover: close to its stops
+  ImuSanity sanity(settings);
   Stream s;
   ImuSample good;
   for (int k = 0; k < 10; ++k) check(&sanity, good = s.next());
@@ -68,7 +70,7 @@ TEST(ImuSanity, NonFiniteAndSpikeSamplesAreReplacedAndSaturatedOnesDistrusted) {
   EXPECT_EQ(c.scale, sanity.settings().hold_noise_scale);
 
   ImuSample clipped = s.next();
-  clipped.accel.x() = sanity.settings().accel_range;  // the sensor's full scale: the truth is beyond it
+  clipped.accel.z() = -sanity.settings().accel_range;  // at the full scale: the truth is beyond it
   c = check(&sanity, clipped);
   EXPECT_EQ(c.verdict, ImuVerdict::kSaturated);
   EXPECT_EQ(c.out.accel, clipped.accel) << "kept: its sign and lower bound are the best guess";
@@ -85,6 +87,26 @@ TEST(ImuSanity, NonFiniteAndSpikeSamplesAreReplacedAndSaturatedOnesDistrusted) {
   EXPECT_EQ(sanity.counts().saturated, 1);
   EXPECT_EQ(sanity.counts().spikes, 1);
   EXPECT_EQ(sanity.counts().replaced_by_command, 0);
+}
+
+TEST(ImuSanity, ASpikeThatClipsIsASpike) {
+  ImuSanity sanity;
+  Stream s;
+  ImuSample good;
+  for (int k = 0; k < 10; ++k) check(&sanity, good = s.next());
+  ImuSample spike = s.next();
+  spike.gyro.x() = sanity.settings().gyro_range;  // from 0.05 rad/s to the stops in one sample
+  const Checked c = check(&sanity, spike);
+  EXPECT_EQ(c.verdict, ImuVerdict::kSpike);
+  EXPECT_EQ(c.out.gyro, good.gyro);
+  EXPECT_EQ(check(&sanity, s.next()).verdict, ImuVerdict::kGood);
+  // The same level twice is real (a tumble beyond the range): kept, as saturated.
+  ImuSample a = s.next(), b = s.next();
+  a.gyro.x() = b.gyro.x() = sanity.settings().gyro_range;
+  EXPECT_EQ(check(&sanity, a).verdict, ImuVerdict::kSpike);
+  const Checked second = check(&sanity, b);
+  EXPECT_EQ(second.verdict, ImuVerdict::kSaturated);
+  EXPECT_EQ(second.out.gyro, b.gyro);
 }
 
 TEST(ImuSanity, AStepThatStaysIsTheTruthAndAcceptedOnTheNextSample) {
