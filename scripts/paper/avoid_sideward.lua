@@ -20,7 +20,10 @@
 --   on measurements that are not target i's true position, worth a look in the tracker's
 --   re-identification (0eca632) and the filter's biases after a violent dodge.
 -- @known-failing: after the dodge the estimate of target i parts from the truth (0.47 m at 12 s)
---   and the drone drifts off: never back under 0.3 m (bound 2.68 s); seeds 1-6 pass 0 of 6
+--   and the drone drifts off: never back under 0.3 m (bound 2.68 s); seeds 1-6 pass 0 of 6. With
+--   the divergence monitor (issue 9, branch robustness) the gated frames after the dodge declare
+--   the filter diverged at 6.38 s; re-initialised, it is back under 0.3 m 5.01 s after the throw
+--   (bound 2.68 s: still failing; the other seeds not re-measured).
 
 scenario{ name = "avoid-sideward", duration = 12, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
