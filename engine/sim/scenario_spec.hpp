@@ -87,6 +87,13 @@ struct ExpectClause {
     kMaxSolveTime,      ///< slowest iMPC solve <= limit (ms, wall clock: machine dependent)
     kReached,           ///< position error first below position_bound within limit (s) of the
                         ///< reference (default: the goal being set, when the controller starts)
+    // Faults (issue 9): the stack survived what was injected, and the injection happened.
+    kCommandsBounded,   ///< every command finite and inside the task's [u_min, u_max] (limit unused)
+    kMaxFilterResets,   ///< filter re-initialisations <= limit
+    kMinFilterResets,   ///< filter re-initialisations >= limit (the fault was detected)
+    kMinCollisions,     ///< contacts >= limit (a ball that must hit did hit)
+    kMinImuRejected,    ///< IMU samples the flight computer replaced >= limit
+    kMaxEstimateError,  ///< ‖p̂ − p‖ (estimate vs truth) < limit (m) from `after` s on, while initialised
   };
   Kind kind = Kind::kNoCollision;
   double limit = 0.0;
