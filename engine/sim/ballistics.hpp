@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "engine/world/physics_world.hpp"
+
 namespace rvs::engine {
 
 struct BallFlight {
@@ -13,6 +15,17 @@ struct BallFlight {
   double drag_coefficient = 0.55, air_density = 1.225;
   Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, 9.81);
 };
+
+/// The flight properties of a ball the physics world will spawn.
+inline BallFlight flight_of(const BallSpec& ball) {
+  BallFlight f;
+  f.radius = ball.radius;
+  f.mass = ball.mass;
+  f.air_drag = ball.air_drag;
+  f.drag_coefficient = ball.drag_coefficient;
+  f.air_density = ball.air_density;
+  return f;
+}
 
 /// The launch velocity (m/s, W) with |v| = speed whose drag-affected flight passes through
 /// `world_to` (within 1 mm). Throws std::invalid_argument when the speed cannot reach the target

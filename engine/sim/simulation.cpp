@@ -671,13 +671,7 @@ class Simulation final : public SimulationControl {
     BallSpec ball = th.ball;
     ball.world_p = th.world_from;
     if (th.at_drone) {
-      BallFlight f;
-      f.radius = ball.radius;
-      f.mass = ball.mass;
-      f.air_drag = ball.air_drag;
-      f.drag_coefficient = ball.drag_coefficient;
-      f.air_density = ball.air_density;
-      ball.world_v = aim_throw(th.world_from, drone_position(), th.speed, f);
+      ball.world_v = aim_throw(th.world_from, drone_position(), th.speed, flight_of(ball));
     } else {
       ball.world_v = th.world_velocity;
     }

@@ -165,6 +165,23 @@ TEST(Impc, SetGoalGivesTheControllerBuiltForThatGoal) {
 
 // With enough iterations the roll-out of the solution is a local optimum of the nonlinear
 // problem (13): no feasible single-input perturbation lowers the cost.
+// The plan's cost equals the solver's, and no input nudged by ±1e-4 inside its box lowers it.
+template <class CostOf>
+void expect_local_optimum(const std::vector<Vec4>& plan, const CostOf& cost_of, const ImpcResult& r,
+                          const ImpcSettings& s) {
+  const double best = cost_of(plan);
+  EXPECT_NEAR(best, r.cost, 1e-9 * best);
+  for (int k = 0; k < s.horizon; ++k) {
+    for (int i = 0; i < 4; ++i) {
+      for (double h : {-1e-4, 1e-4}) {
+        auto u = plan;
+        u[k][i] = std::clamp(u[k][i] + h, s.u_min[i], s.u_max[i]);
+        EXPECT_GE(cost_of(u), best - 1e-9 * best) << "k " << k << " input " << i;
+      }
+    }
+  }
+}
+
 TEST(Impc, IteratedSolutionIsALocalOptimumOfTheNonlinearCost) {
   ModelSimSpec spec;
   spec.scenario = ModelSimCase::kHoverRoll;
@@ -202,17 +219,7 @@ TEST(Impc, IteratedSolutionIsALocalOptimumOfTheNonlinearCost) {
     }
     return c;
   };
-  const double best = cost_of(plan);
-  EXPECT_NEAR(best, r.cost, 1e-9 * best);
-  for (int k = 0; k < s.horizon; ++k) {
-    for (int i = 0; i < 4; ++i) {
-      for (double h : {-1e-4, 1e-4}) {
-        auto u = plan;
-        u[k][i] = std::clamp(u[k][i] + h, s.u_min[i], s.u_max[i]);
-        EXPECT_GE(cost_of(u), best - 1e-9 * best) << "k " << k << " input " << i;
-      }
-    }
-  }
+  expect_local_optimum(plan, cost_of, r, s);
 }
 
 TEST(Impc, AvoidanceSolutionWithAnObstacleInsideDIsALocalOptimum) {
@@ -255,18 +262,8 @@ TEST(Impc, AvoidanceSolutionWithAnObstacleInsideDIsALocalOptimum) {
     }
     return c;
   };
-  const double best = cost_of(plan);
-  EXPECT_NEAR(best, r.cost, 1e-9 * best);
   EXPECT_GT(r.active_bounds, 0) << "the dodge should saturate some inputs";
-  for (int k = 0; k < s.horizon; ++k) {
-    for (int i = 0; i < 4; ++i) {
-      for (double h : {-1e-4, 1e-4}) {
-        auto u = plan;
-        u[k][i] = std::clamp(u[k][i] + h, s.u_min[i], s.u_max[i]);
-        EXPECT_GE(cost_of(u), best - 1e-9 * best) << "k " << k << " input " << i;
-      }
-    }
-  }
+  expect_local_optimum(plan, cost_of, r, s);
 }
 
 TEST(Impc, CondensedQpEqualsTheExplicitPredictionMatrixForm) {

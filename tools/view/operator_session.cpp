@@ -18,16 +18,7 @@ constexpr const char* kPushName = "operator push";
 
 // The ball every operator throw uses: ThrowSpec's default, so that the saved throw{} (which names
 // no ball keys) flies the same ball.
-engine::BallFlight default_flight() {
-  const engine::BallSpec ball = engine::ThrowSpec{}.ball;
-  engine::BallFlight f;
-  f.radius = ball.radius;
-  f.mass = ball.mass;
-  f.air_drag = ball.air_drag;
-  f.drag_coefficient = ball.drag_coefficient;
-  f.air_density = ball.air_density;
-  return f;
-}
+engine::BallFlight default_flight() { return engine::flight_of(engine::ThrowSpec{}.ball); }
 
 // The shortest of %.15g … %.17g that reads back as the very same double (Lua's tonumber is
 // strtod): the replay gets exactly the recorded value, and 0.1 stays 0.1 in the file.
