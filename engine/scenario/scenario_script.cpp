@@ -231,6 +231,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   m.max_iterations = f.integer("iterations", m.max_iterations, 1, 100);
   m.dt = f.number("dt", m.dt, Range::kPositive, "s");
   m.tolerance = f.number("tolerance", m.tolerance, Range::kNonNegative);
+  m.line_search_halvings = f.integer("line_search", m.line_search_halvings, 0, 30);
   m.safe_distance = f.number("safe_distance", m.safe_distance, Range::kPositive, "m");
   m.obstacle_weight = f.number("obstacle_weight", m.obstacle_weight, Range::kNonNegative);
   const std::string terminal = f.choice("terminal", m.terminal == ImpcSettings::Terminal::kLqr ? "lqr" : "weights", {"lqr", "weights"});
@@ -293,7 +294,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   }
 }
 
-const std::vector<std::string> kControllerKeys = {"task", "horizon", "iterations", "dt", "tolerance", "safe_distance",
+const std::vector<std::string> kControllerKeys = {"task", "horizon", "iterations", "dt", "tolerance", "line_search", "safe_distance",
                                                   "obstacle_weight", "terminal", "reference", "Q", "P_N", "R",
                                                   "u_min", "u_max", "goal_delay", "actuation_delay", "law", "ibvs"};
 

@@ -74,6 +74,8 @@ std::string ImpcSettings::validate() const {
   else if (horizon > 200) err << "horizon N = " << horizon << ": at most 200 steps are supported";
   else if (max_iterations < 1) err << "iterations N_iter = " << max_iterations << ": must be at least 1";
   else if (!(tolerance >= 0.0)) err << "tolerance = " << tolerance << ": must be non-negative";
+  else if (line_search_halvings < 0 || line_search_halvings > 30)
+    err << "line_search_halvings = " << line_search_halvings << ": from 0 (full steps) to 30";
   else if (!weights_ok(Q)) err << "Q: state weights must be finite and non-negative";
   else if (!weights_ok(P_N)) err << "P_N: terminal weights must be finite and non-negative";
   else if (!R.allFinite() || (R.array() <= 0).any())
@@ -114,6 +116,7 @@ Impc<L>::Impc(const ImpcSettings& settings, const HoverGoal<L>& goal)
   p_diag_ = stage_weights(settings_.P_N);
   terminal_ = settings_.terminal == ImpcSettings::Terminal::kLqr ? lqr_cost_to_go() : MatX(p_diag_.asDiagonal());
   u_.assign(N, goal_.u_h);
+  u_backup_.assign(N, goal_.u_h);
   x_bar_.resize(N + 1);
   A_.resize(N);
   B_.resize(N);
@@ -375,6 +378,43 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
   for (int i = 0; i < N; ++i) H_.template block<kM, kM>(kM * i, kM * i).diagonal() += settings_.R;
 }
 
+// u ← clamp(u + α δu), rolled out. With the line search, α = 1, ½, ¼, … until the nonlinear cost
+// (13) + (23) falls: a Gauss–Newton step taken far from its linearisation (a dodge, the targets
+// out of view, metres from the goal) can overshoot, and full steps then chatter between the input
+// bounds from one solve to the next. Returns false, with the plan restored, when no α lowers it.
+// Not on a first iteration linearised at the hover point (Sec. III-D): there is no roll-out to
+// compare with, and N_iter = 1 there is a real-time iteration by design.
+template <class L>
+bool Impc<L>::take_step(const State& x_init, int iteration, double* step_norm) {
+  const int N = settings_.horizon;
+  auto clamp = [&](const Vec4& u) { return Vec4(u.cwiseMax(settings_.u_min).cwiseMin(settings_.u_max)); };
+  const bool search = settings_.line_search_halvings > 0 &&
+                      (iteration > 0 || settings_.reference == ImpcSettings::Reference::kRollout);
+  // x̄ is the roll-out of ū here. Near the optimum a step changes the cost by less than its
+  // rounding, so "lower" allows that much.
+  const double cost_before = search ? nonlinear_cost() : 0.0;
+  const double accept_below = cost_before + 1e-10 * std::abs(cost_before);
+  for (int k = 0; k < N; ++k) u_backup_[k] = u_[k];
+  double alpha = 1.0;
+  for (int halving = 0;; ++halving) {
+    double step = 0.0;
+    for (int k = 0; k < N; ++k) {
+      const Vec4 duk = alpha * du_.template segment<kM>(kM * k);
+      u_[k] = clamp(u_backup_[k] + duk);
+      step = std::max(step, duk.norm());
+    }
+    roll_out(x_init);
+    *step_norm = step;
+    if (!search || nonlinear_cost() <= accept_below) return true;
+    if (halving == settings_.line_search_halvings) break;
+    alpha *= 0.5;
+  }
+  for (int k = 0; k < N; ++k) u_[k] = u_backup_[k];
+  roll_out(x_init);
+  *step_norm = 0.0;
+  return false;
+}
+
 template <class L>
 ImpcResult Impc<L>::solve(const State& x_init) {
   ImpcResult result;
@@ -421,17 +461,11 @@ ImpcResult Impc<L>::solve(const State& x_init) {
       break;
     }
     result.active_bounds = qp.active_bounds;
-    double step = 0.0;
-    for (int k = 0; k < N; ++k) {
-      const Vec4 duk = du_.template segment<kM>(kM * k);
-      u_[k] = clamp(u_[k] + duk);
-      step = std::max(step, duk.norm());
-    }
-    result.last_step_norm = step;
-    roll_out(x_init);
+    const bool improved = take_step(x_init, it, &result.last_step_norm);
     dx0.setZero();
     du_.setZero();
-    if (step < settings_.tolerance) {
+    if (!improved) break;  // no step along δu lowers the cost: keep the plan, stop iterating
+    if (result.last_step_norm < settings_.tolerance) {
       result.status = ImpcStatus::kOk;
       break;
     }

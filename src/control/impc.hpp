@@ -44,6 +44,14 @@ struct ImpcSettings {
   /// (Sec. III-D), or around the roll-out of the warm start from the current state.
   enum class Reference { kHoverPoint, kRollout } reference = Reference::kRollout;
   BoxQpSettings qp;
+  /// Backtracking on the nonlinear cost: a step that does not lower it is halved up to this many
+  /// times (0: every Gauss–Newton step taken whole, as the paper's iMPC does). See Impc::take_step.
+  /// Off by default, measured (avoidance, N = 20, 4 halvings): the recovery after a dodge improves
+  /// (avoid_sideward seeds 1-7: 5/7 pass instead of 1/7; avoid_backward 6/7, seed 7 included) but the
+  /// dodge itself weakens (speed_front.lua, 200 runs: 93 % -> 91.5 %, at 7.4 m/s 24/24 -> 18/24,
+  /// all six new failures contacts; avoid_forward 4/7 -> 0/7, back in 4.0-7.9 s for a 3.93 s bound):
+  /// halved steps are tamer than the full ones the lagging plant needs.
+  int line_search_halvings = 0;
 
   /// Sec. IV-E: N = 12, N_iter = 1, linearised around the hover point.
   static ImpcSettings paper_hover();
@@ -125,6 +133,7 @@ class Impc {
   using Tangent = typename State::Tangent;
 
   void roll_out(const State& x0);
+  bool take_step(const State& x_init, int iteration, double* step_norm);
   double nonlinear_cost() const;
   void linearise_and_condense(const Tangent& dx0);
   Tangent stage_weights(const TaskWeights& w) const;
@@ -138,7 +147,7 @@ class Impc {
   bool has_warm_start_ = false;
 
   // Trajectory (x̄_k, ū_k) and per-stage linearisation, sized once.
-  std::vector<Vec4> u_;
+  std::vector<Vec4> u_, u_backup_;
   std::vector<State> x_bar_;
   std::vector<MatX> A_, Lambda_;
   std::vector<MatU> B_;

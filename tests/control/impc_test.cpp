@@ -222,6 +222,73 @@ TEST(Impc, IteratedSolutionIsALocalOptimumOfTheNonlinearCost) {
   expect_local_optimum(plan, cost_of, r, s);
 }
 
+// The avoidance cost (13) + (23) of a plan from x, evaluated independently of Impc.
+double avoid_cost(const ManifoldState<AvoidLayout>& x, const std::vector<Vec4>& u, const HoverGoal<AvoidLayout>& goal,
+                  const ImpcSettings& s) {
+  using M = RobocentricModel<AvoidLayout>;
+  auto xk = x;
+  double c = 0.0;
+  Eigen::Matrix<double, 16, 1> w, w_terminal;
+  w << s.Q.p, s.Q.v, Vec3::Zero(), Vec3::Zero(), s.Q.g, s.Q.r;  // Eq. (5): p, v, p_obs, v_obs, g, r
+  w_terminal << s.P_N.p, s.P_N.v, Vec3::Zero(), Vec3::Zero(), s.P_N.g, s.P_N.r;
+  for (int k = 0; k <= s.horizon; ++k) {
+    const auto e = xk.boxminus(goal.x_h);
+    c += e.dot((k == s.horizon ? w_terminal : w).cwiseProduct(e));
+    const double violation = std::max(s.safe_distance * s.safe_distance - xk[Part::kPObs].squaredNorm(), 0.0);
+    c += s.obstacle_weight * violation * violation;
+    if (k < s.horizon) {
+      const Vec4 du = u[k] - goal.u_h;
+      c += du.dot(s.R.cwiseProduct(du));
+      xk = M::step(xk, body_input_from_command(u[k]), s.dt);
+    }
+  }
+  return c;
+}
+
+TEST(Impc, LineSearchNeverRaisesTheNonlinearCost) {
+  // In closed loop each solve starts from the last plan, shifted. After a jump of the state (a dodge,
+  // a target back in view) that plan is poor, and whole Gauss–Newton steps from it can end above its
+  // cost; with the line search a solve never ends above the plan it started from.
+  using L = AvoidLayout;
+  ImpcSettings s = ImpcSettings::paper_avoid();
+  s.horizon = 20;
+  s.terminal = ImpcSettings::Terminal::kWeights;
+  const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  testing::Samples rng(21);
+  auto random_state = [&] {
+    ManifoldState<L> x = goal.x_h;
+    x[Part::kP] = Vec3(rng.uniform(0.5, 5), rng.uniform(-3, 3), rng.uniform(-2, 2));
+    x[Part::kV] = Vec3(rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-2, 2));
+    x[Part::kG] = Vec3(rng.uniform(-5, 5), rng.uniform(-5, 5), 9.0).normalized() * 9.81;
+    x[Part::kPObs] = Vec3(rng.uniform(0.5, 1.8), rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5));
+    x[Part::kVObs] = Vec3(-rng.uniform(3, 10), 0, 0);
+    return x;
+  };
+  s.dt = 0.1;  // coarse steps: the model is far more nonlinear over one step
+  int raised_without = 0, solves = 0;
+  for (int i = 0; i < 60; ++i) {
+    const ManifoldState<L> first = random_state(), second = random_state();
+    for (int halvings : {0, 4}) {
+      ImpcSettings si = s;
+      si.line_search_halvings = halvings;
+      Impc<L> impc(si, goal);
+      impc.solve(first);
+      std::vector<Vec4> warm = impc.planned_inputs();  // the shift solve() applies to it
+      for (int k = 0; k + 1 < s.horizon; ++k) warm[k] = warm[k + 1];
+      const double start = avoid_cost(second, warm, goal, s);
+      const ImpcResult r = impc.solve(second);
+      if (halvings == 0) {
+        raised_without += r.cost > start * (1 + 1e-9);
+      } else {
+        ++solves;
+        EXPECT_LE(r.cost, start * (1 + 1e-9)) << "pair " << i;
+      }
+    }
+  }
+  EXPECT_GT(raised_without, 0) << "no case where whole steps raise the cost: the test shows nothing";
+  std::printf("whole steps raised the cost in %d of %d solves; with the line search in none\n", raised_without, solves);
+}
+
 TEST(Impc, AvoidanceSolutionWithAnObstacleInsideDIsALocalOptimum) {
   // The same check for the avoidance layout (16 tangent dimensions, the sparse condensing over
   // A_k's pattern, the obstacle cost (23) active), with a long horizon.
@@ -242,26 +309,7 @@ TEST(Impc, AvoidanceSolutionWithAnObstacleInsideDIsALocalOptimum) {
   const ImpcResult r = impc.solve(x);
   ASSERT_EQ(r.status, ImpcStatus::kOk) << to_string(r.status) << " after " << r.iterations << ", last step " << r.last_step_norm;
   const auto& plan = impc.planned_inputs();
-  auto cost_of = [&](const std::vector<Vec4>& u) {
-    using M = RobocentricModel<L>;
-    auto xk = x;
-    double c = 0.0;
-    Eigen::Matrix<double, 16, 1> w, w_terminal;
-    w << s.Q.p, s.Q.v, Vec3::Zero(), Vec3::Zero(), s.Q.g, s.Q.r;  // Eq. (5): p, v, p_obs, v_obs, g, r
-    w_terminal << s.P_N.p, s.P_N.v, Vec3::Zero(), Vec3::Zero(), s.P_N.g, s.P_N.r;
-    for (int k = 0; k <= s.horizon; ++k) {
-      const auto e = xk.boxminus(goal.x_h);
-      c += e.dot((k == s.horizon ? w_terminal : w).cwiseProduct(e));
-      const double violation = std::max(s.safe_distance * s.safe_distance - xk[Part::kPObs].squaredNorm(), 0.0);
-      c += s.obstacle_weight * violation * violation;
-      if (k < s.horizon) {
-        const Vec4 du = u[k] - goal.u_h;
-        c += du.dot(s.R.cwiseProduct(du));
-        xk = M::step(xk, body_input_from_command(u[k]), s.dt);
-      }
-    }
-    return c;
-  };
+  auto cost_of = [&](const std::vector<Vec4>& u) { return avoid_cost(x, u, goal, s); };
   EXPECT_GT(r.active_bounds, 0) << "the dodge should saturate some inputs";
   expect_local_optimum(plan, cost_of, r, s);
 }
