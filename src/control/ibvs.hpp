@@ -27,8 +27,9 @@ namespace rvs {
 
 struct IbvsSettings {
   /// Outer (visual) loop: a_d = k_position (s − s*) − k_velocity v, per axis of the virtual frame.
-  /// Critically damped at ω_n = 1.5 rad/s, four times slower than the attitude loop, the usual
-  /// separation a cascade needs to stay stable (tuning: see scripts/paper/ibvs_compare_ibvs.lua).
+  /// Critically damped at ω_n = 2 rad/s, four times slower than the attitude loop, the usual
+  /// separation a cascade needs to stay stable; the fastest of the gains tried (the sweep is in
+  /// scripts/paper/compare_ibvs.lua's header).
   double k_position = 4.0;   ///< 1/s²
   double k_velocity = 4.0;   ///< 1/s
   double k_yaw = 1.5;        ///< 1/s, ψ̇_d = k_yaw (α − α*)
