@@ -226,7 +226,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   const std::string task = f.choice("task", current, {"avoid", "hover", "hover-one"});
   fc.task = task == "avoid" ? Task::kAvoid : task == "hover" ? Task::kHoverTwoTargets : Task::kHoverOneTarget;
   // The MPC parameters belong to the task's controller (hover and avoid keep separate settings).
-  ImpcSettings& m = fc.task == Task::kAvoid ? fc.avoid_mpc : fc.hover_mpc;
+  ImpcSettings& m = fc.task_mpc();
   m.horizon = f.integer("horizon", m.horizon, 1, 200);
   m.max_iterations = f.integer("iterations", m.max_iterations, 1, 100);
   m.dt = f.number("dt", m.dt, Range::kPositive, "s");

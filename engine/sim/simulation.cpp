@@ -122,8 +122,7 @@ class Simulation final : public SimulationControl {
     plant_.reset(spec_.imu.world_gravity.norm());
     imu_.reset(imu_truth());
     camera_every_ = ticks_per(spec_.camera.rate_hz);
-    control_every_ = ticks_per(1.0 / spec_.onboard.avoid_mpc.dt);
-    if (spec_.onboard.task != Task::kAvoid) control_every_ = ticks_per(1.0 / spec_.onboard.hover_mpc.dt);
+    control_every_ = ticks_per(1.0 / spec_.onboard.task_mpc().dt);
     telemetry_every_ = ticks_per(spec_.telemetry_rate_hz);
     solve_us_.reserve(static_cast<std::size_t>(spec_.duration * 1000.0 / control_every_) + 16);
     objects_.reserve(spec_.targets.size() + 4);
@@ -311,7 +310,7 @@ class Simulation final : public SimulationControl {
 
   // What the flight controller receives must be finite and inside the task's bounds.
   void monitor_command(const RateThrustCommand& cmd) {
-    const ImpcSettings& mpc = spec_.onboard.task == Task::kAvoid ? spec_.onboard.avoid_mpc : spec_.onboard.hover_mpc;
+    const ImpcSettings& mpc = spec_.onboard.task_mpc();
     const Vec4 u(cmd.body_rate.x(), cmd.body_rate.y(), cmd.body_rate.z(), cmd.thrust_acc);
     ++faults_.commands;
     if (!u.allFinite()) {
@@ -449,13 +448,13 @@ class Simulation final : public SimulationControl {
     v.clearance = clearance();
     v.position_error = true_position_error();
     const auto& st = onboard_.status();
-    const bool avoid = spec_.onboard.task == Task::kAvoid;
-    const ImpcSettings& mpc = avoid ? spec_.onboard.avoid_mpc : spec_.onboard.hover_mpc;
-    v.controller = std::string(to_string(spec_.onboard.task)) + " iMPC N=" + std::to_string(mpc.horizon) +
-                   (st.goal_set ? "" : " (acquiring targets)");
+    const std::string law = spec_.onboard.control_law == ControlLaw::kIbvs
+                                ? " IBVS (moments + attitude cascade)"
+                                : " iMPC N=" + std::to_string(spec_.onboard.task_mpc().horizon);
+    v.controller = std::string(to_string(spec_.onboard.task)) + law + (st.goal_set ? "" : " (acquiring targets)");
     v.obstacle_tracked = st.obstacle_tracked;
     v.obstacle_distance = Vec3(st.estimate[Part::kPObs]).norm();
-    v.safe_distance = avoid ? mpc.safe_distance : 0.0;
+    v.safe_distance = spec_.onboard.task == Task::kAvoid ? spec_.onboard.avoid_mpc.safe_distance : 0.0;
     return v;
   }
 
@@ -1003,7 +1002,7 @@ LiveRun::LiveRun(const ScenarioSpec& spec, const RunOptions& options) {
   summary.controller = to_string(spec.onboard.control_law);
   if (options.script) summary.parameters = options.script->parameters();
   for (const auto& t : spec.targets) summary.targets.push_back(t.world_p);
-  const ImpcSettings& mpc = spec.onboard.task == Task::kAvoid ? spec.onboard.avoid_mpc : spec.onboard.hover_mpc;
+  const ImpcSettings& mpc = spec.onboard.task_mpc();
   summary.u_min = mpc.u_min;
   summary.u_max = mpc.u_max;
   summary.safe_distance_m = spec.onboard.task == Task::kAvoid ? mpc.safe_distance : 0.0;

@@ -87,7 +87,8 @@ void IbvsController::set_goal(const std::array<Vec3, kMaxTargets>& camera_points
 IbvsController::Result IbvsController::command(const std::array<Vec3, kMaxTargets>& camera_points, int count,
                                                const Vec3& body_gravity, const Vec3& body_velocity) const {
   Result r;
-  const Vec3 virtual_v = virtual_R_body(body_gravity) * body_velocity;
+  const Mat3 V_R_B = virtual_R_body(body_gravity);
+  const Vec3 virtual_v = V_R_B * body_velocity;
   Vec3 acceleration = -settings_.k_velocity * virtual_v;  // without features: hold still
   double yaw_rate = 0.0;
   if (goal_.valid && count >= settings_.min_points) {
@@ -101,15 +102,15 @@ IbvsController::Result IbvsController::command(const std::array<Vec3, kMaxTarget
     acceleration += settings_.k_position * r.feature_error;
     yaw_rate = settings_.k_yaw * r.alpha_error;  // α̇ = −ψ̇ for a downward virtual camera
   }
-  r.command = cascade(acceleration, yaw_rate, body_gravity);
+  r.command = cascade(acceleration, yaw_rate, V_R_B, body_gravity);
   return r;
 }
 
 // The cascade: the demanded acceleration a (V) needs the thrust a_T b3 = g e3 − a; its direction
 // (tilt-limited) is the attitude goal, reached by ω = k_attitude (b3 × b3_d); the yaw rate is about
 // gravity. The thrust is the demand's component along the current thrust axis.
-Vec4 IbvsController::cascade(const Vec3& virtual_acceleration, double yaw_rate, const Vec3& body_gravity) const {
-  const Mat3 V_R_B = virtual_R_body(body_gravity);
+Vec4 IbvsController::cascade(const Vec3& virtual_acceleration, double yaw_rate, const Mat3& V_R_B,
+                             const Vec3& body_gravity) const {
   const double g = body_gravity.norm();
   Vec3 f = Vec3(0.0, 0.0, g) - virtual_acceleration;
   f.z() = std::max(f.z(), 0.2 * g);

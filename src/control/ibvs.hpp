@@ -83,7 +83,7 @@ class IbvsController {
   const ImageMoments& goal() const { return goal_; }
 
  private:
-  Vec4 cascade(const Vec3& virtual_acceleration, double yaw_rate, const Vec3& body_gravity) const;
+  Vec4 cascade(const Vec3& virtual_acceleration, double yaw_rate, const Mat3& V_R_B, const Vec3& body_gravity) const;
 
   IbvsSettings settings_;
   Mat3 body_R_camera_ = Mat3::Identity();

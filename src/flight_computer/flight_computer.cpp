@@ -384,7 +384,7 @@ const char* to_string(OnboardMode mode) {
 // The last line of defence: whatever happened upstream, the flight controller gets a finite
 // command inside the task's bounds (a non-finite one becomes level hover thrust).
 void FlightComputer::repair_command(RateThrustCommand* cmd) {
-  const ImpcSettings& mpc = settings_.task == Task::kAvoid ? settings_.avoid_mpc : settings_.hover_mpc;
+  const ImpcSettings& mpc = settings_.task_mpc();
   Vec4 u(cmd->body_rate.x(), cmd->body_rate.y(), cmd->body_rate.z(), cmd->thrust_acc);
   bool repaired = false;
   if (!u.allFinite()) {

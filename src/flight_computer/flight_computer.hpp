@@ -99,6 +99,9 @@ struct FlightComputerSettings {
   double prediction_only_after = 0.1;
   /// Empty when usable; otherwise a message naming the parameter.
   std::string validate() const;
+  /// The iMPC settings of the task flown (avoid_mpc for kAvoid, else hover_mpc): its rate, bounds.
+  const ImpcSettings& task_mpc() const { return task == Task::kAvoid ? avoid_mpc : hover_mpc; }
+  ImpcSettings& task_mpc() { return task == Task::kAvoid ? avoid_mpc : hover_mpc; }
 };
 
 /// What the onboard side reports for telemetry (read-only).
