@@ -261,8 +261,8 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
       Fields parts(L, -1, f.section() + " " + key, {"p", "v", "g", "r"});
       w.p = parts.vec3("p", w.p, "(weights on the target position, B)");
       w.v = parts.vec3("v", w.v, "(weights on the velocity, B)");
-      w.g = parts.vector("g", Eigen::VectorXd(w.g), "(weights on the gravity direction, tangent)");
-      w.r = parts.vector("r", Eigen::VectorXd(w.r), "(weights on the target direction, tangent)");
+      w.g = parts.vector("g", Eigen::VectorXd(w.g), "(weights on the gravity direction: roll, pitch)");
+      w.r = parts.vector("r", Eigen::VectorXd(w.r), "(weights on the target direction: heading, tilt)");
     }
     lua_pop(L, 1);
     const bool negative = (w.p.array() < 0).any() || (w.v.array() < 0).any() || (w.g.array() < 0).any() || (w.r.array() < 0).any();
@@ -275,6 +275,9 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   if ((m.u_min.array() > m.u_max.array()).any()) f.bad("u_min", "must not exceed u_max in any component");
   fc.goal_delay = f.number("goal_delay", fc.goal_delay, Range::kNonNegative, "s");
   fc.actuation_delay = f.number("actuation_delay", fc.actuation_delay, Range::kNonNegative, "s");
+  const bool hover_recovers = fc.recovery == FlightComputerSettings::Recovery::kHover;
+  const std::string recovery = f.choice("recovery", hover_recovers ? "hover" : "avoid", {"hover", "avoid"});
+  fc.recovery = recovery == "hover" ? FlightComputerSettings::Recovery::kHover : FlightComputerSettings::Recovery::kAvoid;
   if (std::string e = m.validate(); !e.empty()) fail(f.section() + ": " + e);
   if (f.has("law")) self.law_where = self.key_where(caller_where(L), "law");
   const std::string law = f.choice("law", to_string(fc.control_law), {"impc", "ibvs"});
@@ -296,7 +299,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
 
 const std::vector<std::string> kControllerKeys = {"task", "horizon", "iterations", "dt", "tolerance", "line_search", "safe_distance",
                                                   "obstacle_weight", "terminal", "reference", "Q", "P_N", "R",
-                                                  "u_min", "u_max", "goal_delay", "actuation_delay", "law", "ibvs"};
+                                                  "u_min", "u_max", "goal_delay", "actuation_delay", "recovery", "law", "ibvs"};
 
 void apply_hover(Impl& self, Fields& f) {
   self.spec.onboard.hover_offset = f.vec3("offset", self.spec.onboard.hover_offset, "{x, y, z} (m, body: p_h = p0 + offset)");

@@ -95,7 +95,9 @@ const std::vector<std::string>& telemetry_columns() {
       // Faults (issue 9): the onboard mode (OnboardMode: 0 nominal, 1 prediction-only, 2 degraded
       // IMU, 3 re-initialising, 4 acquiring), filter re-initialisations and replaced IMU samples so
       // far, the windowed mean NIS / dof, and whether an IMU freeze / depth holes are in force.
-      "onboard_mode", "filter_resets", "imu_rejected", "mean_nis", "imu_frozen", "depth_holes"};
+      "onboard_mode", "filter_resets", "imu_rejected", "mean_nis", "imu_frozen", "depth_holes",
+      // Avoid task: 1 while the avoidance iMPC flies (a ball threatens), 0 while the hover iMPC does.
+      "avoidance_engaged"};
   return columns;
 }
 
@@ -361,6 +363,7 @@ class Simulation final : public SimulationControl {
     row->push_back(f.mean_nis);
     row->push_back(time() < imu_frozen_until_ ? 1.0 : 0.0);
     row->push_back(depth_holes_active() ? 1.0 : 0.0);
+    row->push_back(onboard_.status().avoidance_engaged ? 1.0 : 0.0);  // not a fault; the last column
   }
 
  public:

@@ -33,6 +33,13 @@ ImpcSettings ImpcSettings::paper_hover() {
   s.dt = 0.02;
   s.horizon = 12;
   s.max_iterations = 1;
+  // r = (heading 180, tilt 10). The paper lists (180, 10) in its S² chart, which it does not give;
+  // in the e3 chart of DESIGN.md a pair in front of the camera has the tilt first, and read that
+  // way the heading weighs 10: a yaw is then the cheap answer to a sideways push (p_y moves by
+  // p_x ψ), and the drone swings around the targets. Measured (camera, seed 7), heading 180 vs 10:
+  // lateral push peak 0.40 m / 0.32 rad vs 0.45 m / 0.60 rad (the paper: 0.45 m / 0.28 rad, the
+  // 0.28 rad being the roll that holds the push), recovered 1.71 s vs 10.72 s (paper 8.6 s);
+  // forward push 1.02 s vs 4.25 s (paper 1.9 s). Heading 180 is the reading the figures support.
   s.Q = {Vec3(125, 40, 45), Vec3(80, 30, 10), Vec2(10, 10), Vec2(180, 10)};
   s.P_N = s.Q;
   s.R = Vec4(1, 2, 1, 0.2);
@@ -112,9 +119,7 @@ Impc<L>::Impc(const ImpcSettings& settings, const HoverGoal<L>& goal)
   const std::string error = settings_.validate();
   if (!error.empty()) throw std::invalid_argument("iMPC settings: " + error);
   const int N = settings_.horizon;
-  q_diag_ = stage_weights(settings_.Q);
-  p_diag_ = stage_weights(settings_.P_N);
-  terminal_ = settings_.terminal == ImpcSettings::Terminal::kLqr ? lqr_cost_to_go() : MatX(p_diag_.asDiagonal());
+  set_weights();
   u_.assign(N, goal_.u_h);
   u_backup_.assign(N, goal_.u_h);
   x_bar_.resize(N + 1);
@@ -136,23 +141,45 @@ Impc<L>::Impc(const ImpcSettings& settings, const HoverGoal<L>& goal)
 template <class L>
 void Impc<L>::set_goal(const HoverGoal<L>& goal) {
   goal_ = goal;
-  if (settings_.terminal == ImpcSettings::Terminal::kLqr) terminal_ = lqr_cost_to_go();
+  set_weights();
 }
 
 template <class L>
-typename Impc<L>::Tangent Impc<L>::stage_weights(const TaskWeights& w) const {
-  Tangent d = Tangent::Zero();
+void Impc<L>::set_weights() {
+  q_ = stage_weights(settings_.Q);
+  terminal_ = settings_.terminal == ImpcSettings::Terminal::kLqr ? lqr_cost_to_go() : stage_weights(settings_.P_N);
+}
+
+Mat2 direction_weight(const Vec3& r_h, const Vec3& g_h, const Vec2& heading_tilt) {
+  const Vec3 r = r_h.normalized();
+  const Vec3 up = g_h.normalized();
+  const Vec3 across = up - up.dot(r) * r;  // the heading axis: gravity's part across r_h
+  if (across.norm() < 1e-6) return Mat2::Identity() * heading_tilt[1];
+  const Vec3 heading_axis = across.normalized();
+  const Vec3 tilt_axis = r.cross(heading_axis);
+  // The chart's columns are an orthonormal basis of the tangent plane at r_h, so T is a rotation
+  // from chart coordinates to (heading, tilt) ones and Tᵀ diag(w) T is the same cost in the chart.
+  const Mat32 B = s2::basis(r);
+  Mat2 T;
+  T.row(0) = heading_axis.transpose() * B;
+  T.row(1) = tilt_axis.transpose() * B;
+  return T.transpose() * heading_tilt.asDiagonal() * T;
+}
+
+template <class L>
+typename Impc<L>::MatX Impc<L>::stage_weights(const TaskWeights& w) const {
+  MatX W = MatX::Zero();
   for (Part p : L::kOrder) {
     const int t = L::tangent(p);
     switch (p) {
-      case Part::kP: d.template segment<3>(t) = w.p; break;
-      case Part::kV: d.template segment<3>(t) = w.v; break;
-      case Part::kG: d.template segment<2>(t) = w.g; break;
-      case Part::kR: d.template segment<2>(t) = w.r; break;
+      case Part::kP: W.template block<3, 3>(t, t).diagonal() = w.p; break;
+      case Part::kV: W.template block<3, 3>(t, t).diagonal() = w.v; break;
+      case Part::kG: W.template block<2, 2>(t, t).diagonal() = w.g; break;  // chart at e3: (roll, pitch)
+      case Part::kR: W.template block<2, 2>(t, t) = direction_weight(goal_.x_h[Part::kR], goal_.x_h[Part::kG], w.r); break;
       default: break;  // obstacle parts: no state weight (Sec. III-E)
     }
   }
-  return d;
+  return W;
 }
 
 template <class L>
@@ -163,7 +190,7 @@ typename Impc<L>::MatX Impc<L>::lqr_cost_to_go() const {
   typename Model::MatIn F_in;
   Model::step_jacobians(goal_.x_h, body_input_from_command(goal_.u_h), settings_.dt, &A, &F_in);
   const MatU B = Model::command_jacobian(F_in);
-  const MatX Q = q_diag_.asDiagonal();
+  const MatX& Q = q_;
   const Eigen::Matrix4d R = settings_.R.asDiagonal();
   MatX P = Q;
   for (int i = 0; i < 5000; ++i) {
@@ -191,7 +218,7 @@ double Impc<L>::nonlinear_cost() const {
   double cost = 0.0;
   for (int k = 0; k <= N; ++k) {
     const Tangent e = x_bar_[k].boxminus(goal_.x_h);
-    cost += k == N ? e.dot(terminal_ * e) : e.dot(q_diag_.cwiseProduct(e));
+    cost += e.dot((k == N ? terminal_ : q_) * e);
     if (k < N) {
       const Vec4 du = u_[k] - goal_.u_h;
       cost += du.dot(settings_.R.cwiseProduct(du));
@@ -313,18 +340,15 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
         m_[k].template segment<2>(t) = (Es[i].transpose() * m_[k].template segment<2>(t)).eval();
       }
     } else {
-      M_[k].setZero();
-      m_[k] = q_diag_.cwiseProduct(e0);
+      // Q is block-diagonal: only the sphere blocks change, W_s -> E_sᵀ W_s E_s.
+      M_[k] = q_;
+      m_[k].noalias() = q_ * e0;
       for (Part p : L::kOrder) {
+        if (geometry_of(p) != Geometry::kSphere) continue;
         const int t = L::tangent(p);
-        if (geometry_of(p) == Geometry::kSphere) {
-          const Mat2 Es = s2::boxminus_jacobian(x_bar_[k][p], goal_.x_h[p]);
-          M_[k].template block<2, 2>(t, t).noalias() =
-              Es.transpose() * q_diag_.template segment<2>(t).asDiagonal() * Es;
-          m_[k].template segment<2>(t) = (Es.transpose() * m_[k].template segment<2>(t)).eval();
-        } else {
-          M_[k].template block<3, 3>(t, t).diagonal() = q_diag_.template segment<3>(t);
-        }
+        const Mat2 Es = s2::boxminus_jacobian(x_bar_[k][p], goal_.x_h[p]);
+        M_[k].template block<2, 2>(t, t) = Es.transpose() * q_.template block<2, 2>(t, t) * Es;
+        m_[k].template segment<2>(t) = (Es.transpose() * m_[k].template segment<2>(t)).eval();
       }
     }
     if constexpr (L::has(Part::kPObs)) {

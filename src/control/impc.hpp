@@ -14,13 +14,24 @@
 
 namespace rvs {
 
-/// Diagonal state weights by part, in tangent coordinates (m, m/s, rad). Obstacle parts carry no
-/// weight (Sec. III-E): only the obstacle cost (23) looks at them.
+/// State weights by part (m, m/s, rad). Obstacle parts carry no weight (Sec. III-E): only the
+/// obstacle cost (23) looks at them.
+///
+/// The spheres are weighted by what their error rotation means, not by chart coordinates: an S²
+/// error x ⊟ x_h is a rotation axis in the tangent plane at x_h, and which chart column is the
+/// heading depends on where x_h points (for r_h along body y, IKFoM's e3 chart has the heading
+/// second; for r_h along body −x, first). Weights on chart coordinates would mean "heading" for one
+/// target layout and "roll" for another.
+///   g = (roll, pitch): g_h = g e3, the chart at e3 is (rotation about e1, about e2).
+///   r = (heading, tilt): heading is the rotation of the target direction about the hover gravity
+///       direction (a yaw of the drone relative to the pair), tilt the rotation about the axis
+///       perpendicular to it and r_h (a roll of the drone about the pair's normal). A vertical pair
+///       has no heading; both components are then tilt.
 struct TaskWeights {
   Vec3 p = Vec3::Zero();
   Vec3 v = Vec3::Zero();
   Vec2 g = Vec2::Zero();
-  Vec2 r = Vec2::Zero();
+  Vec2 r = Vec2::Zero();  ///< (heading, tilt)
 };
 
 struct ImpcSettings {
@@ -61,6 +72,11 @@ struct ImpcSettings {
   /// Empty when usable; otherwise a message naming the parameter and what would be right.
   std::string validate() const;
 };
+
+/// The (heading, tilt) weight of a target direction turned into the chart at r_h (see TaskWeights):
+/// the 2×2 matrix W with δrᵀ W δr = w_heading θ_heading² + w_tilt θ_tilt² for δr = r ⊟ r_h; g_h is
+/// the hover gravity direction that defines the heading axis.
+Mat2 direction_weight(const Vec3& r_h, const Vec3& g_h, const Vec2& heading_tilt);
 
 /// The hover goal (x_h, u_h) of Theorem 1.
 template <class L>
@@ -126,6 +142,9 @@ class Impc {
   /// reads no more) and h. For tests of the condensing against the explicit prediction matrix.
   const Eigen::MatrixXd& condensed_hessian() const { return H_; }
   const Eigen::VectorXd& condensed_gradient() const { return h_; }
+  /// The stage weight Q in the chart at x_h (block-diagonal; the r block is the (heading, tilt)
+  /// weight turned into the chart, see TaskWeights).
+  const typename Model::MatX& stage_weight() const { return q_; }
 
  private:
   using MatX = typename Model::MatX;
@@ -136,13 +155,14 @@ class Impc {
   bool take_step(const State& x_init, int iteration, double* step_norm);
   double nonlinear_cost() const;
   void linearise_and_condense(const Tangent& dx0);
-  Tangent stage_weights(const TaskWeights& w) const;
+  MatX stage_weights(const TaskWeights& w) const;
   MatX lqr_cost_to_go() const;
+  void set_weights();  // q_ and terminal_ for the current goal (the r block depends on r_h)
 
   ImpcSettings settings_;
   HoverGoal<L> goal_;
-  Tangent q_diag_, p_diag_;
-  MatX terminal_;  // P_N in the chart at x_h (diagonal or the Riccati solution)
+  MatX q_;         // Q in the chart at x_h (block-diagonal, see stage_weights)
+  MatX terminal_;  // P_N in the chart at x_h (stage_weights(P_N) or the Riccati solution)
   BoxQpSolver qp_;
   bool has_warm_start_ = false;
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 
 #include "manifold/so3.hpp"
 
@@ -78,7 +79,8 @@ template <class L>
 class TaskPipeline final : public FlightComputer::Pipeline {
  public:
   TaskPipeline(const FlightComputerSettings& s, const ImpcSettings& mpc)
-      : filter_(s.ekf), mpc_(mpc, HoverGoal<L>{}), ibvs_(ibvs_settings(s, mpc)), health_(s.filter_health) {
+      : filter_(s.ekf), mpc_(mpc, HoverGoal<L>{}), recovery_(make_recovery(s)), ibvs_(ibvs_settings(s, mpc)),
+        health_(s.filter_health) {
     if (s.control_law == ControlLaw::kIbvs) {
       std::array<Vec3, kMaxTargets> camera_points{};
       for (int k = 0; k < s.goal_view_count; ++k) {
@@ -128,6 +130,10 @@ class TaskPipeline final : public FlightComputer::Pipeline {
       goal_ = hover_goal(x, settings);
       mpc_.set_goal(goal_);
       mpc_.reset();
+      if constexpr (kHasRecovery) {
+        recovery_.set_goal(hover_part(goal_));
+        recovery_.reset();
+      }
       goal_set_ = true;
     }
     status->goal_set = goal_set_;
@@ -145,7 +151,8 @@ class TaskPipeline final : public FlightComputer::Pipeline {
     if (settings.control_law == ControlLaw::kIbvs) {
       last_command_ = ibvs_command(x, status);
     } else {
-      status->mpc = mpc_.solve(predict(x, settings.actuation_delay));
+      const ManifoldState<L> x_init = predict(x, settings.actuation_delay);
+      status->mpc = solve_impc(x_init, settings, status);
       status->last_mpc_status = status->mpc.status;
       last_command_ = status->mpc.command;
     }
@@ -187,6 +194,49 @@ class TaskPipeline final : public FlightComputer::Pipeline {
     status->ibvs_servoing = r.servoing;
     status->ibvs_feature_error = r.feature_error;
     return r.command;
+  }
+
+  static constexpr bool kHasRecovery = L::has(Part::kPObs);
+  struct NoRecovery {};
+  // Avoid task: the hover iMPC that flies while no ball threatens (FlightComputerSettings::recovery).
+  using RecoveryMpc = std::conditional_t<kHasRecovery, Impc<HoverTwoTargetsLayout>, NoRecovery>;
+  static RecoveryMpc make_recovery(const FlightComputerSettings& s) {
+    if constexpr (kHasRecovery) return RecoveryMpc(s.hover_mpc, HoverGoal<HoverTwoTargetsLayout>{});
+    else return NoRecovery{};
+  }
+
+  // The hover parts (p, v, g, r) of an avoidance state or goal.
+  static ManifoldState<HoverTwoTargetsLayout> hover_part(const ManifoldState<L>& x) {
+    ManifoldState<HoverTwoTargetsLayout> h;
+    for (Part p : HoverTwoTargetsLayout::kOrder) h[p] = x[p];
+    return h;
+  }
+  static HoverGoal<HoverTwoTargetsLayout> hover_part(const HoverGoal<L>& goal) {
+    return {hover_part(goal.x_h), goal.u_h};
+  }
+
+  // A tracked ball threatens until it is moving away from the drone: d/dt ‖p_obs‖² =
+  // 2 p_obsᵀ (v_obs − v) ≥ 0 (the rotation term −ω × p_obs does not change the distance). One that
+  // recedes cannot come closer under gravity within the horizon of a dodge.
+  static bool ball_threatens(const ManifoldState<L>& x) {
+    if constexpr (kHasRecovery) return x[Part::kPObs].dot(x[Part::kVObs] - x[Part::kV]) < 0.0;
+    else return false;
+  }
+
+  // The avoidance task's iMPC while a ball threatens, the hover iMPC otherwise (recovery = kHover).
+  // Each controller's warm start is dropped when it takes over: the other one flew meanwhile.
+  ImpcResult solve_impc(const ManifoldState<L>& x_init, const FlightComputerSettings& settings,
+                        FlightComputerStatus* status) {
+    if constexpr (kHasRecovery) {
+      const bool engaged = settings.recovery == FlightComputerSettings::Recovery::kAvoid ||
+                           (filter_.obstacle_tracked() && ball_threatens(x_init));
+      if (engaged && !avoidance_engaged_) mpc_.reset();
+      if (!engaged && avoidance_engaged_) recovery_.reset();
+      avoidance_engaged_ = engaged;
+      status->avoidance_engaged = engaged;
+      if (!engaged) return recovery_.solve(hover_part(x_init));
+    }
+    return mpc_.solve(x_init);
   }
 
   // The estimate carried forward through the model with the command in force (actuation delay).
@@ -232,11 +282,14 @@ class TaskPipeline final : public FlightComputer::Pipeline {
     filter_.reset();
     health_.reset();
     mpc_.reset();
+    if constexpr (kHasRecovery) recovery_.reset();
     init_time_ = -1.0;  // set again when the filter initialises
   }
 
   IteratedEkf<L> filter_;
   Impc<L> mpc_;
+  RecoveryMpc recovery_;
+  bool avoidance_engaged_ = false;
   IbvsController ibvs_;
   HoverGoal<L> goal_;
   bool goal_set_ = false;

@@ -76,6 +76,14 @@ struct FlightComputerSettings {
   /// Impc::set_goal); since then 30 ms changes the oracle hover error after 4 s by < 1 mm and the
   /// six-seed dodge from 6/6 without contact, 6/6 airborne to 6/6, 4/6.
   double actuation_delay = 0.0;  ///< s
+  /// Avoid task: who flies while no ball threatens (none tracked, or one tracked that is moving away
+  /// from the drone). kHover: the hover iMPC (hover_mpc, on the same estimate and goal) — the
+  /// avoidance iMPC then flies the dodge only, and the return to hover is the hover task's, with its
+  /// gentler bounds. kAvoid: the avoidance iMPC flies throughout, as in the paper. Why the default
+  /// is kHover: with N = 20 and the LQR terminal, the avoidance weights (v: 30, 5, 5; rates ±7
+  /// rad/s, thrust down to 2 m/s²) turn a 1-2 m error after a dodge into bang-bang rate commands,
+  /// the targets leave the image and the drone flies off (see FlightComputer::Pipeline).
+  enum class Recovery { kHover, kAvoid } recovery = Recovery::kHover;
   /// Camera extrinsic (DESIGN §3): camera z → body x, camera x → body y; 0.10 m ahead of the CoM.
   Mat3 body_R_camera = (Mat3() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished();
   Vec3 body_p_camera = Vec3(0.10, 0.0, 0.0);
@@ -109,6 +117,9 @@ struct FlightComputerStatus {
   bool initialised = false;
   bool goal_set = false;
   bool obstacle_tracked = false;
+  /// Avoid task: the avoidance iMPC flew the last command (a ball threatens, or recovery = kAvoid);
+  /// false while the hover iMPC flies (FlightComputerSettings::recovery).
+  bool avoidance_engaged = false;
   EkfStatus last_measurement_status = EkfStatus::kNotInitialised;
   ImpcStatus last_mpc_status = ImpcStatus::kOk;
   /// Estimate in the avoidance layout (parts a task lacks are zero; the obstacle parked far).

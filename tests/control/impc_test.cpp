@@ -6,6 +6,8 @@
 
 #include <cstdio>
 
+#include "manifold/s2.hpp"
+#include "manifold/so3.hpp"
 #include "model_sim.hpp"
 #include "support/allocation_counter.hpp"
 #include "support/random_samples.hpp"
@@ -31,6 +33,62 @@ void expect_invalid(ImpcSettings s, const std::string& names) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find(names), std::string::npos) << e.what();
   }
+}
+
+// The stage weight in the chart at x_h, assembled from the parts: diagonal on p, v and g (the chart
+// at g e3 is roll, pitch), the (heading, tilt) r block turned into the chart. Impc::stage_weight is
+// what the solver uses; the DirectionWeight tests check what the r block means.
+template <class L>
+Eigen::Matrix<double, L::kTangentDim, L::kTangentDim> chart_weight(const TaskWeights& w, const HoverGoal<L>& goal) {
+  Eigen::Matrix<double, L::kTangentDim, L::kTangentDim> W = Eigen::Matrix<double, L::kTangentDim, L::kTangentDim>::Zero();
+  for (Part p : L::kOrder) {
+    const int t = L::tangent(p);
+    if (p == Part::kP) W.template block<3, 3>(t, t).diagonal() = w.p;
+    if (p == Part::kV) W.template block<3, 3>(t, t).diagonal() = w.v;
+    if (p == Part::kG) W.template block<2, 2>(t, t).diagonal() = w.g;
+    if (p == Part::kR) W.template block<2, 2>(t, t) = direction_weight(goal.x_h[Part::kR], goal.x_h[Part::kG], w.r);
+  }
+  return W;
+}
+
+// The cost δrᵀ W δr of the target direction turned by `angle` about `axis` from r_h.
+double direction_cost(const Vec3& r_h, const Vec3& axis, double angle, const Vec2& heading_tilt) {
+  const Vec3 r = so3::Exp(angle * axis.normalized()) * r_h;
+  const Vec2 dr = s2::boxminus(r, r_h);
+  return dr.dot(direction_weight(r_h, Vec3(0, 0, 9.81), heading_tilt) * dr);
+}
+
+TEST(DirectionWeight, TheHeadingWeightMeansTheHeadingWhereverTheChartPutsIt) {
+  // The pair in front (r_h along body y: the heading is the chart's second column) and the pair on
+  // the ground under a downward camera (r_h along body -x: the first) — and one seen from below.
+  const Vec2 paper_hover(180.0, 10.0);  // (heading, tilt)
+  for (const Vec3& r_h : {Vec3(0, 1, 0), Vec3(-1, 0, 0), Vec3(0.6, 0.0, 0.8)}) {
+    const Vec3 heading_axis = (Vec3::UnitZ() - r_h.z() * r_h).normalized();
+    const Vec3 tilt_axis = r_h.cross(heading_axis);
+    for (double angle : {0.05, -0.3}) {
+      EXPECT_NEAR(direction_cost(r_h, heading_axis, angle, paper_hover), 180.0 * angle * angle, 1e-9) << r_h.transpose();
+      EXPECT_NEAR(direction_cost(r_h, tilt_axis, angle, paper_hover), 10.0 * angle * angle, 1e-9) << r_h.transpose();
+    }
+    // A turn about both axes at once costs the sum: the two are orthogonal in the weight too.
+    const Vec3 both = 0.2 * heading_axis + 0.1 * tilt_axis;
+    EXPECT_NEAR(direction_cost(r_h, both, both.norm(), paper_hover), 180.0 * 0.04 + 10.0 * 0.01, 1e-9);
+  }
+}
+
+TEST(DirectionWeight, AVerticalPairHasOnlyTilt) {
+  const Mat2 W = direction_weight(Vec3(0, 0, 1), Vec3(0, 0, 9.81), Vec2(180.0, 10.0));
+  EXPECT_TRUE(W.isApprox(10.0 * Mat2::Identity(), 1e-12)) << W;
+}
+
+TEST(Impc, StageWeightIsThePartsWeightsInTheChart) {
+  const ImpcSettings s = ImpcSettings::paper_hover();
+  const auto goal = make_hover_goal<HoverTwoTargetsLayout>(Vec3(2, -0.25, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  Impc<HoverTwoTargetsLayout> impc(s, goal);
+  EXPECT_TRUE(impc.stage_weight().isApprox(chart_weight(s.Q, goal), 1e-12));
+  // r_h along body y: the chart's second coordinate is the heading, so the paper's 180 lands there.
+  const int t = HoverTwoTargetsLayout::tangent(Part::kR);
+  EXPECT_NEAR(impc.stage_weight()(t + 1, t + 1), 180.0, 1e-9);
+  EXPECT_NEAR(impc.stage_weight()(t, t), 10.0, 1e-9);
 }
 
 TEST(ImpcSettings, ImpossibleParametersAreNamed) {
@@ -208,9 +266,7 @@ TEST(Impc, IteratedSolutionIsALocalOptimumOfTheNonlinearCost) {
     const auto& g = impc.goal();
     for (int k = 0; k <= s.horizon; ++k) {
       const auto e = xk.boxminus(g.x_h);
-      Eigen::Matrix<double, 10, 1> w;
-      w << s.Q.p, s.Q.v, s.Q.g, s.Q.r;
-      c += e.dot(w.cwiseProduct(e));
+      c += e.dot(chart_weight(s.Q, g) * e);
       if (k < s.horizon) {
         const Vec4 du = u[k] - g.u_h;
         c += du.dot(s.R.cwiseProduct(du));
@@ -228,12 +284,10 @@ double avoid_cost(const ManifoldState<AvoidLayout>& x, const std::vector<Vec4>& 
   using M = RobocentricModel<AvoidLayout>;
   auto xk = x;
   double c = 0.0;
-  Eigen::Matrix<double, 16, 1> w, w_terminal;
-  w << s.Q.p, s.Q.v, Vec3::Zero(), Vec3::Zero(), s.Q.g, s.Q.r;  // Eq. (5): p, v, p_obs, v_obs, g, r
-  w_terminal << s.P_N.p, s.P_N.v, Vec3::Zero(), Vec3::Zero(), s.P_N.g, s.P_N.r;
+  const auto W = chart_weight(s.Q, goal), W_terminal = chart_weight(s.P_N, goal);
   for (int k = 0; k <= s.horizon; ++k) {
     const auto e = xk.boxminus(goal.x_h);
-    c += e.dot((k == s.horizon ? w_terminal : w).cwiseProduct(e));
+    c += e.dot((k == s.horizon ? W_terminal : W) * e);
     const double violation = std::max(s.safe_distance * s.safe_distance - xk[Part::kPObs].squaredNorm(), 0.0);
     c += s.obstacle_weight * violation * violation;
     if (k < s.horizon) {
@@ -347,12 +401,11 @@ TEST(Impc, CondensedQpEqualsTheExplicitPredictionMatrixForm) {
   }
   Eigen::MatrixXd Gamma = Eigen::MatrixXd::Zero(N * n, N * m), Mbar = Eigen::MatrixXd::Zero(N * n, N * n);
   Eigen::VectorXd mbar(N * n);
-  Eigen::Matrix<double, n, 1> w;
-  w << s.Q.p, s.Q.v, Vec3::Zero(), Vec3::Zero(), s.Q.g, s.Q.r;  // Eq. (5): p, v, p_obs, v_obs, g, r
+  const auto W = chart_weight(s.Q, goal);
   for (int k = 1; k <= N; ++k) {
     const M::MatX E = xs[k].boxminus_jacobian(goal.x_h);
-    M::MatX Mk = E.transpose() * w.asDiagonal() * E;
-    Eigen::Matrix<double, n, 1> mk = E.transpose() * w.cwiseProduct(xs[k].boxminus(goal.x_h));
+    M::MatX Mk = E.transpose() * W * E;
+    Eigen::Matrix<double, n, 1> mk = E.transpose() * W * xs[k].boxminus(goal.x_h);
     const int t = L::tangent(Part::kPObs);
     const Vec3 p_obs = xs[k][Part::kPObs];
     const double violation = s.safe_distance * s.safe_distance - p_obs.squaredNorm();
