@@ -7,21 +7,13 @@
 -- @setup: a world-frame force of 1.9 N along +x (towards the targets; 0.22 of the weight) for 2 s
 --   from t = 5 s, chosen so that the peak |dp_x| lands near 0.42 m.
 -- @bounds: recovered (0.15 m, 0.05 rad) within 1.9 s of the release.
--- @measured: (camera, seed 7) peak |dp_x| 0.41 m (|dp| 0.57 m: the drone pitches back 0.22 rad
---   against the push, which moves the target 0.44 m along body z) and direction error 0.16 rad.
---   Position back under 0.15 m 1.02 s after the release, direction under 0.05 rad only after 4.25
---   s: recovered 4.25 s > 1.9 s.
--- @differs: the heading again. The goal is on target i, which hangs 0.25 m left of the camera axis
---   (p_h = (2.0, -0.25, 0)); through dp/dt = -w x p a yaw rate moves p_x by w_z p_y, so the iMPC
---   answers the push's p_x error partly with a steady yaw (-0.075 rad/s for the whole 2 s, followed
---   exactly by the simulated rate loop): 0.16 rad at the release, then the slow heading return (tau
---   ~ 4 s); oracle perception: 4.52 s. With target i on the axis (targets at y = 0 and 0.5 m) the
---   same push gives no yaw (0.005 rad) and recovers in 1.03 s, inside the paper's 1.9 s. The
---   paper's drone stayed "only slightly perturbed": its Pixhawk yaw loop (rotor-drag torque on a
---   Q250) probably does not follow such small yaw-rate commands, or its bracket put target i
---   straight ahead.
--- @known-failing: recovered (0.15 m, 0.05 rad) after 4.25 s, bound 1.9 s: the iMPC yaws against the
---   push (0.16 rad) and the heading returns slowly
+-- @measured: (camera, seed 7) peak |dp_x| 0.42 m (|dp| 0.57 m: the drone pitches back against the
+--   push, which moves the target along body z) and direction error 0.04 rad ("only slightly
+--   perturbed"); recovered (0.15 m, 0.05 rad) 1.02 s after the release (bound 1.9 s).
+-- @differs: before the iMPC weighed the target direction by heading and tilt (src/control/
+--   impc.hpp, TaskWeights), the paper's heading weight of 180 sat on the tilt for this layout; the
+--   iMPC then answered the push with a steady yaw (target i hangs 0.25 m off the axis, so a yaw
+--   rate moves p_x by w_z p_y): 0.16 rad at the release and 4.25 s to recover.
 
 scenario{ name = "push-forward", duration = 16, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }

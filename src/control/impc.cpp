@@ -54,7 +54,11 @@ ImpcSettings ImpcSettings::paper_avoid() {
   s.dt = 0.02;
   s.horizon = 4;
   s.max_iterations = 3;
-  s.Q = {Vec3(80, 30, 30), Vec3(30, 5, 5), Vec2(10, 10), Vec2(40, 15)};
+  // r = (heading 15, tilt 40): the paper's (40, 15) read in the e3 chart of a pair in front of the
+  // camera, as every avoidance setting of rvs was tuned with. Measured with the hover recovery
+  // (FlightComputerSettings::recovery), camera, seeds 1-17 of the three avoid_*.lua: 50 of 51 pass;
+  // with (heading 40, tilt 15) 48 of 51. The hover weights are read the other way (paper_hover).
+  s.Q = {Vec3(80, 30, 30), Vec3(30, 5, 5), Vec2(10, 10), Vec2(15, 40)};
   s.P_N = s.Q;
   s.R = Vec4(0.6, 0.6, 0.4, 0.1);
   s.u_min = Vec4(-7, -7, -5, 2.0);

@@ -201,8 +201,18 @@ class TaskPipeline final : public FlightComputer::Pipeline {
   // Avoid task: the hover iMPC that flies while no ball threatens (FlightComputerSettings::recovery).
   using RecoveryMpc = std::conditional_t<kHasRecovery, Impc<HoverTwoTargetsLayout>, NoRecovery>;
   static RecoveryMpc make_recovery(const FlightComputerSettings& s) {
-    if constexpr (kHasRecovery) return RecoveryMpc(s.hover_mpc, HoverGoal<HoverTwoTargetsLayout>{});
+    if constexpr (kHasRecovery) return RecoveryMpc(recovery_settings(s), HoverGoal<HoverTwoTargetsLayout>{});
     else return NoRecovery{};
+  }
+
+  // The hover task's weights, horizon and rate bounds with the avoidance task's thrust range: a
+  // dodge can leave the drone tilted 60 deg and sinking at 1-2 m/s, which the hover thrust (<= 12
+  // m/s²) cannot catch before the ground.
+  static ImpcSettings recovery_settings(const FlightComputerSettings& s) {
+    ImpcSettings r = s.hover_mpc;
+    r.u_min[3] = s.avoid_mpc.u_min[3];
+    r.u_max[3] = s.avoid_mpc.u_max[3];
+    return r;
   }
 
   // The hover parts (p, v, g, r) of an avoidance state or goal.
