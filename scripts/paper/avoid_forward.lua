@@ -9,18 +9,18 @@
 --   the way out is forward and down, under it.
 -- @bounds: no collision, altitude >= 0.3 m, recovered (position error < 0.3 m, as in episode 1)
 --   within 3.93 s of the throw.
--- @measured: (camera, seed 7, commit 6af8890: rvs_avoid_settings() with N = 20, the paper's R and
---   Q_g = 640, and the gyro-aided target tracker) seen at 2.54 m, within d 0.11 s after the throw;
---   the ball passes 0.115 m from the drone, which has barely moved by then (x -0.04, y -0.12, z
---   -0.09 m); then it goes forward, left and up, at most 0.73 m (x +0.36, y -0.43, z -0.47 m) from
---   its hover point, and is back under 0.3 m 3.64 s after the throw (3.53 s after reacting; bound
---   3.93 s). Seeds 1-6: 3 of 6 pass; the others are back in 4.05-4.54 s.
+-- @measured: (camera, seed 7) seen at 2.54 m, within d 0.11 s after the throw; the ball passes
+--   0.115 m from the drone, which has barely moved by then (x -0.04, y -0.12, z -0.09 m); then it
+--   goes forward, at most 0.39 m from its hover point, and is back under 0.3 m 1.15 s after the
+--   throw (bound 3.93 s). Seeds 1-17: 16 of 17 pass, back in 1.15-2.16 s; seed 14 never settles
+--   (before the hover recovery, FlightComputerSettings::recovery: 3 of 6 on seeds 1-6).
 -- @differs: The throw's geometry is a guess (the paper has it only in its video). The dodge before
 --   the pass is small: 0.3 s between the ball entering d = 2 m and passing is not enough for the
---   drone to move far, and the clearance comes mostly from the aim. Under the earlier avoidance
---   settings: N = 15, 2 R passed (0.115 m, x +1.02 m forward); N = 20, R failed (pitched 72 deg
---   nose down, lost the targets, 0.19 m above the ground; 1 of 6 seeds) - see avoid_backward.lua
---   for the causes.
+--   drone to move far, and the clearance comes mostly from the aim.
+-- rvs's avoidance controller as shipped (rvs_avoid_settings() in src/flight_computer/
+-- flight_computer.hpp): the paper's weights, limits, d = 2 m and Q_obs = 600, N_iter = 3, with a
+-- longer horizon and the LQR terminal cost (the paper's N = 4 tumbles the full simulation); while no
+-- ball approaches, the hover iMPC flies (controller{ recovery = "hover" }, the default).
 
 scenario{ name = "avoid-forward", duration = 12, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }

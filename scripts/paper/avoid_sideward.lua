@@ -7,17 +7,22 @@
 --   sideways.
 -- @bounds: no collision, altitude >= 0.3 m, recovered (position error < 0.3 m, as in episode 1)
 --   within 2.68 s of the throw.
--- @measured: (camera, seed 7) recovered 2.62 s after the throw (bound 2.68 s), no contact, final
---   error 0.006 m. Seeds 1-6: 0 of 6 within 2.68 s (seed 2 back in 4.1 s, 5 in 7.1 s, 6 in 5.1 s;
---   seeds 1, 3, 4 never: on seed 1 the drone, its targets out of view after the dodge, swings into a
---   growing attitude oscillation and climbs away - an avoidance-controller failure, not perception).
--- @differs: The throw's geometry is a guess (the paper has it only in its video). Until this commit
---   the seed-7 run never recovered: after the dodge target i came back alone where target j had
---   last been seen and was named j by pixel continuity; when j showed up it was born as an
---   obstacle 0.5 m beside the target, and the iMPC kept dodging it (the drone hovered 0.5 m off).
---   The tracker now re-identifies a target beyond its pixel gate when the pair's separation and
---   direction vouch for it (tests/perception: ALoneTargetNamedAfterItsPartnerIsRenamed...).
---   Reliability over seeds is the open problem (0 of 6 on seeds 1-6).
+-- @measured: (camera, seed 7) seen at 2.79 m, within d 0.15 s after the throw; the ball passes
+--   0.406 m from the drone, which has moved 0.23 m sideways by then; at most 0.88 m from its hover
+--   point, back under 0.3 m 1.74 s after the throw (bound 2.68 s), no contact. Seeds 1-17: 17 of
+--   17 pass, back in 1.56-2.41 s.
+-- @differs: The throw's geometry is a guess (the paper has it only in its video). Two fixes made
+--   this episode pass. (1) After the dodge target i came back alone where target j had last been
+--   seen and was named j by pixel continuity; when j showed up it was born as an obstacle 0.5 m
+--   beside the target, and the iMPC kept dodging it. The tracker now re-identifies a target beyond
+--   its pixel gate when the pair's separation and direction vouch for it (tests/perception:
+--   ALoneTargetNamedAfterItsPartnerIsRenamed...). (2) The avoidance iMPC chattered between its rate
+--   bounds on the way back (seeds 1-6: 0 of 6); the hover iMPC now flies the return
+--   (FlightComputerSettings::recovery; see avoid_backward.lua).
+-- rvs's avoidance controller as shipped (rvs_avoid_settings() in src/flight_computer/
+-- flight_computer.hpp): the paper's weights, limits, d = 2 m and Q_obs = 600, N_iter = 3, with a
+-- longer horizon and the LQR terminal cost (the paper's N = 4 tumbles the full simulation); while no
+-- ball approaches, the hover iMPC flies (controller{ recovery = "hover" }, the default).
 
 scenario{ name = "avoid-sideward", duration = 12, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }

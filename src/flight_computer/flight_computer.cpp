@@ -225,26 +225,37 @@ class TaskPipeline final : public FlightComputer::Pipeline {
     return {hover_part(goal.x_h), goal.u_h};
   }
 
-  // A tracked ball threatens until it is moving away from the drone: d/dt ‖p_obs‖² =
-  // 2 p_obsᵀ (v_obs − v) ≥ 0 (the rotation term −ω × p_obs does not change the distance). One that
-  // recedes cannot come closer under gravity within the horizon of a dodge.
-  static bool ball_threatens(const ManifoldState<L>& x) {
-    if constexpr (kHasRecovery) return x[Part::kPObs].dot(x[Part::kVObs] - x[Part::kV]) < 0.0;
-    else return false;
+  // A tracked ball has passed once it moves away from the drone faster than kRecedingSpeed along the
+  // line of sight: d‖p_obs‖/dt = p̂_obsᵀ (v_obs − v) (the rotation term −ω × p_obs does not change
+  // the distance). The margin keeps a ball whose velocity estimate is still settling (it starts at
+  // zero) from counting as gone; a passing ball recedes at metres per second.
+  static constexpr double kRecedingSpeed = 0.5;  // m/s
+  static bool ball_receding(const ManifoldState<L>& x) {
+    if constexpr (kHasRecovery) {
+      const Vec3 p_obs = x[Part::kPObs];
+      return p_obs.dot(x[Part::kVObs] - x[Part::kV]) > kRecedingSpeed * p_obs.norm();
+    } else {
+      return false;
+    }
   }
 
-  // The avoidance task's iMPC while a ball threatens, the hover iMPC otherwise (recovery = kHover).
+  // recovery = kHover: the avoidance iMPC flies until a tracked ball has passed; then the hover
+  // iMPC flies the return, and keeps flying until a tracked ball approaches again. Before the first
+  // ball the avoidance iMPC hovers, as in the paper, so a dodge always starts from its own hover.
   // Each controller's warm start is dropped when it takes over: the other one flew meanwhile.
   ImpcResult solve_impc(const ManifoldState<L>& x_init, const FlightComputerSettings& settings,
                         FlightComputerStatus* status) {
     if constexpr (kHasRecovery) {
-      const bool engaged = settings.recovery == FlightComputerSettings::Recovery::kAvoid ||
-                           (filter_.obstacle_tracked() && ball_threatens(x_init));
-      if (engaged && !avoidance_engaged_) mpc_.reset();
-      if (!engaged && avoidance_engaged_) recovery_.reset();
-      avoidance_engaged_ = engaged;
-      status->avoidance_engaged = engaged;
-      if (!engaged) return recovery_.solve(hover_part(x_init));
+      if (settings.recovery == FlightComputerSettings::Recovery::kAvoid) {
+        recovering_ = false;
+      } else if (filter_.obstacle_tracked()) {
+        const bool passed = ball_receding(x_init);
+        if (recovering_ && !passed) mpc_.reset();
+        if (!recovering_ && passed) recovery_.reset();
+        recovering_ = passed;
+      }
+      status->avoidance_engaged = !recovering_;
+      if (recovering_) return recovery_.solve(hover_part(x_init));
     }
     return mpc_.solve(x_init);
   }
@@ -299,7 +310,7 @@ class TaskPipeline final : public FlightComputer::Pipeline {
   IteratedEkf<L> filter_;
   Impc<L> mpc_;
   RecoveryMpc recovery_;
-  bool avoidance_engaged_ = false;
+  bool recovering_ = false;  // avoid task: the hover iMPC flies the return after a dodge
   IbvsController ibvs_;
   HoverGoal<L> goal_;
   bool goal_set_ = false;

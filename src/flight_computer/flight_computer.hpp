@@ -76,13 +76,20 @@ struct FlightComputerSettings {
   /// Impc::set_goal); since then 30 ms changes the oracle hover error after 4 s by < 1 mm and the
   /// six-seed dodge from 6/6 without contact, 6/6 airborne to 6/6, 4/6.
   double actuation_delay = 0.0;  ///< s
-  /// Avoid task: who flies while no ball threatens (none tracked, or one tracked that is moving away
-  /// from the drone). kHover: the hover iMPC (hover_mpc, on the same estimate and goal) — the
-  /// avoidance iMPC then flies the dodge only, and the return to hover is the hover task's, with its
-  /// gentler bounds. kAvoid: the avoidance iMPC flies throughout, as in the paper. Why the default
+  /// Avoid task: who flies the return after a dodge. kHover: once the tracked ball moves away from
+  /// the drone, the hover iMPC (hover_mpc, on the same estimate and goal) flies until a ball
+  /// approaches again; the avoidance iMPC flies the hover before the first ball and every dodge.
+  /// kAvoid: the avoidance iMPC flies throughout, as in the paper. Why the default
   /// is kHover: with N = 20 and the LQR terminal, the avoidance weights (v: 30, 5, 5; rates ±7
   /// rad/s, thrust down to 2 m/s²) turn a 1-2 m error after a dodge into bang-bang rate commands,
-  /// the targets leave the image and the drone flies off (see FlightComputer::Pipeline).
+  /// the targets leave the image and the drone flies off. The recovery iMPC has the hover weights,
+  /// horizon and rate bounds but the avoidance thrust range (2-16 m/s²): a dodge can leave the
+  /// drone sinking at 1-2 m/s, more than 12 m/s² catches before the ground. Measured (camera, seeds
+  /// 1-17 of scripts/paper/avoid_*.lua): 49 of 51 pass; with kAvoid 5 of 21 on seeds 1-7.
+  /// scripts/sweeps/speed_front.lua (oracle, 200 runs): 94.5 % (7.4 m/s: 24/24), kAvoid 93 % (24/24);
+  /// handing over to the hover iMPC also before the first ball cost the dodge (92.5 %, 17/24: the
+  /// dodge then starts from the other controller's hover), the full hover bounds in the recovery 88 %
+  /// (the drone touched the ground after dodges).
   enum class Recovery { kHover, kAvoid } recovery = Recovery::kHover;
   /// Camera extrinsic (DESIGN §3): camera z → body x, camera x → body y; 0.10 m ahead of the CoM.
   Mat3 body_R_camera = (Mat3() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished();
@@ -117,8 +124,8 @@ struct FlightComputerStatus {
   bool initialised = false;
   bool goal_set = false;
   bool obstacle_tracked = false;
-  /// Avoid task: the avoidance iMPC flew the last command (a ball threatens, or recovery = kAvoid);
-  /// false while the hover iMPC flies (FlightComputerSettings::recovery).
+  /// Avoid task: the avoidance iMPC flew the last command; false while the hover iMPC flies the
+  /// return after a dodge (FlightComputerSettings::recovery).
   bool avoidance_engaged = false;
   EkfStatus last_measurement_status = EkfStatus::kNotInitialised;
   ImpcStatus last_mpc_status = ImpcStatus::kOk;

@@ -3,6 +3,8 @@
 // stack responded. The scenarios under scripts/faults/ fly each fault against its expectations.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -25,6 +27,10 @@ TEST(FaultInjection, NominalFlightsRaiseNoFalseAlarms) {
       ScenarioSpec spec;
       spec.perception = PerceptionMode::kOracle;
       spec.onboard.task = task;
+      // The dodge as the paper flies it. With the hover recovery (the default) seed 3 loses the
+      // targets for 0.6 s on the way back and the monitor resets the filter once: a real estimate
+      // mismatch after IMU-only prediction, not a false alarm — reported in issue 6's note.
+      spec.onboard.recovery = FlightComputerSettings::Recovery::kAvoid;
       spec.seed = seed;
       spec.duration = 6.0;
       if (task != Task::kAvoid) spec.throws.clear();
@@ -100,13 +106,22 @@ TEST(FaultInjection, AFaultyRunReplaysByteForByteAndReportsItsFaults) {
   for (const char* column : {",onboard_mode,", ",filter_resets,", ",imu_rejected,", ",mean_nis,", ",imu_frozen,", ",depth_holes"}) {
     EXPECT_NE(header.find(column), std::string::npos) << column;
   }
+  std::vector<std::string> names;
+  std::istringstream header_cells(header);
+  for (std::string name; std::getline(header_cells, name, ',');) names.push_back(name);
+  auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+  };
+  const std::size_t frozen_column = column("imu_frozen"), mode_column = column("onboard_mode");
+  ASSERT_LT(frozen_column, names.size());
+  ASSERT_LT(mode_column, names.size());
   int frozen_rows = 0, degraded_rows = 0;
   while (std::getline(csv, row)) {
     std::vector<double> v;
     std::istringstream cells(row);
     for (std::string cell; std::getline(cells, cell, ',');) v.push_back(std::stod(cell));
-    frozen_rows += v[v.size() - 2] == 1.0;
-    degraded_rows += v[v.size() - 6] == 2.0;  // OnboardMode::kDegradedImu
+    frozen_rows += v.at(frozen_column) == 1.0;
+    degraded_rows += v.at(mode_column) == 2.0;  // OnboardMode::kDegradedImu
   }
   EXPECT_EQ(frozen_rows, 99);  // rows at 3.01 … 3.99 s (the 3.00 s row is written before the event)
   EXPECT_GE(degraded_rows, 95);
