@@ -12,8 +12,8 @@
 --   stricter than the paper's "4.8 s from reacting".
 -- @measured: (camera, seed 7) the ball is seen at 4.33 m (the camera sees 6 m; the paper detected
 --   it at 2.5 m) and is within d 0.41 s after the throw; it passes 0.199 m from the drone, which has
---   climbed 0.46 m by then; at most 0.97 m from its hover point, back under 0.3 m 1.70 s after the
---   throw (1.29 s after reacting; bound 4.8 s). Seeds 1-17: 16 of 17 pass, back in 1.41-3.62 s
+--   climbed 0.46 m by then; at most 0.97 m from its hover point, back under 0.3 m 2.05 s after the
+--   throw (1.64 s after reacting; bound 4.8 s). Seeds 1-17: 16 of 17 pass, back in 1.48-3.64 s
 --   (seed 11: 6.6 s). The dodge is a climb, not the paper's 1.3 m backward.
 -- @differs: until the hover iMPC took over once the ball recedes (FlightComputerSettings::recovery)
 --   this episode failed: the avoidance iMPC also flew the return, and with N = 20, the LQR terminal

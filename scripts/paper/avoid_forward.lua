@@ -11,9 +11,10 @@
 --   within 3.93 s of the throw.
 -- @measured: (camera, seed 7) seen at 2.54 m, within d 0.11 s after the throw; the ball passes
 --   0.115 m from the drone, which has barely moved by then (x -0.04, y -0.12, z -0.09 m); then it
---   goes forward, at most 0.39 m from its hover point, and is back under 0.3 m 1.15 s after the
---   throw (bound 3.93 s). Seeds 1-17: 16 of 17 pass, back in 1.15-2.16 s; seed 14 never settles
---   (before the hover recovery, FlightComputerSettings::recovery: 3 of 6 on seeds 1-6).
+--   goes forward, at most 0.40 m from its hover point, and is back under 0.3 m 1.12 s after the
+--   throw (bound 3.93 s). Seeds 1-17: 16 of 17 pass, back in 1.12-2.21 s (before the hover
+--   recovery, FlightComputerSettings::recovery: 3 of 6 on seeds 1-6). Seed 14 pitches 70 deg
+--   nose down in the dodge, loses both targets for good and flies off on IMU prediction.
 -- @differs: The throw's geometry is a guess (the paper has it only in its video). The dodge before
 --   the pass is small: 0.3 s between the ball entering d = 2 m and passing is not enough for the
 --   drone to move far, and the clearance comes mostly from the aim.

@@ -8,9 +8,9 @@
 -- @bounds: no collision, altitude >= 0.3 m, recovered (position error < 0.3 m, as in episode 1)
 --   within 2.68 s of the throw.
 -- @measured: (camera, seed 7) seen at 2.79 m, within d 0.15 s after the throw; the ball passes
---   0.406 m from the drone, which has moved 0.23 m sideways by then; at most 0.88 m from its hover
---   point, back under 0.3 m 1.74 s after the throw (bound 2.68 s), no contact. Seeds 1-17: 17 of
---   17 pass, back in 1.56-2.41 s.
+--   0.406 m from the drone, which has moved 0.23 m sideways by then; at most 0.89 m from its hover
+--   point, back under 0.3 m 1.76 s after the throw (bound 2.68 s), no contact. Seeds 1-17: 17 of
+--   17 pass, back in 1.58-2.56 s.
 -- @differs: The throw's geometry is a guess (the paper has it only in its video). Two fixes made
 --   this episode pass. (1) After the dodge target i came back alone where target j had last been
 --   seen and was named j by pixel continuity; when j showed up it was born as an obstacle 0.5 m

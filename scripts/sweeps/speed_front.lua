@@ -5,7 +5,7 @@
 -- and with the paper's horizon: --set controller.horizon=4. Oracle perception (fast); pass
 -- --perception camera for the rendered pipeline. Each run replays alone with --seed S.
 -- Measured (oracle, 200 runs each, seeds 1-200, 2026-12-13): success (no contact, never below 0.3 m)
---   N = 20 (rvs_avoid_settings, hover recovery, 2026-12-13 session 4): 94.5 %; 7.4 +- 0.5 m/s 24/24
+--   N = 20 (rvs_avoid_settings, hover recovery, 2026-12-13 session 4): 95 %; 7.4 +- 0.5 m/s 24/24
 --   N = 20 with recovery = "avoid" (the avoidance iMPC flies the return too): 93 %; 24/24; every
 --           1 m/s bin from 4 to 8 m/s 100 %, 8-9 87 %, 9-11 >= 96 %, 11-12 78 %, 12-13 94 %, 13-14 83 %
 --   (the N = 15 and N = 4 rows are from before the hover recovery)

@@ -79,17 +79,15 @@ struct FlightComputerSettings {
   /// Avoid task: who flies the return after a dodge. kHover: once the tracked ball moves away from
   /// the drone, the hover iMPC (hover_mpc, on the same estimate and goal) flies until a ball
   /// approaches again; the avoidance iMPC flies the hover before the first ball and every dodge.
-  /// kAvoid: the avoidance iMPC flies throughout, as in the paper. Why the default
-  /// is kHover: with N = 20 and the LQR terminal, the avoidance weights (v: 30, 5, 5; rates ±7
-  /// rad/s, thrust down to 2 m/s²) turn a 1-2 m error after a dodge into bang-bang rate commands,
-  /// the targets leave the image and the drone flies off. The recovery iMPC has the hover weights,
-  /// horizon and rate bounds but the avoidance thrust range (2-16 m/s²): a dodge can leave the
-  /// drone sinking at 1-2 m/s, more than 12 m/s² catches before the ground. Measured (camera, seeds
-  /// 1-17 of scripts/paper/avoid_*.lua): 49 of 51 pass; with kAvoid 5 of 21 on seeds 1-7.
-  /// scripts/sweeps/speed_front.lua (oracle, 200 runs): 94.5 % (7.4 m/s: 24/24), kAvoid 93 % (24/24);
-  /// handing over to the hover iMPC also before the first ball cost the dodge (92.5 %, 17/24: the
-  /// dodge then starts from the other controller's hover), the full hover bounds in the recovery 88 %
-  /// (the drone touched the ground after dodges).
+  /// kAvoid: the avoidance iMPC flies throughout, as in the paper. Why the default is kHover: with
+  /// N = 20 and the LQR terminal, the avoidance weights (v: 30, 5, 5; rates ±7 rad/s, thrust down to
+  /// 2 m/s²) turn a 1-2 m error after a dodge into bang-bang rate commands, the targets leave the
+  /// image and the drone flies off. The recovery iMPC is hover_mpc with the avoidance thrust range
+  /// and a higher tilt weight (flight_computer.cpp, recovery_settings: why and what was measured).
+  /// Measured (camera, seeds 1-17 of scripts/paper/avoid_*.lua): 49 of 51 pass; with kAvoid 5 of 21
+  /// on seeds 1-7. scripts/sweeps/speed_front.lua (oracle, 200 runs): 95 % (7.4 m/s: 24/24), kAvoid
+  /// 93 % (24/24); handing over to the hover iMPC also before the first ball cost the dodge (92.5 %,
+  /// 17/24: the dodge then starts from the other controller's hover).
   enum class Recovery { kHover, kAvoid } recovery = Recovery::kHover;
   /// Camera extrinsic (DESIGN §3): camera z → body x, camera x → body y; 0.10 m ahead of the CoM.
   Mat3 body_R_camera = (Mat3() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished();

@@ -27,10 +27,6 @@ TEST(FaultInjection, NominalFlightsRaiseNoFalseAlarms) {
       ScenarioSpec spec;
       spec.perception = PerceptionMode::kOracle;
       spec.onboard.task = task;
-      // The dodge as the paper flies it. With the hover recovery (the default) seed 3 loses the
-      // targets for 0.6 s on the way back and the monitor resets the filter once: a real estimate
-      // mismatch after IMU-only prediction, not a false alarm — reported in issue 6's note.
-      spec.onboard.recovery = FlightComputerSettings::Recovery::kAvoid;
       spec.seed = seed;
       spec.duration = 6.0;
       if (task != Task::kAvoid) spec.throws.clear();
