@@ -8,6 +8,9 @@
 -- elevation decides (N = 20): level throws (0-15 deg) 68 % (82 % from within the camera's
 -- +-43.5 deg), 15-30 deg 59 %, 30-45 deg 28 %: above 28 deg the ball starts outside the camera's
 -- vertical field of view (+-28 deg) and is seen late; almost all failures are contacts.
+-- Re-run with the hover recovery after dodges (session 4, N = 20): 52.3 % (0-15 deg 68 %, 15-30
+-- deg 59 %, 30-45 deg 28 %; 142 of 143 failures are contacts): the recovery does not change the
+-- envelope, which is decided during the dodge.
 
 scenario{ name = "envelope", duration = 7, seed = 1, perception = "oracle" }
 
