@@ -344,15 +344,21 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
         m_[k].template segment<2>(t) = (Es[i].transpose() * m_[k].template segment<2>(t)).eval();
       }
     } else {
-      // Q is block-diagonal: only the sphere blocks change, W_s -> E_sᵀ W_s E_s.
-      M_[k] = q_;
-      m_[k].noalias() = q_ * e0;
+      // Q is block-diagonal, diagonal on the vector parts: part by part, W_s -> E_sᵀ W_s E_s on
+      // the spheres (a dense Q e0 and a copy of Q per stage cost a quarter of a hover solve).
+      M_[k].setZero();
       for (Part p : L::kOrder) {
-        if (geometry_of(p) != Geometry::kSphere) continue;
         const int t = L::tangent(p);
-        const Mat2 Es = s2::boxminus_jacobian(x_bar_[k][p], goal_.x_h[p]);
-        M_[k].template block<2, 2>(t, t) = Es.transpose() * q_.template block<2, 2>(t, t) * Es;
-        m_[k].template segment<2>(t) = (Es.transpose() * m_[k].template segment<2>(t)).eval();
+        if (geometry_of(p) == Geometry::kSphere) {
+          const Mat2 Es = s2::boxminus_jacobian(x_bar_[k][p], goal_.x_h[p]);
+          const Mat2 W = q_.template block<2, 2>(t, t);
+          M_[k].template block<2, 2>(t, t).noalias() = Es.transpose() * W * Es;
+          m_[k].template segment<2>(t).noalias() = Es.transpose() * (W * e0.template segment<2>(t));
+        } else {
+          const Vec3 w = q_.template block<3, 3>(t, t).diagonal();
+          M_[k].template block<3, 3>(t, t).diagonal() = w;
+          m_[k].template segment<3>(t) = w.cwiseProduct(e0.template segment<3>(t));
+        }
       }
     }
     if constexpr (L::has(Part::kPObs)) {
