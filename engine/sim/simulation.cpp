@@ -126,7 +126,10 @@ class Simulation final : public SimulationControl {
     camera_every_ = ticks_per(spec_.camera.rate_hz);
     control_every_ = ticks_per(1.0 / spec_.onboard.task_mpc().dt);
     telemetry_every_ = ticks_per(spec_.telemetry_rate_hz);
-    solve_us_.reserve(static_cast<std::size_t>(spec_.duration * 1000.0 / control_every_) + 16);
+    const auto solves = static_cast<std::size_t>(spec_.duration * 1000.0 / control_every_) + 16;
+    solve_us_.reserve(solves);
+    avoidance_solve_us_.reserve(solves);
+    recovery_solve_us_.reserve(solves);
     objects_.reserve(spec_.targets.size() + 4);
     motions_.reserve(spec_.targets.size() + 8);
     prev_pose_ = start;
@@ -143,7 +146,11 @@ class Simulation final : public SimulationControl {
     if (tick_ % control_every_ == 0) {
       const auto start = std::chrono::steady_clock::now();
       const RateThrustCommand cmd = onboard_.compute_command(t);
-      solve_us_.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count());
+      const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+      solve_us_.push_back(us);
+      if (spec_.onboard.task == Task::kAvoid && onboard_.status().goal_set) {  // an iMPC flew
+        (onboard_.status().avoidance_engaged ? avoidance_solve_us_ : recovery_solve_us_).push_back(us);
+      }
       monitor_command(cmd);
       plant_.set_command(cmd);
     }
@@ -168,6 +175,9 @@ class Simulation final : public SimulationControl {
   /// When the flight computer set its goal and the controller started (s; < 0: never).
   double goal_time() const { return goal_time_; }
   const std::vector<double>& solve_us() const { return solve_us_; }
+  /// Avoid task: the solves flown by the avoidance iMPC and by the hover recovery.
+  const std::vector<double>& avoidance_solve_us() const { return avoidance_solve_us_; }
+  const std::vector<double>& recovery_solve_us() const { return recovery_solve_us_; }
   const CollisionChecker& collision() const { return collision_; }
   const FlightComputer& onboard() const { return onboard_; }
   double max_position_error_after(double) const { return max_error_; }
@@ -632,7 +642,7 @@ class Simulation final : public SimulationControl {
   std::vector<OracleObject> objects_;
   std::vector<BallMotion> motions_;
   std::map<int, Eigen::Vector3d> last_ball_p_;
-  std::vector<double> solve_us_;
+  std::vector<double> solve_us_, avoidance_solve_us_, recovery_solve_us_;
   double goal_time_ = -1.0;
   std::vector<std::pair<double, double>> error_track_;
   std::vector<double> direction_track_;  // rad, at the times of error_track_
@@ -1093,6 +1103,16 @@ RunSummary LiveRun::finish() {
   summary.perception_ms_median = percentile(sim.perception_ms(), 0.5);
   summary.solve_us_p99 = percentile(sim.solve_us(), 0.99);
   summary.solve_us_max = sim.solve_us().empty() ? 0.0 : *std::max_element(sim.solve_us().begin(), sim.solve_us().end());
+  auto stats = [](const std::vector<double>& us) {
+    RunSummary::SolveStats st;
+    st.solves = static_cast<int>(us.size());
+    st.median = percentile(us, 0.5);
+    st.p99 = percentile(us, 0.99);
+    st.max = us.empty() ? 0.0 : *std::max_element(us.begin(), us.end());
+    return st;
+  };
+  summary.solve_us_avoidance = stats(sim.avoidance_solve_us());
+  summary.solve_us_recovery = stats(sim.recovery_solve_us());
   summary.telemetry_rows = s_->telemetry ? s_->telemetry->rows() : 0;
   summary.max_position_error_m = sim.max_position_error_after(0.0);
   summary.final_position_error_m = sim.error_track().empty() ? 0.0 : sim.error_track().back().second;
@@ -1181,6 +1201,12 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
     j["events"].push_back({{"index", e.index}, {"kind", e.kind}, {"name", e.name}, {"t", e.t}, {"t_end", e.t_end}});
   }
   j["impc_solve_us"] = {{"median", s.solve_us_median}, {"p99", s.solve_us_p99}, {"max", s.solve_us_max}};
+  if (s.solve_us_avoidance.solves + s.solve_us_recovery.solves > 0) {
+    auto stats = [](const RunSummary::SolveStats& st) {
+      return nlohmann::ordered_json{{"solves", st.solves}, {"median", st.median}, {"p99", st.p99}, {"max", st.max}};
+    };
+    j["impc_solve_us"]["by_controller"] = {{"avoidance", stats(s.solve_us_avoidance)}, {"recovery", stats(s.solve_us_recovery)}};
+  }
   j["task"] = s.task;
   j["controller"] = s.controller;
   j["parameters"] = nlohmann::ordered_json::object();

@@ -82,6 +82,13 @@ struct RunSummary {
   double min_clearance_m = 0.0;
   std::vector<ExpectationResult> expectations;
   double solve_us_median = 0.0, solve_us_p99 = 0.0, solve_us_max = 0.0;
+  /// Avoid task: the same statistics split by the controller that flew (FlightComputerSettings::
+  /// recovery): the avoidance iMPC (before the first ball and in dodges) and the hover recovery.
+  struct SolveStats {
+    int solves = 0;
+    double median = 0.0, p99 = 0.0, max = 0.0;
+  };
+  SolveStats solve_us_avoidance, solve_us_recovery;
   std::string task;                          ///< the onboard task (to_string(Task))
   std::string controller;                    ///< "impc" or "ibvs" (to_string(ControlLaw))
   std::vector<Eigen::Vector3d> targets;      ///< target centres (m, W)

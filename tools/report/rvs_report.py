@@ -377,7 +377,13 @@ def solve_table(runs):
         st = s.get("impc_solve_us")
         if not st:
             continue
-        by_task.setdefault(s.get("task", "?"), []).append((r["stem"], st))
+        split = st.get("by_controller")
+        if split:  # avoid task: the avoidance iMPC and the hover recovery that flies the return
+            for key, label in (("avoidance", "avoid: avoidance iMPC"), ("recovery", "avoid: hover recovery")):
+                if split[key].get("solves", 0) > 0:
+                    by_task.setdefault(label, []).append((r["stem"], split[key]))
+        else:
+            by_task.setdefault(s.get("task", "?"), []).append((r["stem"], st))
     lines = ["| task | runs | median of medians | p99 (worst run) | max (worst run) | paper |",
              "|---|---|---|---|---|---|"]
     for task in sorted(by_task):
@@ -386,7 +392,7 @@ def solve_table(runs):
         med = meds[len(meds) // 2] if len(meds) % 2 else 0.5 * (meds[len(meds) // 2 - 1] + meds[len(meds) // 2])
         p99 = max(x["p99"] for _, x in rows)
         mx = max(x["max"] for _, x in rows)
-        paper = PAPER_SOLVE["avoid" if task == "avoid" else "hover"]
+        paper = PAPER_SOLVE["avoid" if task in ("avoid", "avoid: avoidance iMPC") else "hover"]
         lines.append("| %s | %d | %.3f ms | %.3f ms | %.3f ms | %s |" % (task, len(rows), med * 1e-3, p99 * 1e-3, mx * 1e-3, paper))
     lines.append("")
     lines.append("| experiment | task | median | p99 | max |")
@@ -526,7 +532,9 @@ def write_report(runs, out_dir, argv_note, sweep=None):
     lines += ["## iMPC solve time", "",
               "Wall clock of each 50 Hz solve (summary.json impc_solve_us), on this machine; the paper's are on "
               "the drone's i7-8550U. rvs's avoidance controller runs a longer horizon than the paper's N = 4 "
-              "(rvs_avoid_settings() in src/flight_computer/flight_computer.hpp).", ""]
+              "(rvs_avoid_settings() in src/flight_computer/flight_computer.hpp); in the avoid task the hover "
+              "recovery flies the return after a dodge (FlightComputerSettings::recovery), so its solves are "
+              "listed apart.", ""]
     lines += solve_table(runs)
     lines += ["", "## Camera: rendering and perception", "",
               "Per frame, medians (summary.json camera). Rendering stands in for the RealSense and is not part of "

@@ -140,6 +140,59 @@ TEST(Simulation, TheHoverControllerAloneIsHitByTheSameThrows) {
   EXPECT_LE(hover.no_contact, 1) << "the throws must be aimed well enough to hit a drone that does not dodge";
 }
 
+// The avoid task hands the return after a dodge to the hover recovery (FlightComputerSettings::
+// recovery): the avoidance iMPC flies until the ball has passed, and the summary counts each
+// controller's solves apart. With recovery = kAvoid the avoidance iMPC flies every solve.
+TEST(Simulation, AfterTheDodgeTheHoverRecoveryFliesAndItsSolvesAreCountedApart) {
+  ScenarioSpec spec;  // scripts/default.lua: one 7.4 m/s throw at t = 3 s
+  spec.perception = PerceptionMode::kOracle;
+  spec.seed = 1;
+  spec.duration = 6.0;
+  RunOptions options;
+  options.out_dir = temp_dir("recovery");
+  const RunSummary s = run_scenario(spec, options);
+  // Every 50 Hz command from the goal on (t ≈ 0.33 s) is one controller's solve.
+  const int solves = s.solve_us_avoidance.solves + s.solve_us_recovery.solves;
+  EXPECT_GT(solves, 5.6 * 50);
+  EXPECT_LE(solves, 6.0 * 50 + 1);
+  EXPECT_GE(s.solve_us_avoidance.solves, 3 * 50) << "the avoidance iMPC hovers until the throw";
+  EXPECT_GT(s.solve_us_recovery.solves, 50) << "the hover recovery flies the return";
+  // In the telemetry: engaged from the first solve until after the throw, then the recovery, for
+  // good (one ball).
+  std::istringstream csv(read_file(options.out_dir + "/telemetry.csv"));
+  std::string line;
+  std::getline(csv, line);
+  ASSERT_EQ(line.substr(line.rfind(',') + 1), "avoidance_engaged");
+  double first_engaged_t = -1.0, first_recovery_t = -1.0;
+  int switches = 0;
+  double last = 1.0;
+  while (std::getline(csv, line)) {
+    const double t = std::stod(line.substr(0, line.find(',')));
+    const double engaged = std::stod(line.substr(line.rfind(',') + 1));
+    if (first_engaged_t < 0.0) {
+      if (engaged == 1.0) first_engaged_t = t;
+      continue;
+    }
+    if (engaged != last) ++switches;
+    if (engaged == 0.0 && first_recovery_t < 0.0) first_recovery_t = t;
+    last = engaged;
+  }
+  EXPECT_LT(first_engaged_t, 0.5);
+  EXPECT_GT(first_recovery_t, 3.0);
+  EXPECT_EQ(switches, 1);
+
+  spec.onboard.recovery = FlightComputerSettings::Recovery::kAvoid;
+  options.write_files = false;
+  const RunSummary paper = run_scenario(spec, options);
+  EXPECT_EQ(paper.solve_us_recovery.solves, 0);
+  EXPECT_EQ(paper.solve_us_avoidance.solves, solves);
+
+  spec.onboard.task = Task::kHoverTwoTargets;
+  spec.throws.clear();
+  const RunSummary hover = run_scenario(spec, options);
+  EXPECT_EQ(hover.solve_us_avoidance.solves + hover.solve_us_recovery.solves, 0) << "only the avoid task splits";
+}
+
 TEST(Simulation, SummaryHasTheDocumentedFields) {
   RunOptions options;
   options.out_dir = temp_dir("summary");
