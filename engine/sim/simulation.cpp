@@ -96,7 +96,8 @@ const std::vector<std::string>& telemetry_columns() {
       // IMU, 3 re-initialising, 4 acquiring), filter re-initialisations and replaced IMU samples so
       // far, the windowed mean NIS / dof, and whether an IMU freeze / depth holes are in force.
       "onboard_mode", "filter_resets", "imu_rejected", "mean_nis", "imu_frozen", "depth_holes",
-      // Avoid task: 1 while the avoidance iMPC flies (a ball threatens), 0 while the hover iMPC does.
+      // Avoid task: 1 while the avoidance iMPC flies (hover before the first ball, every dodge), 0
+      // while the hover recovery flies the return after a dodge (FlightComputerSettings::recovery).
       "avoidance_engaged"};
   return columns;
 }
@@ -1092,7 +1093,6 @@ RunSummary LiveRun::finish() {
   summary.sim_time_s = sim.time();
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - s_->wall_start).count();
   summary.real_time_factor = summary.wall_time_s > 0.0 ? summary.sim_time_s / summary.wall_time_s : 0.0;
-  summary.solve_us_median = percentile(sim.solve_us(), 0.5);
   summary.perception = s_->spec.perception == PerceptionMode::kCamera ? "camera" : "oracle";
   summary.frames_dropped = sim.frames_dropped();
   summary.frames_processed = sim.onboard().status().frames_processed;
@@ -1101,8 +1101,6 @@ RunSummary LiveRun::finish() {
   summary.camera_platform = sim.camera_platform();
   summary.render_ms_median = percentile(sim.render_ms(), 0.5);
   summary.perception_ms_median = percentile(sim.perception_ms(), 0.5);
-  summary.solve_us_p99 = percentile(sim.solve_us(), 0.99);
-  summary.solve_us_max = sim.solve_us().empty() ? 0.0 : *std::max_element(sim.solve_us().begin(), sim.solve_us().end());
   auto stats = [](const std::vector<double>& us) {
     RunSummary::SolveStats st;
     st.solves = static_cast<int>(us.size());
@@ -1111,6 +1109,10 @@ RunSummary LiveRun::finish() {
     st.max = us.empty() ? 0.0 : *std::max_element(us.begin(), us.end());
     return st;
   };
+  const RunSummary::SolveStats all_solves = stats(sim.solve_us());
+  summary.solve_us_median = all_solves.median;
+  summary.solve_us_p99 = all_solves.p99;
+  summary.solve_us_max = all_solves.max;
   summary.solve_us_avoidance = stats(sim.avoidance_solve_us());
   summary.solve_us_recovery = stats(sim.recovery_solve_us());
   summary.telemetry_rows = s_->telemetry ? s_->telemetry->rows() : 0;

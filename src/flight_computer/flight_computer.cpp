@@ -240,13 +240,10 @@ class TaskPipeline final : public FlightComputer::Pipeline {
   // the distance). The margin keeps a ball whose velocity estimate is still settling (it starts at
   // zero) from counting as gone; a passing ball recedes at metres per second.
   static constexpr double kRecedingSpeed = 0.5;  // m/s
+  // (Instantiated only for the avoidance layout: solve_impc calls it under kHasRecovery.)
   static bool ball_receding(const ManifoldState<L>& x) {
-    if constexpr (kHasRecovery) {
-      const Vec3 p_obs = x[Part::kPObs];
-      return p_obs.dot(x[Part::kVObs] - x[Part::kV]) > kRecedingSpeed * p_obs.norm();
-    } else {
-      return false;
-    }
+    const Vec3 p_obs = x[Part::kPObs];
+    return p_obs.dot(x[Part::kVObs] - x[Part::kV]) > kRecedingSpeed * p_obs.norm();
   }
 
   // recovery = kHover: the avoidance iMPC flies until a tracked ball has passed; then the hover

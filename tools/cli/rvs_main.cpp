@@ -87,8 +87,8 @@ void print_summary(const ScenarioScriptLua& script, const rvs::engine::RunSummar
   for (const auto& c : s.collisions) std::printf("           t = %.3f s with %s\n", c.t, c.object.c_str());
   std::printf("hover      max position error %.3f m, final %.3f m\n", s.max_position_error_m, s.final_position_error_m);
   std::printf("iMPC       solve median %.1f µs, p99 %.1f µs, max %.1f µs\n", s.solve_us_median, s.solve_us_p99, s.solve_us_max);
-  for (const auto& [name, st] : {std::pair{"avoidance iMPC", s.solve_us_avoidance}, std::pair{"hover recovery", s.solve_us_recovery}}) {
-    if (s.solve_us_avoidance.solves + s.solve_us_recovery.solves == 0) break;
+  const bool split = s.solve_us_avoidance.solves + s.solve_us_recovery.solves > 0;  // the avoid task
+  if (split) for (const auto& [name, st] : {std::pair{"avoidance iMPC", s.solve_us_avoidance}, std::pair{"hover recovery", s.solve_us_recovery}}) {
     std::printf("           %-15s %5d solves, median %.1f µs, p99 %.1f µs, max %.1f µs\n", name, st.solves, st.median, st.p99, st.max);
   }
   for (const auto& e : s.expectations) {
