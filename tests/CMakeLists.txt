@@ -25,3 +25,11 @@ rvs_add_test(NAME flight_computer_faults_test
 rvs_add_test(NAME impc_test SOURCES control/impc_test.cpp LIBS rvs_model_sim rvs_test_support)
 add_subdirectory(tools)
 add_subdirectory(paper)
+
+# Golden telemetry: the SHA-256 of telemetry.csv for six fixed (scenario, seed) pairs — camera,
+# oracle, a fault, the IBVS law, a hover push, an operator-saved session. A behaviour change
+# updates tests/golden/telemetry_sha256.txt in a commit that says why.
+add_test(NAME golden.telemetry_hashes
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_telemetry.py $<TARGET_FILE:rvs>
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(golden.telemetry_hashes PROPERTIES LABELS scenario TIMEOUT 300)
