@@ -95,7 +95,9 @@ struct ScenarioScriptLua::Impl {
     if (!sim) fail(std::string(what) + " acts on the running simulation: call it inside an event, e.g. at(3.0, function() " + what + " end)");
     return *sim;
   }
+  bool declared = false;  // any declaration at all: a file without one is not a scenario
   void declaring(const char* what) {
+    declared = true;
     if (!loading) fail(std::string(what) + " declares the scenario: call it at the top level of the script, not inside an event");
   }
 };
@@ -142,6 +144,9 @@ void apply_scenario(Impl& self, Fields& f) {
   const std::string p = f.choice("perception", s.perception == PerceptionMode::kCamera ? "camera" : "oracle", {"camera", "oracle"});
   s.perception = p == "camera" ? PerceptionMode::kCamera : PerceptionMode::kOracle;
   s.telemetry_rate_hz = f.number("telemetry_rate_hz", s.telemetry_rate_hz, Range::kPositive, "Hz");
+  // A sweep draws its throws at random and judges each run alone: `rvs test` leaves it to `rvs sweep`.
+  s.kind = f.choice("kind", s.kind == ScenarioKind::kSweep ? "sweep" : "test", {"test", "sweep"}) == "sweep" ? ScenarioKind::kSweep
+                                                                                                         : ScenarioKind::kTest;
 }
 
 void apply_drone(Impl& self, Fields& f) {
@@ -316,7 +321,7 @@ void apply_hover(Impl& self, Fields& f) {
 }
 
 const std::vector<std::string>& section_keys(const std::string& section) {
-  static const std::vector<std::string> scenario = {"name", "description", "duration", "seed", "perception", "telemetry_rate_hz"};
+  static const std::vector<std::string> scenario = {"name", "description", "duration", "seed", "perception", "telemetry_rate_hz", "kind"};
   static const std::vector<std::string> drone = {"position", "yaw_deg"};
   static const std::vector<std::string> camera = {"width", "height", "hfov_deg", "rate_hz", "latency", "min_range", "max_range",
                                                   "disparity_sigma", "baseline", "speckle", "pixel_sigma", "frame_drop", "position",
@@ -435,7 +440,7 @@ int l_expect(Impl& self, lua_State* L) {
   Fields f(L, 1, "expect{}",
            {"no_collision", "min_clearance", "min_altitude", "position_error", "orientation_error", "recovered", "reached",
             "max_solve_ms", "commands_bounded", "max_filter_resets", "min_filter_resets", "min_collisions",
-            "min_imu_rejected", "max_estimate_error"});
+            "min_imu_rejected", "max_estimate_error", "would_hit"});
   ExpectClause base;
   base.where = caller_where(L);
   std::vector<ExpectClause>& out = self.spec.expect.clauses;
@@ -474,6 +479,18 @@ int l_expect(Impl& self, lua_State* L) {
     out.push_back(c);
   }
   read_fault_expectations(f, base, &out);
+  if (f.has("would_hit")) {  // would_hit = true (every throw) or would_hit = "name"
+    ExpectClause c = base;
+    c.kind = Kind::kWouldHit;
+    if (f.push("would_hit") == LUA_TSTRING) {
+      c.after_event_name = lua_tostring(L, -1);
+      lua_pop(L, 1);
+    } else {
+      lua_pop(L, 1);
+      if (!f.boolean("would_hit", true)) f.bad("would_hit", "= false checks nothing; leave it out, or write would_hit = true (every throw) or would_hit = \"name\"");
+    }
+    out.push_back(c);
+  }
   if (f.has("recovered")) {
     f.push("recovered");
     Fields g(L, -1, "expect{} recovered", {"position_error", "orientation_error", "within", "after_event"});
@@ -985,7 +1002,14 @@ std::unique_ptr<ScenarioScriptLua> ScenarioScriptLua::load_file(const std::strin
   if (!in) throw std::runtime_error("cannot read scenario '" + path + "' (check the path)");
   std::stringstream text;
   text << in.rdbuf();
-  return load_string(text.str(), path, options);
+  auto script = load_string(text.str(), path, options);
+  // A file that declares nothing would fly the defaults and pass as if it were scripts/default.lua.
+  if (!script->impl_->declared) {
+    throw ScenarioError(path + ": declares nothing, so it is not a scenario (an empty file or a folder?): a scenario "
+                        "declares at least one of scenario{}, drone{}, targets{}, controller{}, expect{}, e.g. "
+                        "scenario{ name = \"mine\", duration = 8 } and expect{ no_collision = true }");
+  }
+  return script;
 }
 
 const ScenarioSpec& ScenarioScriptLua::spec() const { return impl_->spec; }

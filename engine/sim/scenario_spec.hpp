@@ -94,6 +94,8 @@ struct ExpectClause {
     kMinCollisions,     ///< contacts >= limit (a ball that must hit did hit)
     kMinImuRejected,    ///< IMU samples the flight computer replaced >= limit
     kMaxEstimateError,  ///< ‖p̂ − p‖ (estimate vs truth) < limit (m) from `after` s on, while initialised
+    kWouldHit,          ///< every throw (or the one named after_event_name) would have hit a drone
+                        ///< that stayed put: a real threat (RunSummary::throws)
   };
   Kind kind = Kind::kNoCollision;
   double limit = 0.0;
@@ -112,16 +114,17 @@ struct ExpectationSpec {
   /// ends on the ground is not a dodge.
   double min_altitude = 0.3;
   double min_clearance = -1.0;   ///< m; < 0: not checked
-  /// After the last event (throw/push/spin) the true position error must fall below
-  /// recovered_error within recovered_within seconds (< 0: not checked).
-  double recovered_error = -1.0;   ///< m
-  double recovered_within = -1.0;  ///< s
   /// The clauses of a script's expect{} calls, checked in addition to the fields above.
   std::vector<ExpectClause> clauses;
 };
 
+/// What a scenario file is for: a test with a verdict of its own, or one run of a Monte-Carlo sweep
+/// (random throws, some out of reach by design), judged only as a success rate by `rvs sweep`.
+enum class ScenarioKind { kTest, kSweep };
+
 struct ScenarioSpec {
   std::string name = "avoid-backward";
+  ScenarioKind kind = ScenarioKind::kTest;
   std::string source = "built-in default";  ///< where the spec came from (file name)
   double duration = 8.0;                    ///< s
   std::uint64_t seed = 7;

@@ -9,7 +9,6 @@
 #include <limits>
 #include <map>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -21,8 +20,10 @@
 #include "engine/sensors/imu_model.hpp"
 #include "engine/sensors/rgbd_camera.hpp"
 #include "engine/sim/ballistics.hpp"
+#include "engine/sim/expectations.hpp"
 #include "engine/sim/oracle_camera.hpp"
 #include "engine/sim/telemetry.hpp"
+#include "engine/sim/throw_threat.hpp"
 #include "engine/vehicle/quadrotor_plant.hpp"
 #include "engine/world/physics_world.hpp"
 #include "manifold/so3.hpp"
@@ -104,6 +105,14 @@ const std::vector<std::string>& telemetry_columns() {
 
 }  // namespace
 
+/// A ball touching the drone in Bullet, as the episode began.
+struct PhysicsContact {
+  double t = 0.0;          ///< s
+  int ball_id = 0;
+  Eigen::Vector3d world_p = Eigen::Vector3d::Zero();  ///< m, W: on the drone, towards the ball
+  double mesh_clearance = 0.0;  ///< m, what the mesh check measured at that step
+};
+
 class Simulation final : public SimulationControl {
  public:
   explicit Simulation(const ScenarioSpec& spec)
@@ -131,6 +140,14 @@ class Simulation final : public SimulationControl {
     solve_us_.reserve(solves);
     avoidance_solve_us_.reserve(solves);
     recovery_solve_us_.reserve(solves);
+    ibvs_us_.reserve(solves);
+    const auto rows = static_cast<std::size_t>(spec_.duration * spec_.telemetry_rate_hz) + 16;
+    record_.position_error.reserve(rows);
+    record_.direction_error.reserve(rows);
+    record_.estimate_error.reserve(solves);
+    throws_.reserve(16);
+    thrown_touching_.reserve(16);
+    physics_contacts_.reserve(64);
     objects_.reserve(spec_.targets.size() + 4);
     motions_.reserve(spec_.targets.size() + 8);
     prev_pose_ = start;
@@ -148,10 +165,7 @@ class Simulation final : public SimulationControl {
       const auto start = std::chrono::steady_clock::now();
       const RateThrustCommand cmd = onboard_.compute_command(t);
       const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
-      solve_us_.push_back(us);
-      if (spec_.onboard.task == Task::kAvoid && onboard_.status().goal_set) {  // an iMPC flew
-        (onboard_.status().avoidance_engaged ? avoidance_solve_us_ : recovery_solve_us_).push_back(us);
-      }
+      record_command_time(us);
       monitor_command(cmd);
       plant_.set_command(cmd);
     }
@@ -164,6 +178,7 @@ class Simulation final : public SimulationControl {
     const Eigen::Isometry3d pose = world_.quadrotor_state().world_T_body;
     ball_motions();
     collision_.step(t, t_next, prev_pose_, pose, motions_);
+    track_physics_contacts(t_next, pose);
     prev_pose_ = pose;
     track_errors();
     track_fault_response();
@@ -172,17 +187,32 @@ class Simulation final : public SimulationControl {
 
   std::int64_t tick() const { return tick_; }
   int telemetry_every() const { return telemetry_every_; }
-  double last_event_time() const { return last_event_t_; }
-  /// When the flight computer set its goal and the controller started (s; < 0: never).
-  double goal_time() const { return goal_time_; }
+  /// What the expectations are evaluated on (errors from the goal on, the last event, altitude).
+  const ExpectationRecord& record() const { return record_; }
+  /// iMPC solve times from the goal on (µs); the avoid task's split by the controller that flew;
+  /// the IBVS law's command times.
   const std::vector<double>& solve_us() const { return solve_us_; }
-  /// Avoid task: the solves flown by the avoidance iMPC and by the hover recovery.
   const std::vector<double>& avoidance_solve_us() const { return avoidance_solve_us_; }
   const std::vector<double>& recovery_solve_us() const { return recovery_solve_us_; }
+  const std::vector<double>& ibvs_us() const { return ibvs_us_; }
+  int deadline_misses() const { return deadline_misses_; }
+  double control_period_ms() const { return control_every_ * kPhysicsDt * 1e3; }
   const CollisionChecker& collision() const { return collision_; }
+  const std::vector<PhysicsContact>& physics_contacts() const { return physics_contacts_; }
   const FlightComputer& onboard() const { return onboard_; }
-  double max_position_error_after(double) const { return max_error_; }
-  const std::vector<std::pair<double, double>>& error_track() const { return error_track_; }
+  /// Every throw with its counterfactual: the miss had the drone stayed at its pose of the throw
+  /// instant, over the rest of the run (at most a few seconds: a ball has passed by then).
+  std::vector<ThrowRecord> throw_records() const {
+    constexpr double kLongestFlight = 4.0;  // s
+    std::vector<ThrowRecord> out;
+    for (const ThrowInstant& th : throws_) {
+      const double horizon = std::min(kLongestFlight, spec_.duration - th.t);
+      out.push_back({th.event, th.name, th.t, th.ball.world_v.norm(), undisturbed_miss(th, asset_.model, spec_.targets, horizon)});
+    }
+    return out;
+  }
+  /// m, the largest true position error over the run (0 before the goal is set).
+  double max_position_error() const { return max_error_; }
 
   /// The telemetry row for now.
   void telemetry_row(std::vector<double>* row) const {
@@ -298,7 +328,6 @@ class Simulation final : public SimulationControl {
     hole_rng_ = rng_.fork();
     if (camera_) camera_->set_fault_stream(hole_rng_.fork());
     faults_.filter_resets.reserve(64);  // nothing is allocated while stepping
-    estimate_track_.reserve(static_cast<std::size_t>(spec_.duration * 1000.0 / control_every_) + 16);
   }
 
   bool depth_holes_active() const { return time() < holes_until_ && holes_.fraction > 0.0; }
@@ -340,9 +369,10 @@ class Simulation final : public SimulationControl {
   // most 3 ms old), so this is the filter's error, not the 50 Hz export's lag behind a pitching
   // drone (ω × p is 8 m/s at 3 rad/s and 2.5 m).
   void track_estimate_error() {
-    if (!onboard_.status().initialised || estimate_track_.size() == estimate_track_.capacity()) return;
+    auto& track = record_.estimate_error;
+    if (!onboard_.status().initialised || track.size() == track.capacity()) return;
     const double e = (Vec3(onboard_.status().estimate[Part::kP]) - Vec3(true_state()[Part::kP])).norm();
-    estimate_track_.emplace_back(time(), e);
+    track.emplace_back(time(), e);
     faults_.max_estimate_error_m = std::max(faults_.max_estimate_error_m, e);
   }
 
@@ -378,7 +408,6 @@ class Simulation final : public SimulationControl {
   }
 
  public:
-  const std::vector<std::pair<double, double>>& estimate_track() const { return estimate_track_; }
   /// Injected counts (from the sensors) and the onboard response so far.
   FaultReport fault_report() const {
     FaultReport r = faults_;
@@ -528,7 +557,7 @@ class Simulation final : public SimulationControl {
   int record_event(const char* kind, const std::string& name, double t_end) {
     const double t = time();
     events_.push_back({static_cast<int>(events_.size()) + 1, kind, name, t, t_end});
-    last_event_t_ = std::max(last_event_t_, t_end);
+    record_.last_event_end = std::max(record_.last_event_end, t_end);
     return events_.back().index;
   }
 
@@ -593,21 +622,48 @@ class Simulation final : public SimulationControl {
     return st.goal_set && spec_.targets.size() >= 2 ? s2::boxminus(true_state()[Part::kR], st.r_h).norm() : 0.0;
   }
 
+  // Per tick: the altitude and the goal instant; at the telemetry rate, the errors from the goal on.
   void track_errors() {
-    min_altitude_ = std::min(min_altitude_, -world_.quadrotor_state().world_T_body.translation().z());
+    record_.min_altitude = std::min(record_.min_altitude, -world_.quadrotor_state().world_T_body.translation().z());
+    if (record_.goal_time < 0.0 && onboard_.status().goal_set) record_.goal_time = time();
     if (tick_ % telemetry_every_ != 0) return;
     const double e = true_position_error();
     max_error_ = std::max(max_error_, e);
-    if (goal_time_ < 0.0 && onboard_.status().goal_set) goal_time_ = time();
-    if (error_track_.size() < error_track_.capacity() || error_track_.capacity() == 0) {
-      if (error_track_.capacity() == 0) {
-        const auto n = static_cast<std::size_t>(spec_.duration * spec_.telemetry_rate_hz) + 16;
-        error_track_.reserve(n);
-        direction_track_.reserve(n);
+    if (record_.goal_time < 0.0 || record_.position_error.size() == record_.position_error.capacity()) return;
+    record_.position_error.emplace_back(time(), e);
+    record_.direction_error.push_back(true_direction_error());
+  }
+
+  // Bullet resolves a contact from a few millimetres away (its collision margins), so a ball can
+  // bounce off the drone while the mesh check still measures a small positive clearance. Such a
+  // touch moved the drone: it is a collision too. Each episode is recorded once, as it begins.
+  void track_physics_contacts(double t, const Eigen::Isometry3d& world_T_body) {
+    for (std::size_t i = 0; i < thrown_.size(); ++i) {
+      const bool touching = world_.ball_touches_quadrotor(thrown_[i]);
+      if (touching && !thrown_touching_[i] && physics_contacts_.size() < physics_contacts_.capacity()) {
+        BallState b;
+        world_.ball_state(thrown_[i], &b);
+        const Eigen::Vector3d to_ball = b.world_T_ball.translation() - world_T_body.translation();
+        const double r = ball_radius_.at(thrown_[i]);
+        const Eigen::Vector3d contact = world_T_body.translation() + to_ball * std::max(0.0, 1.0 - r / std::max(to_ball.norm(), r));
+        physics_contacts_.push_back({t, thrown_[i], contact, collision_.ball(thrown_[i]).clearance});
       }
-      error_track_.emplace_back(time(), e);
-      direction_track_.push_back(true_direction_error());
+      thrown_touching_[i] = touching;
     }
+  }
+
+  // One command's wall-clock time, counted from the goal on (before it nothing is solved), by the
+  // law and the controller that produced it; a command slower than the control period is a miss.
+  void record_command_time(double us) {
+    const FlightComputerStatus& st = onboard_.status();
+    if (!st.goal_set) return;
+    if (us > control_period_ms() * 1e3) ++deadline_misses_;
+    if (spec_.onboard.control_law == ControlLaw::kIbvs) {
+      ibvs_us_.push_back(us);
+      return;
+    }
+    solve_us_.push_back(us);
+    if (spec_.onboard.task == Task::kAvoid) (st.avoidance_engaged ? avoidance_solve_us_ : recovery_solve_us_).push_back(us);
   }
 
   ScenarioSpec spec_;
@@ -625,7 +681,6 @@ class Simulation final : public SimulationControl {
   DepthHoles holes_;
   double holes_until_ = -1.0, imu_frozen_until_ = -1.0;
   FaultReport faults_;
-  std::vector<std::pair<double, double>> estimate_track_;  // (s, m): ‖p̂ − p‖ at each command
   std::unique_ptr<EpisodeVideo> video_;  // null without --video
   bool keep_frames_ = false;             // keep the onboard image without a video (rvs view)
   cv::Mat video_onboard_;
@@ -644,20 +699,19 @@ class Simulation final : public SimulationControl {
   std::vector<BallMotion> motions_;
   std::map<int, Eigen::Vector3d> last_ball_p_;
   std::vector<double> solve_us_, avoidance_solve_us_, recovery_solve_us_;
-  double goal_time_ = -1.0;
-  std::vector<std::pair<double, double>> error_track_;
-  std::vector<double> direction_track_;  // rad, at the times of error_track_
+  ExpectationRecord record_;
+  std::vector<double> ibvs_us_;
+  int deadline_misses_ = 0;
+  std::vector<ThrowInstant> throws_;
+  std::vector<std::uint8_t> thrown_touching_;     // per thrown ball: in contact with the drone in Bullet now
+  std::vector<PhysicsContact> physics_contacts_;  // Bullet contact episodes with a thrown ball  // every throw as it left the hand, for its counterfactual
   ScenarioScript* script_ = nullptr;
   std::vector<EventRecord> events_;
   std::vector<double> hidden_until_;     // s, per target: dropouts
   Eigen::Isometry3d prev_pose_ = Eigen::Isometry3d::Identity();
-  double last_event_t_ = -1.0;
   double max_error_ = 0.0;
-  double min_altitude_ = 1e9;
 
  public:
-  double min_altitude() const { return min_altitude_; }
-  const std::vector<double>& direction_track() const { return direction_track_; }
   const std::vector<EventRecord>& events() const { return events_; }
   void set_script(ScenarioScript* script) { script_ = script; }
   const std::vector<double>& render_ms() const { return render_ms_; }
@@ -691,9 +745,12 @@ class Simulation final : public SimulationControl {
     const int id = world_.spawn_ball(ball);
     collision_.add_ball(id, ball.radius);
     thrown_.push_back(id);
+    thrown_touching_.push_back(0);
     ball_radius_[id] = ball.radius;
     if (video_) video_->slow_down_from(time());
-    return record_event("throw", name, time());
+    const int event = record_event("throw", name, time());
+    throws_.push_back({event, name, time(), ball, world_.quadrotor_state().world_T_body});
+    return event;
   }
 
   int push(const ForceDisturbance& force, const std::string& name) override {
@@ -738,248 +795,34 @@ class Simulation final : public SimulationControl {
 
 namespace {
 
-std::string describe(const EventRecord& e) {
-  std::ostringstream s;
-  s << "event " << e.index << " (" << e.kind;
-  if (!e.name.empty()) s << " '" << e.name << "'";
-  s << " at " << e.t << " s)";
-  return s.str();
+RunSummary::SolveStats solve_stats(const std::vector<double>& us) {
+  RunSummary::SolveStats st;
+  st.solves = static_cast<int>(us.size());
+  st.median = percentile(us, 0.5);
+  st.p99 = percentile(us, 0.99);
+  st.max = us.empty() ? 0.0 : *std::max_element(us.begin(), us.end());
+  return st;
 }
 
-// The time a clause measures from (s): zero, or the end of the event it names. Empty `why` when
-// found; otherwise why not (an event that never happened is a script error, not a failed run).
-double reference_time(const ExpectClause& c, const Simulation& sim, std::string* why, std::string* label) {
-  const auto& events = sim.events();
-  auto never = [&](const std::string& which) {
-    std::ostringstream s;
-    s << "expect{} refers to " << which << ", which never happened (" << events.size() << " event"
-      << (events.size() == 1 ? "" : "s") << " fired";
-    for (const auto& e : events) s << (e.index == 1 ? ": " : ", ") << describe(e);
-    s << ")";
-    *why = s.str();
-    return 0.0;
-  };
-  if (!c.after_event_name.empty()) {
-    for (const auto& e : events) {
-      if (e.name == c.after_event_name) {
-        *label = describe(e);
-        return e.t_end;
-      }
-    }
-    return never("event '" + c.after_event_name + "'");
+// The mesh check's contacts, and the physics' contacts it did not see (within 10 ms, same ball).
+std::vector<CollisionRecord> collision_records(const CollisionChecker& checker, const std::vector<PhysicsContact>& physics) {
+  std::vector<CollisionRecord> out;
+  for (const auto& e : checker.events()) {
+    out.push_back({e.t,
+                   e.ball_id >= kTargetCollisionId ? "target " + std::to_string(e.ball_id - kTargetCollisionId)
+                                                   : "ball " + std::to_string(e.ball_id),
+                   e.world_p_contact});
   }
-  if (c.after_event > 0) {
-    if (static_cast<std::size_t>(c.after_event) > events.size()) return never("event " + std::to_string(c.after_event));
-    *label = describe(events[c.after_event - 1]);
-    return events[c.after_event - 1].t_end;
+  for (const PhysicsContact& c : physics) {
+    const bool seen = std::any_of(checker.events().begin(), checker.events().end(),
+                                  [&](const ContactEvent& e) { return e.ball_id == c.ball_id && std::abs(e.t - c.t) < 0.01; });
+    if (seen) continue;
+    std::ostringstream name;
+    name << "ball " << c.ball_id << " (a contact in the physics at a mesh clearance of " << std::lround(c.mesh_clearance * 1e3) << " mm)";
+    out.push_back({c.t, name.str(), c.world_p});
   }
-  if (c.kind == ExpectClause::Kind::kReached) {
-    if (sim.goal_time() < 0.0) {
-      *why = "expect{} reached: the flight computer never set its goal (the targets were never acquired)";
-      return 0.0;
-    }
-    *label = "the goal being set";
-    return sim.goal_time();
-  }
-  if (c.kind == ExpectClause::Kind::kRecovered) {
-    if (events.empty()) return never("the last event");
-    *label = "the last event";
-    return sim.last_event_time();
-  }
-  return 0.0;
-}
-
-// Time from t0 until both errors are below their bounds for good (s; +inf: never).
-double recovery_time(const Simulation& sim, double t0, double position_bound, double orientation_bound) {
-  const auto& track = sim.error_track();
-  const auto& dir = sim.direction_track();
-  double since = -1.0;
-  for (std::size_t i = 0; i < track.size(); ++i) {
-    const double t = track[i].first;
-    if (t < t0) continue;
-    const bool inside = (position_bound < 0.0 || track[i].second < position_bound) &&
-                        (orientation_bound < 0.0 || (i < dir.size() && dir[i] < orientation_bound));
-    if (!inside) since = -1.0;
-    else if (since < 0.0) since = t;
-  }
-  return since < 0.0 ? std::numeric_limits<double>::infinity() : since - t0;
-}
-
-// Time from t0 until the position error first falls below the bound (s; +inf: never).
-double reach_time(const Simulation& sim, double t0, double position_bound) {
-  for (const auto& [t, e] : sim.error_track()) {
-    if (t >= t0 && e < position_bound) return t - t0;
-  }
-  return std::numeric_limits<double>::infinity();
-}
-
-// The fault clauses (issue 9): counts from the run's FaultReport and collisions.
-void evaluate_fault_clause(const ExpectClause& c, const RunSummary& s, std::ostringstream* text, ExpectationResult* r) {
-  using Kind = ExpectClause::Kind;
-  const FaultReport& f = s.faults;
-  switch (c.kind) {
-    case Kind::kCommandsBounded:
-      *text << "every command finite and inside [u_min, u_max] (" << f.commands << " commands)";
-      r->value = f.commands_non_finite + f.commands_out_of_bounds;
-      r->passed = r->value == 0.0 && f.commands > 0;
-      break;
-    case Kind::kMaxFilterResets:
-      *text << "filter re-initialisations <= " << c.limit;
-      r->value = f.filter_reset_count;
-      r->passed = r->value <= c.limit;
-      break;
-    case Kind::kMinFilterResets:
-      *text << "filter re-initialisations >= " << c.limit << " (the divergence was detected)";
-      r->value = f.filter_reset_count;
-      r->passed = r->value >= c.limit;
-      break;
-    case Kind::kMinCollisions:
-      *text << "contacts >= " << c.limit;
-      r->value = static_cast<double>(s.collisions.size());
-      r->passed = r->value >= c.limit;
-      break;
-    case Kind::kMinImuRejected:
-      *text << "IMU samples distrusted onboard (replaced or down-weighted) >= " << c.limit;
-      r->value = f.imu_rejected.total();
-      r->passed = r->value >= c.limit;
-      break;
-
-    default: break;
-  }
-}
-
-void evaluate_clause(const ExpectClause& c, const Simulation& sim, RunSummary* out) {
-  using Kind = ExpectClause::Kind;
-  std::string why, label;
-  const double t_ref = reference_time(c, sim, &why, &label);
-  std::ostringstream text;
-  ExpectationResult r;
-  r.where = c.where;
-  r.limit = c.limit;
-  auto from = [&] {
-    std::ostringstream f;
-    if (label.empty()) f << "from t = " << c.after << " s";
-    else if (c.after > 0.0) f << c.after << " s after " << label;
-    else f << "after " << label;
-    return f.str();
-  };
-  auto max_after = [&](bool direction) {
-    double worst = 0.0;
-    const auto& track = sim.error_track();
-    for (std::size_t i = 0; i < track.size(); ++i) {
-      if (track[i].first < t_ref + c.after) continue;
-      worst = std::max(worst, direction ? sim.direction_track()[i] : track[i].second);
-    }
-    return worst;
-  };
-  switch (c.kind) {
-    case Kind::kNoCollision:
-      text << "no collision";
-      r.value = static_cast<double>(out->collisions.size());
-      r.passed = out->collisions.empty();
-      break;
-    case Kind::kMinClearance:
-      text << "minimum clearance >= " << c.limit << " m";
-      r.value = out->min_clearance_m;
-      r.passed = r.value >= c.limit;
-      break;
-    case Kind::kMinAltitude:
-      text << "altitude >= " << c.limit << " m all run";
-      r.value = sim.min_altitude();
-      r.passed = r.value >= c.limit;
-      break;
-    case Kind::kPositionError:
-      text << "position error < " << c.limit << " m " << from();
-      r.value = max_after(false);
-      r.passed = r.value < c.limit;
-      break;
-    case Kind::kOrientationError:
-      text << "orientation error < " << c.limit << " rad " << from();
-      r.value = max_after(true);
-      r.passed = r.value < c.limit;
-      break;
-    case Kind::kRecovered:
-      text << "recovered (";
-      if (c.position_bound >= 0.0) text << "position error < " << c.position_bound << " m";
-      if (c.position_bound >= 0.0 && c.orientation_bound >= 0.0) text << ", ";
-      if (c.orientation_bound >= 0.0) text << "orientation error < " << c.orientation_bound << " rad";
-      text << ") within " << c.limit << " s of " << (label.empty() ? "the last event" : label);
-      r.value = recovery_time(sim, t_ref, c.position_bound, c.orientation_bound);
-      r.passed = r.value <= c.limit;
-      break;
-    case Kind::kReached:
-      text << "position error < " << c.position_bound << " m within " << c.limit << " s of " << label;
-      r.value = reach_time(sim, t_ref, c.position_bound);
-      r.passed = r.value <= c.limit;
-      break;
-    case Kind::kMaxSolveTime:
-      text << "slowest iMPC solve <= " << c.limit << " ms";
-      r.value = out->solve_us_max * 1e-3;
-      r.passed = r.value <= c.limit;
-      break;
-    case Kind::kCommandsBounded:
-    case Kind::kMaxFilterResets:
-    case Kind::kMinFilterResets:
-    case Kind::kMinCollisions:
-    case Kind::kMinImuRejected:
-      evaluate_fault_clause(c, *out, &text, &r);
-      break;
-    case Kind::kMaxEstimateError:
-      text << "estimate error ||p^ - p|| < " << c.limit << " m " << from();
-      r.value = 0.0;
-      for (const auto& [t, e] : sim.estimate_track()) {
-        if (t >= t_ref + c.after) r.value = std::max(r.value, e);
-      }
-      r.passed = r.value < c.limit;
-      break;
-  }
-  if (!why.empty()) {
-    r.passed = false;
-    text << " — " << why;
-    if (out->error.empty()) out->error = (c.where.empty() ? "" : c.where + ": ") + why;
-  }
-  r.text = text.str();
-  out->expectations.push_back(r);
-}
-
-void evaluate(const ScenarioSpec& spec, const Simulation& sim, RunSummary* out) {
-  const auto& ex = spec.expect;
-  const auto& events = sim.collision().events();
-  for (const auto& e : events) {
-    out->collisions.push_back({e.t,
-                               e.ball_id >= kTargetCollisionId ? "target " + std::to_string(e.ball_id - kTargetCollisionId)
-                                                               : "ball " + std::to_string(e.ball_id),
-                               e.world_p_contact});
-  }
-  out->min_clearance_m = sim.collision().min_clearance();
-  if (ex.no_collision) {
-    out->expectations.push_back({"no collision", events.empty(), static_cast<double>(events.size()), 0.0, ""});
-  }
-  if (ex.min_altitude >= 0.0) {
-    out->expectations.push_back({"altitude >= " + std::to_string(ex.min_altitude).substr(0, 4) + " m all run",
-                                 sim.min_altitude() >= ex.min_altitude, sim.min_altitude(), ex.min_altitude, ""});
-  }
-  if (ex.min_clearance >= 0.0) {
-    out->expectations.push_back({"minimum clearance >= " + std::to_string(ex.min_clearance) + " m",
-                                 out->min_clearance_m >= ex.min_clearance, out->min_clearance_m, ex.min_clearance, ""});
-  }
-  if (ex.recovered_error > 0.0 && ex.recovered_within > 0.0) {
-    // Time after the last event until the true error falls below the bound for good.
-    const double te = std::max(sim.last_event_time(), 0.0);
-    double since = -1.0;
-    for (const auto& [t, e] : sim.error_track()) {
-      if (t < te) continue;
-      if (e >= ex.recovered_error) since = -1.0;
-      else if (since < 0.0) since = t;
-    }
-    const double value = since < 0.0 ? 1e9 : since - te;
-    std::ostringstream text;
-    text << "position error < " << ex.recovered_error << " m within " << ex.recovered_within << " s of the last event";
-    out->expectations.push_back({text.str(), value <= ex.recovered_within, value, ex.recovered_within, ""});
-  }
-  for (const auto& c : ex.clauses) evaluate_clause(c, sim, out);
-  out->events = sim.events();
-  out->passed = std::all_of(out->expectations.begin(), out->expectations.end(), [](const auto& e) { return e.passed; });
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
+  return out;
 }
 
 }  // namespace
@@ -993,7 +836,8 @@ struct LiveRun::State {
   std::unique_ptr<TelemetryWriter> telemetry;
   std::vector<double> row;
   std::int64_t total = 0;
-  bool interrupted = false;
+  bool interrupted = false;  // ended before its duration: a scenario error or stop()
+  bool stopped = false;      // stop(): from outside (Ctrl-C, the window closed)
   std::chrono::steady_clock::time_point wall_start;
 
   void write_row() {
@@ -1064,7 +908,7 @@ int LiveRun::step_ticks(int n) {
 }
 
 void LiveRun::stop() {
-  if (s_->sim.tick() < s_->total) s_->interrupted = true;
+  if (s_->sim.tick() < s_->total) s_->interrupted = s_->stopped = true;
 }
 bool LiveRun::done() const { return s_->interrupted || s_->sim.tick() >= s_->total; }
 std::int64_t LiveRun::tick() const { return s_->sim.tick(); }
@@ -1094,32 +938,36 @@ RunSummary LiveRun::finish() {
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - s_->wall_start).count();
   summary.real_time_factor = summary.wall_time_s > 0.0 ? summary.sim_time_s / summary.wall_time_s : 0.0;
   summary.perception = s_->spec.perception == PerceptionMode::kCamera ? "camera" : "oracle";
-  summary.frames_dropped = sim.frames_dropped();
-  summary.frames_processed = sim.onboard().status().frames_processed;
-  summary.measurements_rejected = sim.onboard().status().measurements_rejected;
   summary.faults = sim.fault_report();
   summary.camera_platform = sim.camera_platform();
   summary.render_ms_median = percentile(sim.render_ms(), 0.5);
   summary.perception_ms_median = percentile(sim.perception_ms(), 0.5);
-  auto stats = [](const std::vector<double>& us) {
-    RunSummary::SolveStats st;
-    st.solves = static_cast<int>(us.size());
-    st.median = percentile(us, 0.5);
-    st.p99 = percentile(us, 0.99);
-    st.max = us.empty() ? 0.0 : *std::max_element(us.begin(), us.end());
-    return st;
-  };
-  const RunSummary::SolveStats all_solves = stats(sim.solve_us());
-  summary.solve_us_median = all_solves.median;
-  summary.solve_us_p99 = all_solves.p99;
-  summary.solve_us_max = all_solves.max;
-  summary.solve_us_avoidance = stats(sim.avoidance_solve_us());
-  summary.solve_us_recovery = stats(sim.recovery_solve_us());
+  summary.solve_us = solve_stats(sim.solve_us());
+  summary.solve_us_median = summary.solve_us.median;
+  summary.solve_us_p99 = summary.solve_us.p99;
+  summary.solve_us_max = summary.solve_us.max;
+  summary.solve_us_avoidance = solve_stats(sim.avoidance_solve_us());
+  summary.solve_us_recovery = solve_stats(sim.recovery_solve_us());
+  summary.ibvs_us = solve_stats(sim.ibvs_us());
+  summary.deadline_misses = sim.deadline_misses();
+  summary.control_period_ms = sim.control_period_ms();
   summary.telemetry_rows = s_->telemetry ? s_->telemetry->rows() : 0;
-  summary.max_position_error_m = sim.max_position_error_after(0.0);
-  summary.final_position_error_m = sim.error_track().empty() ? 0.0 : sim.error_track().back().second;
-  evaluate(s_->spec, sim, &summary);
-  if (!summary.complete) summary.passed = false;
+  summary.max_position_error_m = sim.max_position_error();
+  const ExpectationRecord& record = sim.record();
+  summary.final_position_error_m = record.position_error.empty() ? 0.0 : record.position_error.back().second;
+  summary.collisions = collision_records(sim.collision(), sim.physics_contacts());
+  summary.min_clearance_m = sim.collision().min_clearance();
+  summary.events = sim.events();
+  summary.throws = sim.throw_records();
+  ExpectationRecord ended = record;
+  ended.end_time = sim.time();
+  const std::string run_error = summary.error;
+  evaluate_expectations(s_->spec.expect, ended, &summary);
+  if (!summary.complete) {
+    summary.passed = false;
+    // Stopped early (Ctrl-C): an event the run never reached is no script error.
+    if (s_->stopped) summary.error = run_error;
+  }
   if (s_->options.write_files) write_summary_json(summary, summary.summary_path);
   return summary;
 }
@@ -1141,95 +989,5 @@ RunSummary run_scenario(const ScenarioSpec& spec, const RunOptions& options) {
 }
 
 void validate_scenario(const ScenarioSpec& spec) { validate(spec); }
-
-namespace {
-
-// summary.json "faults": what was injected, then how the onboard stack responded.
-nlohmann::ordered_json faults_json(const FaultReport& f) {
-  nlohmann::ordered_json j;
-  j["frames_dropped"] = f.frames_dropped;
-  j["frames_processed"] = f.frames_processed;
-  j["measurements_rejected"] = f.measurements_rejected;
-  j["injected"] = {{"imu_spikes", f.imu_spikes}, {"imu_saturated_samples", f.imu_saturated},
-                   {"imu_frozen_samples", f.imu_frozen}, {"depth_hole_frames", f.depth_hole_frames}};
-  const ImuSanityCounts& r = f.imu_rejected;
-  j["imu_rejected"] = {{"total", r.total()}, {"non_finite", r.non_finite}, {"saturated", r.saturated},
-                       {"spikes", r.spikes}, {"frozen", r.frozen}, {"replaced_by_command", r.replaced_by_command}};
-  j["filter_resets"] = f.filter_reset_count;
-  j["filter_reset_events"] = nlohmann::json::array();
-  for (const auto& e : f.filter_resets) {
-    nlohmann::ordered_json x = {{"t", e.t}, {"reason", e.reason}};
-    if (e.recovered_after >= 0.0) x["recovered_after_s"] = e.recovered_after;
-    else x["recovered_after_s"] = nullptr;
-    j["filter_reset_events"].push_back(x);
-  }
-  j["time_in_mode_s"] = {{"prediction_only", f.prediction_only_s}, {"degraded_imu", f.degraded_imu_s},
-                         {"reinitialising", f.reinitialising_s}};
-  j["max_mean_nis"] = f.max_mean_nis;
-  j["max_estimate_error_m"] = f.max_estimate_error_m;
-  const Vec4& m = f.max_abs_command;
-  j["commands"] = {{"count", f.commands}, {"non_finite", f.commands_non_finite}, {"out_of_bounds", f.commands_out_of_bounds},
-                   {"repaired_onboard", f.commands_repaired}, {"max_abs", {m[0], m[1], m[2], m[3]}}};
-  return j;
-}
-
-}  // namespace
-
-void write_summary_json(const RunSummary& s, const std::string& path) {
-  nlohmann::ordered_json j;
-  j["scenario"] = s.scenario;
-  j["source"] = s.source;
-  j["seed"] = s.seed;
-  j["passed"] = s.passed;
-  j["complete"] = s.complete;
-  j["sim_time_s"] = s.sim_time_s;
-  j["wall_time_s"] = s.wall_time_s;
-  j["real_time_factor"] = s.real_time_factor;
-  j["collisions"] = nlohmann::json::array();
-  for (const auto& c : s.collisions) {
-    j["collisions"].push_back({{"t", c.t}, {"object", c.object}, {"world_p_m", {c.world_p.x(), c.world_p.y(), c.world_p.z()}}});
-  }
-  j["min_clearance_m"] = s.min_clearance_m;
-  j["max_position_error_m"] = s.max_position_error_m;
-  j["final_position_error_m"] = s.final_position_error_m;
-  j["expectations"] = nlohmann::json::array();
-  for (const auto& e : s.expectations) {
-    nlohmann::ordered_json x = {{"text", e.text}, {"passed", e.passed}, {"value", e.value}, {"limit", e.limit}};
-    if (!e.where.empty()) x["where"] = e.where;
-    j["expectations"].push_back(x);
-  }
-  j["events"] = nlohmann::json::array();
-  for (const auto& e : s.events) {
-    j["events"].push_back({{"index", e.index}, {"kind", e.kind}, {"name", e.name}, {"t", e.t}, {"t_end", e.t_end}});
-  }
-  j["impc_solve_us"] = {{"median", s.solve_us_median}, {"p99", s.solve_us_p99}, {"max", s.solve_us_max}};
-  if (s.solve_us_avoidance.solves + s.solve_us_recovery.solves > 0) {
-    auto stats = [](const RunSummary::SolveStats& st) {
-      return nlohmann::ordered_json{{"solves", st.solves}, {"median", st.median}, {"p99", st.p99}, {"max", st.max}};
-    };
-    j["impc_solve_us"]["by_controller"] = {{"avoidance", stats(s.solve_us_avoidance)}, {"recovery", stats(s.solve_us_recovery)}};
-  }
-  j["task"] = s.task;
-  j["controller"] = s.controller;
-  j["parameters"] = nlohmann::ordered_json::object();
-  for (const auto& [name, value] : s.parameters) j["parameters"][name] = value;
-  j["targets"] = nlohmann::json::array();
-  for (const auto& p : s.targets) j["targets"].push_back({p.x(), p.y(), p.z()});
-  auto vec4 = [](const Vec4& v) { return nlohmann::json{v[0], v[1], v[2], v[3]}; };
-  j["limits"] = {{"u_min", vec4(s.u_min)}, {"u_max", vec4(s.u_max)}};
-  if (s.safe_distance_m > 0.0) j["limits"]["safe_distance_m"] = s.safe_distance_m;
-  j["perception"] = s.perception;
-  j["faults"] = faults_json(s.faults);
-  if (!s.video_path.empty()) j["video"] = {{"path", s.video_path}, {"frames", s.video_frames}};
-  if (s.perception == "camera") {
-    j["camera"] = {{"platform", s.camera_platform}, {"render_ms_median", s.render_ms_median},
-                   {"perception_ms_median", s.perception_ms_median}};
-  }
-  j["telemetry_rows"] = s.telemetry_rows;
-  if (!s.error.empty()) j["error"] = s.error;
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write '" + path + "'");
-  out << j.dump(2) << "\n";
-}
 
 }  // namespace rvs::engine

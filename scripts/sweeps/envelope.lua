@@ -12,7 +12,7 @@
 -- deg 59 %, 30-45 deg 28 %; 142 of 143 failures are contacts): the recovery does not change the
 -- envelope, which is decided during the dodge.
 
-scenario{ name = "envelope", duration = 7, seed = 1, perception = "oracle" }
+scenario{ name = "envelope", kind = "sweep", duration = 7, seed = 1, perception = "oracle" }
 
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
 targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }

@@ -12,7 +12,7 @@
 --   N = 15: 81 %; 7.4 +- 0.5 m/s 19/24 (79 %); >= 90 % only at 4-6 and 10-11 m/s
 --   N = 4 (the paper's): 22.5 %; 7.4 +- 0.5 m/s 13/24 (54 %); no bin reaches 90 %
 
-scenario{ name = "speed-front", duration = 8, seed = 1, perception = "oracle" }
+scenario{ name = "speed-front", kind = "sweep", duration = 8, seed = 1, perception = "oracle" }
 
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
 targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }

@@ -22,6 +22,8 @@
 #include "engine/scenario/scenario_script.hpp"
 #include "engine/sim/simulation.hpp"
 #include "model_sim.hpp"
+#include "child_pool.hpp"
+#include "scenario_tests.hpp"
 #include "sweep.hpp"
 #include "view_window.hpp"
 
@@ -73,6 +75,36 @@ const char* perception_name(rvs::engine::PerceptionMode p) {
   return p == rvs::engine::PerceptionMode::kCamera ? "camera" : "oracle";
 }
 
+// The controller's command times from the goal on: the iMPC's (split by controller in the avoid
+// task) or the IBVS law's, and how many missed the control period.
+void print_command_times(const rvs::engine::RunSummary& s) {
+  using Stats = rvs::engine::RunSummary::SolveStats;
+  auto line = [](const char* label, const Stats& st) {
+    std::printf("%-10s %5d solves, median %.1f µs, p99 %.1f µs, max %.1f µs\n", label, st.solves, st.median, st.p99, st.max);
+  };
+  if (s.ibvs_us.solves > 0) line("IBVS", s.ibvs_us);
+  if (s.solve_us.solves > 0 || s.ibvs_us.solves == 0) line("iMPC", s.solve_us);
+  if (s.solve_us_avoidance.solves + s.solve_us_recovery.solves > 0) {
+    std::printf("           avoidance iMPC %5d solves, median %.1f µs, p99 %.1f µs, max %.1f µs\n", s.solve_us_avoidance.solves,
+                s.solve_us_avoidance.median, s.solve_us_avoidance.p99, s.solve_us_avoidance.max);
+    std::printf("           hover recovery %5d solves, median %.1f µs, p99 %.1f µs, max %.1f µs\n", s.solve_us_recovery.solves,
+                s.solve_us_recovery.median, s.solve_us_recovery.p99, s.solve_us_recovery.max);
+  }
+  std::printf("deadline   %d command%s longer than the %.0f ms control period\n", s.deadline_misses,
+              s.deadline_misses == 1 ? "" : "s", s.control_period_ms);
+}
+
+// The verdict line repeats why (stderr may be cut off by `| tail`).
+std::string verdict_reason(const rvs::engine::RunSummary& s) {
+  if (!s.error.empty()) return ": " + s.error;
+  if (!s.complete) return " (stopped at " + std::to_string(s.sim_time_s).substr(0, 5) + " s; telemetry kept)";
+  if (s.checks_nothing) return " (no expect{}: add one, e.g. expect{ no_collision = true })";
+  if (s.passed) return "";
+  int failed = 0;
+  for (const auto& e : s.expectations) failed += !e.passed;
+  return " (" + std::to_string(failed) + " of " + std::to_string(s.expectations.size()) + " expectations failed)";
+}
+
 void print_summary(const ScenarioScriptLua& script, const rvs::engine::RunSummary& s) {
   const rvs::engine::ScenarioSpec& spec = script.spec();
   std::printf("scenario   %s (%s), seed %llu, task %s, perception %s\n", s.scenario.c_str(), s.source.c_str(),
@@ -85,19 +117,21 @@ void print_summary(const ScenarioScriptLua& script, const rvs::engine::RunSummar
   for (const auto& d : script.draws()) std::printf("drawn      %s = %.6g  %s\n", d.call.c_str(), d.value, d.where.c_str());
   std::printf("clearance  min %.3f m; %zu collision%s\n", s.min_clearance_m, s.collisions.size(), s.collisions.size() == 1 ? "" : "s");
   for (const auto& c : s.collisions) std::printf("           t = %.3f s with %s\n", c.t, c.object.c_str());
-  std::printf("hover      max position error %.3f m, final %.3f m\n", s.max_position_error_m, s.final_position_error_m);
-  std::printf("iMPC       solve median %.1f µs, p99 %.1f µs, max %.1f µs\n", s.solve_us_median, s.solve_us_p99, s.solve_us_max);
-  const bool split = s.solve_us_avoidance.solves + s.solve_us_recovery.solves > 0;  // the avoid task
-  if (split) for (const auto& [name, st] : {std::pair{"avoidance iMPC", s.solve_us_avoidance}, std::pair{"hover recovery", s.solve_us_recovery}}) {
-    std::printf("           %-15s %5d solves, median %.1f µs, p99 %.1f µs, max %.1f µs\n", name, st.solves, st.median, st.p99, st.max);
+  for (const auto& t : s.throws) {
+    std::printf("throw      event %d%s at %.3f s, %.1f m/s: undisturbed miss %.3f m (%s)\n", t.event,
+                t.name.empty() ? "" : (" '" + t.name + "'").c_str(), t.t, t.speed_mps, t.undisturbed_miss_m,
+                t.undisturbed_miss_m <= 0.0 ? "a drone that stayed put would have been hit" : "it would have missed a drone that stayed put");
   }
+  std::printf("hover      max position error %.3f m, final %.3f m\n", s.max_position_error_m, s.final_position_error_m);
+  print_command_times(s);
   for (const auto& e : s.expectations) {
     std::printf("expect     %-4s %s (value %.4g, limit %.4g)%s%s\n", e.passed ? "ok" : "FAIL", e.text.c_str(), e.value, e.limit,
                 e.where.empty() ? "" : "  ", e.where.c_str());
   }
+  if (s.checks_nothing) std::printf("expect     none: the script has no expect{}, so this run checks nothing\n");
   if (!s.telemetry_path.empty()) std::printf("output     %s, %s\n", s.telemetry_path.c_str(), s.summary_path.c_str());
   if (!s.video_path.empty()) std::printf("video      %s (%d frames)\n", s.video_path.c_str(), s.video_frames);
-  std::printf("verdict    %s\n", s.passed ? "PASSED" : (s.error.empty() && s.complete ? "FAILED" : "ERROR"));
+  std::printf("verdict    %s%s\n", rvs::engine::verdict_word(s).c_str(), verdict_reason(s).c_str());
 }
 
 int run_command(const ScenarioArgs& args, rvs::engine::RunOptions options) {
@@ -136,13 +170,19 @@ int check_command(const std::vector<std::string>& files, ScenarioArgs args) {
 
 // ---- rvs test: one child process per scenario ------------------------------------------------------
 
-struct TestCase {
-  std::string file, name, out_dir, log;
-  pid_t pid = -1;
-  int exit_code = -1;
-  double seconds = 0.0;
-  std::chrono::steady_clock::time_point start;
-};
+using rvs::tools::TestCase;
+
+// Whether a scenario file declares itself a sweep (scenario{ kind = "sweep" }); a file that does not
+// load is no sweep (its own run reports the error).
+bool is_sweep(const std::string& file, const ScenarioArgs& args) {
+  ScenarioArgs a = args;
+  a.file = file;
+  try {
+    return load(a)->spec().kind == rvs::engine::ScenarioKind::kSweep;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
 
 std::vector<std::string> collect_scenarios(const std::vector<std::string>& paths) {
   std::vector<std::string> files;
@@ -214,88 +254,6 @@ pid_t spawn(const std::string& exe, const TestCase& t, const ScenarioArgs& args)
   _exit(127);
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') out += ' ';
-        else out += c;
-    }
-  }
-  return out;
-}
-
-const char* verdict(int code) {
-  switch (code) {
-    case kExitOk: return "PASS";
-    case kExitFailedExpectation: return "FAIL";
-    case kExitInterrupted: return "STOP";
-    default: return "ERROR";
-  }
-}
-
-// The failed expectations of a run (from its summary.json), or the log's error lines.
-std::string failure_detail(const TestCase& t) {
-  std::string detail;
-  try {
-    const auto j = nlohmann::json::parse(read_text(t.out_dir + "/summary.json"));
-    for (const auto& e : j["expectations"]) {
-      if (!e["passed"].get<bool>()) {
-        std::ostringstream s;
-        s << e["text"].get<std::string>() << " (value " << e["value"] << ", limit " << e["limit"] << ")\n";
-        detail += s.str();
-      }
-    }
-  } catch (const std::exception&) {
-  }
-  std::istringstream log(read_text(t.log));
-  for (std::string line; std::getline(log, line);) {
-    if (line.rfind("rvs", 0) == 0 || line.rfind("error", 0) == 0) detail += line + "\n";
-  }
-  return detail;
-}
-
-void write_junit(const std::string& path, const std::vector<TestCase>& cases, double seconds) {
-  int failures = 0, errors = 0;
-  for (const auto& t : cases) {
-    failures += t.exit_code == kExitFailedExpectation;
-    errors += t.exit_code != kExitOk && t.exit_code != kExitFailedExpectation;
-  }
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write '" + path + "'");
-  out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  out << "<testsuites tests=\"" << cases.size() << "\" failures=\"" << failures << "\" errors=\"" << errors << "\" time=\""
-      << seconds << "\">\n";
-  out << "  <testsuite name=\"rvs scenarios\" tests=\"" << cases.size() << "\" failures=\"" << failures << "\" errors=\""
-      << errors << "\" time=\"" << seconds << "\">\n";
-  for (const auto& t : cases) {
-    out << "    <testcase classname=\"scenarios\" name=\"" << xml_escape(t.name) << "\" file=\"" << xml_escape(t.file)
-        << "\" time=\"" << t.seconds << "\"";
-    if (t.exit_code == kExitOk) {
-      out << "/>\n";
-      continue;
-    }
-    const std::string detail = xml_escape(failure_detail(t));
-    const bool failed = t.exit_code == kExitFailedExpectation;
-    out << ">\n      <" << (failed ? "failure" : "error") << " message=\"" << (failed ? "expectation failed" : "exit code ")
-        << (failed ? "" : std::to_string(t.exit_code)) << "\">" << detail << "</" << (failed ? "failure" : "error") << ">\n";
-    out << "      <system-out>" << xml_escape(read_text(t.log)) << "</system-out>\n    </testcase>\n";
-  }
-  out << "  </testsuite>\n</testsuites>\n";
-}
-
 int test_command(const std::string& exe, const std::vector<std::string>& paths, int jobs, const std::string& junit,
                  const std::string& out_root, const ScenarioArgs& args) {
   const std::string scripts = fs::is_directory("scripts") ? "scripts" : std::string(RVS_SOURCE_DIR) + "/scripts";
@@ -307,6 +265,8 @@ int test_command(const std::string& exe, const std::vector<std::string>& paths, 
     TestCase t;
     t.file = f;
     t.name = fs::path(f).stem().string();
+    t.folder = fs::path(f).parent_path().filename().string();
+    t.skipped = is_sweep(f, args);
     if (seen[t.name]++) t.name += "_" + std::to_string(seen[t.name]);
     t.out_dir = out_root + "/" + t.name;
     fs::create_directories(t.out_dir);
@@ -314,42 +274,27 @@ int test_command(const std::string& exe, const std::vector<std::string>& paths, 
     cases.push_back(t);
   }
   const auto start = std::chrono::steady_clock::now();
-  std::size_t next = 0, done = 0;
-  int running = 0;
-  while (done < cases.size()) {
-    while (running < jobs && next < cases.size()) {
-      cases[next].start = std::chrono::steady_clock::now();
-      cases[next].pid = spawn(exe, cases[next], args);
-      ++next;
-      ++running;
-    }
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
-    if (pid < 0) break;
-    for (auto& t : cases) {
-      if (t.pid != pid) continue;
-      t.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t.start).count();
-      ++done;
-      --running;
-      std::fprintf(stderr, "[%zu/%zu] %-5s %s (%.1f s)\n", done, cases.size(), verdict(t.exit_code), t.name.c_str(), t.seconds);
-    }
-  }
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  int passed = 0, failed = 0, errors = 0;
-  std::printf("%-28s %-6s %5s %8s  %s\n", "scenario", "result", "exit", "time", "log");
+  std::size_t done = 0;
   for (const auto& t : cases) {
-    std::printf("%-28s %-6s %5d %7.1fs  %s\n", t.name.c_str(), verdict(t.exit_code), t.exit_code, t.seconds, t.log.c_str());
-    passed += t.exit_code == kExitOk;
-    failed += t.exit_code == kExitFailedExpectation;
-    errors += t.exit_code != kExitOk && t.exit_code != kExitFailedExpectation;
+    if (t.skipped) std::fprintf(stderr, "[%zu/%zu] SKIP  %s (a sweep: rvs sweep %s --runs N)\n", ++done, cases.size(), t.name.c_str(), t.file.c_str());
   }
-  std::printf("%d passed, %d failed, %d errors of %zu in %.1f s\n", passed, failed, errors, cases.size(), total);
+  rvs::tools::run_children(
+      cases.size(), jobs, [&](std::size_t k) { return cases[k].skipped ? pid_t(-1) : spawn(exe, cases[k], args); },
+      [&](std::size_t k, int code, double seconds) {
+        TestCase& t = cases[k];
+        t.exit_code = code;
+        t.seconds = seconds;
+        t.outcome = rvs::tools::read_outcome(t);
+        std::fprintf(stderr, "[%zu/%zu] %-5s %s (%.1f s)%s%s\n", ++done, cases.size(), t.outcome.result.c_str(), t.name.c_str(),
+                     t.seconds, t.outcome.headline.empty() ? "" : ": ", t.outcome.headline.c_str());
+      });
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const rvs::tools::TestCounts n = rvs::tools::print_test_table(cases, total);
   if (!junit.empty()) {
-    write_junit(junit, cases, total);
+    rvs::tools::write_junit(junit, cases, total);
     std::printf("junit      %s\n", junit.c_str());
   }
-  return errors ? kExitBadScenario : failed ? kExitFailedExpectation : kExitOk;
+  return n.errors ? kExitBadScenario : n.failed ? kExitFailedExpectation : kExitOk;
 }
 
 // ---- rvs sweep: N seeded runs of one scenario --------------------------------------------------
@@ -377,13 +322,17 @@ void print_sweep_summary(const nlohmann::json& s, const std::string& path) {
 // one JSON line per run to OUT/runs-<i>-of-<n>.jsonl and rewrites OUT/summary.json from every
 // shard's lines found in OUT. With merge, only the summary is rebuilt.
 int sweep_command(const std::string& exe, ScenarioArgs args, int runs, int jobs, const std::string& shard_text,
-                  const std::string& out, bool merge, bool keep) {
+                  const std::string& out, bool merge, bool keep, bool repeat) {
   const rvs::tools::Shard shard = rvs::tools::parse_shard(shard_text);
   if (args.file.empty()) args.file = default_scenario();
   fs::create_directories(out);
   const std::string summary_path = out + "/summary.json";
   if (!merge) {
-    load(args);  // a broken script is reported once, here, not by every child
+    // A broken script is reported once, here, not by every child.
+    if (load(args)->spec().kind != rvs::engine::ScenarioKind::kSweep && !repeat) {
+      throw std::invalid_argument("rvs sweep " + args.file + ": not a sweep scenario: mark one with scenario{ kind = \"sweep\" }, "
+                                  "or pass --repeat to fly this test scenario over the seeds");
+    }
     const std::uint64_t base = args.seed.value_or(1);
     const std::string lines_path =
         out + "/runs-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count) + ".jsonl";
@@ -392,44 +341,37 @@ int sweep_command(const std::string& exe, ScenarioArgs args, int runs, int jobs,
     std::vector<int> todo;
     for (int k = 0; k < runs; ++k)
       if (shard.takes(k)) todo.push_back(k);
-    std::map<pid_t, std::pair<int, TestCase>> running;
-    std::size_t next = 0;
+    std::vector<TestCase> runs_of_shard(todo.size());
     int done = 0, passed = 0;
     const auto start = std::chrono::steady_clock::now();
     std::signal(SIGINT, on_signal);
-    while ((next < todo.size() || !running.empty())) {
-      while (!g_stop.load() && static_cast<int>(running.size()) < jobs && next < todo.size()) {
-        const int k = todo[next++];
-        TestCase t;
-        t.file = args.file;
-        t.out_dir = out + "/runs/" + std::to_string(rvs::tools::sweep_seed(base, k));
-        fs::create_directories(t.out_dir);
-        t.log = t.out_dir + "/log.txt";
-        ScenarioArgs child = args;
-        child.seed = rvs::tools::sweep_seed(base, k);
-        running[spawn(exe, t, child)] = {k, t};
-      }
-      if (running.empty()) break;
-      int status = 0;
-      const pid_t pid = waitpid(-1, &status, 0);
-      if (pid < 0) break;
-      auto it = running.find(pid);
-      if (it == running.end()) continue;
-      const auto [k, t] = it->second;
-      running.erase(it);
-      const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      nlohmann::json summary;
-      std::ifstream in(t.out_dir + "/summary.json");
-      if (in) summary = nlohmann::json::parse(in, nullptr, false);
-      if (summary.is_discarded()) summary = nullptr;
-      const nlohmann::json record = rvs::tools::sweep_record(k, rvs::tools::sweep_seed(base, k), code, summary);
-      lines << record.dump() << "\n" << std::flush;
-      passed += record["passed"].get<bool>();
-      ++done;
-      if (!keep) fs::remove_all(t.out_dir);  // telemetry of 1000 runs would be gigabytes
-      sweep_progress(done, static_cast<int>(todo.size()), passed,
-                     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    }
+    rvs::tools::run_children(
+        todo.size(), jobs,
+        [&](std::size_t i) {
+          TestCase& t = runs_of_shard[i];
+          t.file = args.file;
+          t.out_dir = out + "/runs/" + std::to_string(rvs::tools::sweep_seed(base, todo[i]));
+          fs::create_directories(t.out_dir);
+          t.log = t.out_dir + "/log.txt";
+          ScenarioArgs child = args;
+          child.seed = rvs::tools::sweep_seed(base, todo[i]);
+          return spawn(exe, t, child);
+        },
+        [&](std::size_t i, int code, double) {
+          const TestCase& t = runs_of_shard[i];
+          nlohmann::json summary;
+          std::ifstream in(t.out_dir + "/summary.json");
+          if (in) summary = nlohmann::json::parse(in, nullptr, false);
+          if (summary.is_discarded()) summary = nullptr;
+          const nlohmann::json record = rvs::tools::sweep_record(todo[i], rvs::tools::sweep_seed(base, todo[i]), code, summary);
+          lines << record.dump() << "\n" << std::flush;
+          passed += record["passed"].get<bool>();
+          ++done;
+          if (!keep) fs::remove_all(t.out_dir);  // telemetry of 1000 runs would be gigabytes
+          sweep_progress(done, static_cast<int>(todo.size()), passed,
+                         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        },
+        &g_stop);
     if (g_stop.load()) std::fprintf(stderr, "\nrvs sweep: interrupted after %d runs; their lines are kept\n", done);
   }
   const nlohmann::json s = rvs::tools::sweep_summary(args.file, rvs::tools::read_sweep_records(out));
@@ -578,7 +520,7 @@ int main(int argc, char** argv) {
   std::uint64_t sweep_base = 1;
   int sweep_runs = 100, sweep_jobs = 1;
   std::string sweep_shard = "1/1", sweep_out = "runs/sweep";
-  bool sweep_merge = false, sweep_keep = false;
+  bool sweep_merge = false, sweep_keep = false, sweep_repeat = false;
   CLI::App* sweep = app.add_subcommand("sweep", "Run a scenario N times with seeds base, base+1, …: JSON lines and a success rate");
   sweep->footer("Examples:\n  rvs sweep scripts/envelope.lua --runs 1000 -j 2 --out runs/envelope\n"
                 "  parallel rvs sweep scripts/envelope.lua --runs 1000 --shard {}/8 --out /shared/env ::: 1 2 3 4 5 6 7 8\n"
@@ -593,6 +535,7 @@ int main(int argc, char** argv) {
   sweep->add_option("--set", sweep_args.overrides, "section.key=value, as for rvs run");
   sweep->add_flag("--merge", sweep_merge, "Only rebuild summary.json from the JSON lines in --out");
   sweep->add_flag("--keep", sweep_keep, "Keep every run's telemetry under OUT/runs/<seed>/");
+  sweep->add_flag("--repeat", sweep_repeat, "Sweep a test scenario (one without scenario{ kind = \"sweep\" }) over the seeds");
 
   rvs::view::ViewOptions view_options;
   CLI::App* view = app.add_subcommand(
@@ -654,7 +597,7 @@ int main(int argc, char** argv) {
     if (*sweep) {
       sweep_args.seed = sweep_base;
       return sweep_command(self_path(argv[0]), sweep_args, sweep_runs, sweep_jobs, sweep_shard, sweep_out, sweep_merge,
-                           sweep_keep);
+                           sweep_keep, sweep_repeat);
     }
   } catch (const rvs::view::NoDisplayError& e) {
     std::cerr << "rvs: " << e.what() << "\n";

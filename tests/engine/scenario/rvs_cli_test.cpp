@@ -101,11 +101,16 @@ TEST(RvsCli, TestRunsEachScenarioAndWritesJUnit) {
   const std::string junit = out + "/junit.xml";
   const Result r = rvs("test " + dir + " -j 2 --junit " + junit + " --out " + out, "suite");
   EXPECT_EQ(r.code, 2) << "an erroring scenario makes the suite an error\n" << r.output;
-  EXPECT_NE(r.output.find("1 passed, 1 failed, 1 errors of 3"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1 passed, 1 failed, 1 errors, 0 skipped of 3"), std::string::npos) << r.output;
   const std::string xml = read_file(junit);
   EXPECT_NE(xml.find("<testsuite name=\"rvs scenarios\" tests=\"3\" failures=\"1\" errors=\"1\""), std::string::npos) << xml;
   EXPECT_NE(xml.find("name=\"a_pass\""), std::string::npos);
   EXPECT_NE(xml.find("minimum clearance &gt;= 100 m"), std::string::npos) << xml;
+  // A CI page shows the message: the failed expectation with its value, limit and script line.
+  EXPECT_NE(xml.find("<failure message=\"minimum clearance &gt;= 100 m (value "), std::string::npos) << xml;
+  EXPECT_NE(xml.find("b_fail.lua:4\""), std::string::npos) << xml;
+  EXPECT_NE(xml.find("classname=\"rvs_cli_test_suite\""), std::string::npos) << "the folder names the class\n" << xml;
+  EXPECT_NE(xml.find("<error message=\"rvs: "), std::string::npos) << "the error's own message\n" << xml;
   // Well-formed XML (xmllint ships with libxml2-utils; skip the check where it is missing).
   if (std::system("command -v xmllint > /dev/null 2>&1") == 0) {
     EXPECT_EQ(std::system(("xmllint --noout " + junit).c_str()), 0) << xml;

@@ -251,7 +251,7 @@ TEST(ScenarioFaults, ImuSpikesFreezeDepthHolesAndFaultExpectationsReachTheSpec) 
 
 TEST(ScenarioFaults, FaultActionsSayWhatIsWrongAndWhatWouldBeRight) {
   auto run_error = [](const std::string& text) {
-    auto script = load(text);
+    auto script = load(text + "\nexpect{ no_collision = true }");
     FakeSim sim;
     try {
       sim.run(*script, 0.2);
@@ -277,6 +277,7 @@ TEST(ScenarioEvents, QueriesSeeTheRunningSimulation) {
         spin{ rate_deg = {0, 0, 90} }
       end
     end)
+    expect{ no_collision = true }
   )");
   FakeSim sim;
   sim.run(*script, 0.3);

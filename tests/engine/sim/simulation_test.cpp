@@ -1,6 +1,7 @@
 // The game loop end to end with oracle perception (camera_loop_test.cpp flies on rendered frames): determinism, the first flights (hover in front
 // of two targets; dodging a 7.4 m/s throw), and the telemetry/summary files.
 #include "engine/sim/simulation.hpp"
+#include "dodge_stats.hpp"
 #include "support/temp_files.hpp"
 
 #include <gtest/gtest.h>
@@ -98,43 +99,8 @@ TEST(Simulation, HoversInFrontOfTwoTargetsWithOraclePerception) {
   EXPECT_LT(s.max_position_error_m, 1.2);
 }
 
-// One dodge hinges on a few 20 ms solves, so single seeds flip with any numerical change; the
-// claims are made over six seeds of the paper's episode 1 (7.4 m/s from the front).
-struct DodgeStats {
-  int no_contact = 0, airborne = 0;
-  double worst_clearance = 1e9;
-};
-
-DodgeStats fly_seeds(Task task) {
-  DodgeStats stats;
-  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
-    ScenarioSpec spec;
-    spec.perception = PerceptionMode::kOracle;
-    spec.onboard.task = task;
-    spec.seed = seed;
-    spec.duration = 6.0;
-    RunOptions options;
-    options.write_files = false;
-    const RunSummary s = run_scenario(spec, options);
-    stats.no_contact += s.collisions.empty();
-    for (const auto& e : s.expectations) stats.airborne += e.text.rfind("altitude", 0) == 0 && e.passed;
-    stats.worst_clearance = std::min(stats.worst_clearance, s.min_clearance_m);
-  }
-  return stats;
-}
-
-TEST(Simulation, AvoidanceDodgesBallsThrownAt7_4MetresPerSecond) {
-  const DodgeStats avoid = fly_seeds(Task::kAvoid);
-  std::printf("avoid over 6 seeds: %d without contact, %d stayed airborne, worst clearance %.3f m\n",
-              avoid.no_contact, avoid.airborne, avoid.worst_clearance);
-  EXPECT_GE(avoid.no_contact, 5);
-  // Measured 6/6 (with the paper's tilt weight Q_g = 10 it was 4/6: the dodge flipped the drone and
-  // the recovery lost > 1.2 m; see rvs_avoid_settings()).
-  EXPECT_GE(avoid.airborne, 5);
-}
-
 TEST(Simulation, TheHoverControllerAloneIsHitByTheSameThrows) {
-  const DodgeStats hover = fly_seeds(Task::kHoverTwoTargets);
+  const dodge::DodgeStats hover = dodge::fly_seeds(Task::kHoverTwoTargets);
   std::printf("hover-only over 6 seeds: %d without contact\n", hover.no_contact);
   // Measured 0/6: every aimed throw hits a drone that holds its hover.
   EXPECT_LE(hover.no_contact, 1) << "the throws must be aimed well enough to hit a drone that does not dodge";

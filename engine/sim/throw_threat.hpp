@@ -1,0 +1,32 @@
+// Is a throw a real threat? The counterfactual of a throw: the ball flown alone, with the same
+// physics (drag, the ground and the targets to bounce off), past a drone frozen at its pose of the
+// throw instant. Its closest approach to the drone's hull says whether a drone that did not dodge
+// would have been hit — a no-collision verdict against a throw that misses anyway cannot fail.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "engine/geometry/triangle_mesh.hpp"
+#include "engine/sim/scenario_spec.hpp"
+#include "engine/world/physics_world.hpp"
+
+namespace rvs::engine {
+
+/// A throw as it left the hand, with the drone's pose at that instant.
+struct ThrowInstant {
+  int event = 0;
+  std::string name;
+  double t = 0.0;                   ///< s
+  BallSpec ball;                    ///< launch point and velocity included
+  Eigen::Isometry3d world_T_drone = Eigen::Isometry3d::Identity();
+};
+
+/// m, the smallest distance between the drone's mesh (held at throw.world_T_drone) and the ball's
+/// surface over `horizon` s of the ball's undisturbed flight; <= 0: it would have hit (the search
+/// stops there). Deterministic: its own physics world, no random draws.
+double undisturbed_miss(const ThrowInstant& throw_instant, const Model& drone, const std::vector<TargetLayout>& targets,
+                        double horizon);
+
+}  // namespace rvs::engine
