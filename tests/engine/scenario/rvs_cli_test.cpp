@@ -117,4 +117,63 @@ TEST(RvsCli, TestRunsEachScenarioAndWritesJUnit) {
   }
 }
 
+TEST(RvsCli, AnythingThatIsNotAScenarioIsRefused) {
+  const std::string dir = temp_dir("not_a_scenario");
+  std::ofstream(dir + "/empty.lua").close();
+  std::ofstream(dir + "/comments.lua") << "-- a scenario, one day\n";
+  for (const std::string& path : {dir + "/empty.lua", dir + "/comments.lua", dir}) {
+    const Result run = rvs("run --no-video " + path + " --out " + temp_dir("nas_run"), "nas_run");
+    EXPECT_EQ(run.code, 2) << path << "\n" << run.output;
+    EXPECT_NE(run.output.find("not a scenario"), std::string::npos) << run.output;
+    EXPECT_EQ(rvs("check " + path, "nas_check").code, 2) << path;
+  }
+}
+
+TEST(RvsCli, AScriptWithoutExpectationsSaysItChecksNothing) {
+  const std::string dir = temp_dir("nothing");
+  std::ofstream(dir + "/nothing.lua") << "scenario{ name = \"nothing\", duration = 0.5, perception = \"oracle\" }\n";
+  const Result r = rvs("run --no-video " + dir + "/nothing.lua --out " + dir + "/out", "nothing");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("verdict    CHECKS NOTHING"), std::string::npos) << r.output;
+  EXPECT_NE(read_file(dir + "/out/summary.json").find("\"checks_nothing\": true"), std::string::npos);
+  const Result t = rvs("test " + dir + " --out " + dir + "/test", "nothing_test");
+  EXPECT_NE(t.output.find("NONE"), std::string::npos) << t.output;
+  EXPECT_NE(t.output.find("checks nothing"), std::string::npos) << t.output;
+}
+
+TEST(RvsCli, SweepsAreSkippedByTestAndOnlySweepsAreSwept) {
+  const std::string dir = temp_dir("sweeps");
+  std::ofstream(dir + "/a_sweep.lua") << "scenario{ name = \"s\", kind = \"sweep\", duration = 0.3, perception = \"oracle\" }\n"
+                                         "expect{ no_collision = true }\n";
+  std::ofstream(dir + "/b_test.lua") << "scenario{ name = \"t\", duration = 0.3, perception = \"oracle\" }\n"
+                                        "expect{ no_collision = true }\n";
+  const std::string junit = dir + "/junit.xml";
+  const Result t = rvs("test " + dir + " --out " + dir + "/out --junit " + junit, "sweeps_test");
+  EXPECT_EQ(t.code, 0) << t.output;
+  EXPECT_NE(t.output.find("1 passed, 0 failed, 0 errors, 1 skipped of 2"), std::string::npos) << t.output;
+  EXPECT_NE(t.output.find("a sweep (kind = \"sweep\")"), std::string::npos) << t.output;
+  EXPECT_NE(read_file(junit).find("<skipped message="), std::string::npos);
+  const Result not_a_sweep = rvs("sweep " + dir + "/b_test.lua --runs 1 --out " + dir + "/sw", "sweeps_sweep");
+  EXPECT_EQ(not_a_sweep.code, 2) << not_a_sweep.output;
+  EXPECT_NE(not_a_sweep.output.find("not a sweep scenario"), std::string::npos) << not_a_sweep.output;
+  EXPECT_EQ(rvs("sweep " + dir + "/b_test.lua --repeat --runs 1 --out " + dir + "/sw2", "sweeps_repeat").code, 0);
+}
+
+TEST(RvsCli, AnInterruptedRunExitsWith130AndKeepsItsTelemetry) {
+  // An expect{} naming an event the run never reaches: interrupted first, so no script error.
+  const std::string dir = temp_dir("interrupt");
+  std::ofstream(dir + "/long.lua") << "scenario{ name = \"long\", duration = 600, perception = \"oracle\" }\n"
+                                      "at(599, function() push{ force = {0, 1, 0}, duration = 0.1, name = \"late\" } end)\n"
+                                      "expect{ recovered = {position_error = 0.3, within = 1, after_event = \"late\"} }\n";
+  const std::string log = dir + "/log.txt";
+  const std::string cmd = std::string(RVS_BINARY) + " run --no-video " + dir + "/long.lua --out " + dir + "/out > " + log +
+                          " 2>&1 & pid=$!; sleep 2; kill -INT $pid; wait $pid";
+  const int status = std::system(("bash -c '" + cmd + "'").c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130) << read_file(log);
+  EXPECT_NE(read_file(log).find("verdict    INTERRUPTED"), std::string::npos) << read_file(log);
+  EXPECT_GT(read_file(dir + "/out/telemetry.csv").size(), 1000u);
+  EXPECT_NE(read_file(dir + "/out/summary.json").find("\"complete\": false"), std::string::npos);
+}
+
 }  // namespace

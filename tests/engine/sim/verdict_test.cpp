@@ -1,0 +1,138 @@
+// A verdict must be able to fail: every kind of expectation, given nothing to measure, fails and
+// says why (the goal never set, a window past the run's end, no throw, a throw that could not hit,
+// no expectation at all); the counterfactual of a throw tells a real threat from a miss.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "engine/scenario/scenario_script.hpp"
+#include "engine/sim/simulation.hpp"
+
+namespace rvs::engine {
+namespace {
+
+RunSummary fly(const std::string& text) {
+  auto script = ScenarioScriptLua::load_string(text, "verdict.lua");
+  RunOptions o;
+  o.write_files = false;
+  o.script = script.get();
+  return run_scenario(script->spec(), o);
+}
+
+const ExpectationResult& only(const RunSummary& s) {
+  EXPECT_EQ(s.expectations.size(), 1u);
+  return s.expectations.front();
+}
+
+bool says(const ExpectationResult& e, const std::string& why) { return e.text.find(why) != std::string::npos; }
+
+// The targets are 2.5 m ahead in world x but the drone faces the other way: it never sees them,
+// never sets its goal, and no error against a goal can be measured.
+const char* kTargetsBehind = R"(
+scenario{ name = "behind", duration = 2, perception = "oracle" }
+drone{ position = {0, 0, -1.5}, yaw_deg = 180 }
+targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }
+controller{ task = "hover" }
+)";
+
+TEST(Verdict, ErrorsAgainstAGoalThatWasNeverSetFail) {
+  for (const std::string clause : {"expect{ position_error = 0.2 }", "expect{ orientation_error = 0.2 }",
+                                   "expect{ position_error = {below = 0.2, after = 1} }",
+                                   "expect{ max_estimate_error = 0.5 }",
+                                   "expect{ reached = {position_error = 0.2, within = 1.5} }"}) {
+    const RunSummary s = fly(kTargetsBehind + clause);
+    const ExpectationResult& e = only(s);
+    EXPECT_FALSE(e.passed) << clause << ": " << e.text;
+    EXPECT_TRUE(says(e, "the goal was never set (targets never acquired)")) << e.text;
+    EXPECT_TRUE(std::isnan(e.value)) << "nothing measured: no value";
+    EXPECT_FALSE(s.passed);
+  }
+}
+
+TEST(Verdict, ARecoveryFromAnEventBeforeAGoalThatNeverCameFails) {
+  const RunSummary s = fly(std::string(kTargetsBehind) +
+                           "at(0.5, function() push{ force = {0, 1, 0}, duration = 0.1, name = \"p\" } end)\n"
+                           "expect{ recovered = {position_error = 0.3, within = 1, after_event = \"p\"} }");
+  EXPECT_FALSE(only(s).passed);
+  EXPECT_TRUE(says(only(s), "the goal was never set")) << only(s).text;
+}
+
+const char* kHover = R"(
+scenario{ name = "hover", duration = 3, perception = "oracle" }
+controller{ task = "hover" }
+)";
+
+TEST(Verdict, AWindowThatStartsAfterTheRunEndedIsNotEvaluated) {
+  const RunSummary s = fly(std::string(kHover) + "expect{ position_error = {below = 10, after = 5} }");
+  EXPECT_FALSE(only(s).passed) << "a bound of 10 m would hold; but nothing was measured";
+  EXPECT_TRUE(says(only(s), "not evaluated")) << only(s).text;
+  EXPECT_TRUE(says(only(s), "the run ended at 3 s")) << only(s).text;
+}
+
+TEST(Verdict, TheSameBoundInsideTheRunPasses) {
+  const RunSummary s = fly(std::string(kHover) + "expect{ position_error = {below = 10, after = 2} }");
+  EXPECT_TRUE(only(s).passed) << only(s).text;
+  EXPECT_TRUE(s.passed);
+}
+
+TEST(Verdict, AScriptWithoutExpectationsChecksNothingAndDoesNotPass) {
+  const RunSummary s = fly(kHover);
+  EXPECT_TRUE(s.checks_nothing);
+  EXPECT_FALSE(s.passed);
+  EXPECT_EQ(verdict_word(s), "CHECKS NOTHING");
+}
+
+TEST(Verdict, WouldHitWithoutAThrowFails) {
+  const RunSummary s = fly(std::string(kHover) + "expect{ would_hit = true }");
+  EXPECT_FALSE(only(s).passed);
+  EXPECT_TRUE(says(only(s), "no ball was thrown")) << only(s).text;
+}
+
+// A drone that does not dodge (hover task) and two throws: one aimed at it, one 1 m beside it.
+const char* kTwoThrows = R"(
+scenario{ name = "two-throws", duration = 3, perception = "oracle" }
+controller{ task = "hover" }
+at(1.5, function() local p = drone.position(); throw{ from = {p[1] + 4, p[2], p[3]}, at = "drone", speed = 8, name = "aimed" } end)
+at(1.5, function() local p = drone.position(); throw{ from = {p[1] + 4, p[2] + 1, p[3]}, at = {p[1], p[2] + 1, p[3]}, speed = 8, name = "wide" } end)
+)";
+
+TEST(Verdict, TheCounterfactualTellsAThrowThatWouldHitFromOneThatMisses) {
+  const RunSummary s = fly(std::string(kTwoThrows) + "expect{ no_collision = true }");
+  ASSERT_EQ(s.throws.size(), 2u);
+  EXPECT_EQ(s.throws[0].name, "aimed");
+  EXPECT_LE(s.throws[0].undisturbed_miss_m, 0.0) << "aimed at the drone: it would hit";
+  EXPECT_NEAR(s.throws[1].undisturbed_miss_m, 1.0 - 0.0335 - 0.15, 0.05) << "1 m beside the centre: about 0.8 m from the hull";
+  EXPECT_NEAR(s.throws[0].speed_mps, 8.0, 1e-9);
+  EXPECT_FALSE(s.collisions.empty()) << "the hover controller does not dodge: the aimed ball hits, as the counterfactual said";
+}
+
+TEST(Verdict, WouldHitFailsForAThrowThatCouldNotHit) {
+  const RunSummary all = fly(std::string(kTwoThrows) + "expect{ would_hit = true }");
+  EXPECT_FALSE(only(all).passed) << "one of the two throws misses a drone that stays put";
+  EXPECT_GT(only(all).value, 0.5);
+  const RunSummary aimed = fly(std::string(kTwoThrows) + "expect{ would_hit = \"aimed\" }");
+  EXPECT_TRUE(only(aimed).passed) << only(aimed).text;
+  const RunSummary wide = fly(std::string(kTwoThrows) + "expect{ would_hit = \"wide\" }");
+  EXPECT_FALSE(only(wide).passed);
+  const RunSummary unknown = fly(std::string(kTwoThrows) + "expect{ would_hit = \"nobody\" }");
+  EXPECT_FALSE(only(unknown).passed);
+  EXPECT_TRUE(says(only(unknown), "refers to event 'nobody', which never happened")) << only(unknown).text;
+  EXPECT_FALSE(unknown.error.empty()) << "naming an event that never happened is a script error (exit 2)";
+}
+
+TEST(Verdict, SolveTimesCountOnlyTheIMpcFromTheGoalOn) {
+  const RunSummary s = fly(std::string(kHover) + "expect{ max_solve_ms = 1000 }");
+  EXPECT_TRUE(only(s).passed) << only(s).text;
+  EXPECT_GT(s.solve_us.solves, 0);
+  EXPECT_LT(s.solve_us.solves, 150) << "3 s at 50 Hz, less the acquisition before the goal";
+  EXPECT_EQ(s.ibvs_us.solves, 0);
+  EXPECT_DOUBLE_EQ(s.control_period_ms, 20.0);
+  const RunSummary behind = fly(std::string(kTargetsBehind) + "expect{ max_solve_ms = 1000 }");
+  EXPECT_EQ(behind.solve_us.solves, 0) << "no goal, nothing solved";
+  EXPECT_FALSE(only(behind).passed);
+  EXPECT_TRUE(says(only(behind), "no iMPC solve was made")) << only(behind).text;
+}
+
+}  // namespace
+}  // namespace rvs::engine
