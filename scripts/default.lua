@@ -2,6 +2,10 @@
 -- episode 1 (Sec. IV-F). The drone hovers in front of two target balls 2.5 m ahead; a tennis ball
 -- is thrown at it from the front at 7.4 m/s and it must dodge without touching it or the ground.
 -- engine/sim/scenario_spec.hpp keeps the same values as ScenarioSpec's defaults.
+-- Measured (camera): seed 7 passes, closest approach 0.042 m. Evaluation seeds 1000-1019: 13 of 20
+-- pass (65 %, Wilson 95 % 43-82 %), closest approach median 0.071 m; the seven failures are grazes
+-- (-0.005 to 0.003 m), most of them contacts in the physics that the mesh check saw as mm misses
+-- (`tools/rvs sweep scripts/default.lua --repeat --runs 20 --base-seed 1000 -j 2`).
 
 scenario{ name = "avoid-backward", duration = 8, seed = 7 }   -- camera perception (the default)
 
@@ -17,5 +21,6 @@ at(3.0, function()
   throw{ from = {5, 0, -1.6}, at = "drone", speed = 7.4, name = "ball" }
 end)
 
+expect{ would_hit = "ball" }   -- a real threat: a drone that stayed put would be hit
 expect{ no_collision = true }
 expect{ min_altitude = 0.3 }          -- a dodge that ends on the ground is not a dodge

@@ -39,5 +39,6 @@ at(4.0, function()
   throw{ from = {5, 0, -1.6}, at = "drone", speed = 7.4, name = "ball" }
 end)
 
+expect{ would_hit = "ball" }   -- a real threat: a drone that stayed put would be hit
 expect{ no_collision = true, min_altitude = 0.3 }
 expect{ recovered = {position_error = 0.3, within = 4.8, after_event = "ball"} }

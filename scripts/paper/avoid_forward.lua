@@ -3,21 +3,24 @@
 --   back at the hover position within 3.93 s. (The geometry of the throw is only in the video; the
 --   main text gives none.)
 -- @figure: moves forward; no collision; back at the hover position within 3.93 s
--- @setup: a lob from the front right and above: launched 2.5 m ahead, 0.8 m to the right and 0.8 m
+-- @setup: a lob from the front right and above: launched 2.5 m ahead, 0.5 m to the right and 1.0 m
 --   above the hovering drone (inside the camera's 87 deg x 58 deg field of view), aimed at 7.4 m/s
---   at a point 0.7 m behind the drone at its height. It comes down over and behind the drone, so
---   the way out is forward and down, under it.
--- @bounds: no collision, altitude >= 0.3 m, recovered (position error < 0.3 m, as in episode 1)
---   within 3.93 s of the throw.
--- @measured: (camera, seed 7) seen at 2.54 m, within d 0.11 s after the throw; the ball passes
---   0.115 m from the drone, which has barely moved by then (x -0.04, y -0.12, z -0.09 m); then it
---   goes forward, at most 0.40 m from its hover point, and is back under 0.3 m 1.12 s after the
---   throw (bound 3.93 s). Seeds 1-17: 16 of 17 pass, back in 1.12-2.21 s (before the hover
---   recovery, FlightComputerSettings::recovery: 3 of 6 on seeds 1-6). Seed 14 pitches 70 deg
---   nose down in the dodge, loses both targets for good and flies off on IMU prediction.
--- @differs: The throw's geometry is a guess (the paper has it only in its video). The dodge before
---   the pass is small: 0.3 s between the ball entering d = 2 m and passing is not enough for the
---   drone to move far, and the clearance comes mostly from the aim.
+--   at a point 0.12 m behind the drone's centre at its height. It comes down onto the rear of the
+--   drone: a drone that stays put is hit (undisturbed miss -0.003 m, expect{ would_hit }), and the
+--   way out is forward and down, under it.
+-- @bounds: the throw would hit; no collision, altitude >= 0.3 m, recovered (position error < 0.3 m,
+--   as in episode 1) within 3.93 s of the throw.
+-- @measured: (camera, seed 7) the drone moves forward and down (0.46 m forward, 0.40 m down at
+--   most within 1 s of the throw) but not far enough: the ball touches it in the physics at a mesh
+--   clearance of 4 mm (Bullet's convex hulls are fuller than the mesh); back under 0.3 m 2.04 s
+--   after the throw. Evaluation seeds 1000-1009: 0 of 10 without contact (Wilson 95 % 0-28 %),
+--   closest approach median -0.001 m; every run recovers within the bound (`tools/rvs sweep
+--   scripts/paper/avoid_forward.lua --repeat --runs 10 --base-seed 1000 -j 2`).
+-- @known-failing: a throw that would hit grazes the drone (0 of 10 evaluation seeds without contact)
+-- @differs: The throw's geometry is a guess (the paper has it only in its video). The previous aim
+--   (0.7 m behind the drone) missed a drone that stayed put by 0.207 m, so its no-collision verdict
+--   could not fail. Against a lob that would hit, the dodge starts too late: 0.3 s between the ball
+--   entering d = 2 m and reaching the drone is not enough to move the ~0.2 m it needs.
 -- rvs's avoidance controller as shipped (rvs_avoid_settings() in src/flight_computer/
 -- flight_computer.hpp): the paper's weights, limits, d = 2 m and Q_obs = 600, N_iter = 3, with a
 -- longer horizon and the LQR terminal cost (the paper's N = 4 tumbles the full simulation); while no
@@ -34,8 +37,9 @@ hover{ offset = {-0.5, 0, 0} }
 
 at(4.0, function()
   local p = drone.position()
-  throw{ from = {p[1] + 2.5, p[2] + 0.8, p[3] - 0.8}, at = {p[1] - 0.7, p[2], p[3]}, speed = 7.4, name = "ball" }
+  throw{ from = {p[1] + 2.5, p[2] + 0.5, p[3] - 1.0}, at = {p[1] - 0.12, p[2], p[3]}, speed = 7.4, name = "ball" }
 end)
 
+expect{ would_hit = "ball" }
 expect{ no_collision = true, min_altitude = 0.3 }
 expect{ recovered = {position_error = 0.3, within = 3.93, after_event = "ball"} }

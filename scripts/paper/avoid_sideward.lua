@@ -2,16 +2,20 @@
 -- @paper: Sec. IV-F and supplementary Sec. VI.2: the drone moves sideways to avoid the ball and is
 --   back at the hover position within 2.68 s. (The geometry of the throw is only in the video.)
 -- @figure: moves sideways; no collision; back at the hover position within 2.68 s
--- @setup: the ball comes from straight ahead (3 m, between the two targets) but aimed 0.35 m to the
---   right of the drone at 7.4 m/s: the obstacle cost's gradient points left, so the drone dodges
---   sideways.
--- @bounds: no collision, altitude >= 0.3 m, recovered (position error < 0.3 m, as in episode 1)
---   within 2.68 s of the throw.
--- @measured: (camera, seed 7) seen at 2.79 m, within d 0.15 s after the throw; the ball passes
---   0.406 m from the drone, which has moved 0.23 m sideways by then; at most 0.89 m from its hover
---   point, back under 0.3 m 1.76 s after the throw (bound 2.68 s), no contact. Seeds 1-17: 17 of
---   17 pass, back in 1.58-2.56 s.
--- @differs: The throw's geometry is a guess (the paper has it only in its video). Two fixes made
+-- @setup: the ball comes from straight ahead (3 m, between the two targets) aimed 0.1 m to the
+--   right of the drone's centre at 7.4 m/s: it would hit the right arms of a drone that stays put
+--   (undisturbed miss -0.002 m, expect{ would_hit }); the obstacle cost's gradient points left, so
+--   the drone dodges sideways.
+-- @bounds: the throw would hit; no collision, altitude >= 0.3 m, recovered (position error < 0.3 m,
+--   as in episode 1) within 2.68 s of the throw.
+-- @measured: (camera, seed 7) the drone moves 0.85 m left (and 0.23 m back) within 1 s of the throw;
+--   the ball passes 0.167 m from its hull; back under 0.3 m 1.97 s after the throw (bound 2.68 s),
+--   no contact. Evaluation seeds 1000-1009: 10 of 10 pass (Wilson 95 % 72-100 %), closest approach
+--   median 0.130 m (`tools/rvs sweep scripts/paper/avoid_sideward.lua --repeat --runs 10
+--   --base-seed 1000 -j 2`).
+-- @differs: The throw's geometry is a guess (the paper has it only in its video). The previous aim
+--   (0.35 m to the right) missed a drone that stayed put by 0.157 m: its no-collision verdict could
+--   not fail. Two fixes made
 --   this episode pass. (1) After the dodge target i came back alone where target j had last been
 --   seen and was named j by pixel continuity; when j showed up it was born as an obstacle 0.5 m
 --   beside the target, and the iMPC kept dodging it. The tracker now re-identifies a target beyond
@@ -35,8 +39,9 @@ hover{ offset = {-0.5, 0, 0} }
 
 at(4.0, function()
   local p = drone.position()
-  throw{ from = {p[1] + 3.0, p[2], p[3] - 0.1}, at = {p[1], p[2] + 0.35, p[3]}, speed = 7.4, name = "ball" }
+  throw{ from = {p[1] + 3.0, p[2], p[3] - 0.1}, at = {p[1], p[2] + 0.1, p[3]}, speed = 7.4, name = "ball" }
 end)
 
+expect{ would_hit = "ball" }
 expect{ no_collision = true, min_altitude = 0.3 }
 expect{ recovered = {position_error = 0.3, within = 2.68, after_event = "ball"} }
