@@ -267,6 +267,7 @@ int test_command(const std::string& exe, const std::vector<std::string>& paths, 
     t.name = fs::path(f).stem().string();
     t.folder = fs::path(f).parent_path().filename().string();
     t.skipped = is_sweep(f, args);
+    t.known_failing = rvs::tools::known_failing_reason(f);
     if (seen[t.name]++) t.name += "_" + std::to_string(seen[t.name]);
     t.out_dir = out_root + "/" + t.name;
     fs::create_directories(t.out_dir);

@@ -67,6 +67,17 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
+std::string known_failing_reason(const std::string& file) {
+  std::istringstream text(read_text(file));
+  const std::string mark = "-- @known-failing:";
+  for (std::string line; std::getline(text, line);) {
+    if (line.rfind(mark, 0) != 0) continue;
+    const std::size_t start = line.find_first_not_of(' ', mark.size());
+    return start == std::string::npos ? "(no reason given)" : line.substr(start);
+  }
+  return "";
+}
+
 TestOutcome read_outcome(const TestCase& t) {
   TestOutcome o;
   bool checks_nothing = false;
@@ -82,6 +93,7 @@ TestOutcome read_outcome(const TestCase& t) {
     }
   }
   o.result = result_of(t.exit_code, checks_nothing);
+  if (o.result == "FAIL" && !t.known_failing.empty()) o.result = "XFAIL";
   if (o.error.empty() && t.exit_code != kExitOk && t.exit_code != kExitFailedExpectation && t.exit_code != kExitInterrupted) {
     o.error = log_error(t.log);
     if (o.error.empty()) o.error = "exit code " + std::to_string(t.exit_code);
@@ -102,22 +114,25 @@ TestCounts print_test_table(const std::vector<TestCase>& cases, double seconds) 
       ++n.skipped;
       continue;
     }
-    const std::string detail = t.outcome.headline.empty() ? t.log : t.outcome.headline + "  (" + t.log + ")";
+    std::string detail = t.outcome.headline.empty() ? t.log : t.outcome.headline + "  (" + t.log + ")";
+    if (t.outcome.result == "XFAIL") detail = "known failing: " + t.known_failing + "; " + detail;
     std::printf("%-28s %-6s %5d %7.1fs  %s\n", t.name.c_str(), t.outcome.result.c_str(), t.exit_code, t.seconds, detail.c_str());
     n.passed += t.exit_code == kExitOk;
-    n.failed += t.exit_code == kExitFailedExpectation;
+    n.known_failing += t.outcome.result == "XFAIL";
+    n.failed += t.exit_code == kExitFailedExpectation && t.outcome.result != "XFAIL";
     n.errors += t.exit_code != kExitOk && t.exit_code != kExitFailedExpectation;
   }
   std::printf("%d passed, %d failed, %d errors, %d skipped of %zu in %.1f s\n", n.passed, n.failed, n.errors, n.skipped, cases.size(),
               seconds);
+  if (n.known_failing) std::printf("%d known failing (XFAIL: a header's @known-failing bound, failing as measured)\n", n.known_failing);
   return n;
 }
 
 void write_junit(const std::string& path, const std::vector<TestCase>& cases, double seconds) {
   int failures = 0, errors = 0, skipped = 0;
   for (const auto& t : cases) {
-    skipped += t.skipped;
-    if (t.skipped) continue;
+    skipped += t.skipped || t.outcome.result == "XFAIL";
+    if (t.skipped || t.outcome.result == "XFAIL") continue;
     failures += t.exit_code == kExitFailedExpectation;
     errors += t.exit_code != kExitOk && t.exit_code != kExitFailedExpectation;
   }
@@ -131,6 +146,10 @@ void write_junit(const std::string& path, const std::vector<TestCase>& cases, do
   for (const auto& t : cases) {
     out << "    <testcase classname=\"" << xml_escape(t.folder.empty() ? "scenarios" : t.folder) << "\" name=\""
         << xml_escape(t.name) << "\" file=\"" << xml_escape(t.file) << "\" time=\"" << t.seconds << "\"";
+    if (t.outcome.result == "XFAIL") {
+      out << ">\n      <skipped message=\"known failing: " << xml_escape(t.known_failing + "; " + t.outcome.headline) << "\"/>\n    </testcase>\n";
+      continue;
+    }
     if (t.skipped) {
       out << ">\n      <skipped message=\"a sweep scenario (kind = &quot;sweep&quot;): run it with rvs sweep\"/>\n    </testcase>\n";
       continue;

@@ -19,6 +19,9 @@ struct TestCase {
   std::string file, name, out_dir, log;
   std::string folder;    ///< the scenario's folder (paper, faults, …): the JUnit classname
   bool skipped = false;  ///< a sweep scenario: judged by `rvs sweep`, not by one run
+  /// The header's `-- @known-failing: why` (a bound rvs does not meet yet, measured): a failure is
+  /// reported as XFAIL and does not fail the suite.
+  std::string known_failing;
   int exit_code = -1;
   double seconds = 0.0;
   TestOutcome outcome;
@@ -29,7 +32,7 @@ TestOutcome read_outcome(const TestCase& t);
 
 /// The console table, one row per case, and the closing count line; returns (passed, failed, errors).
 struct TestCounts {
-  int passed = 0, failed = 0, errors = 0, skipped = 0;
+  int passed = 0, failed = 0, errors = 0, skipped = 0, known_failing = 0;
 };
 TestCounts print_test_table(const std::vector<TestCase>& cases, double seconds);
 
@@ -38,5 +41,8 @@ TestCounts print_test_table(const std::vector<TestCase>& cases, double seconds);
 void write_junit(const std::string& path, const std::vector<TestCase>& cases, double seconds);
 
 std::string read_text(const std::string& path);
+
+/// The reason on a scenario's `-- @known-failing:` header line, or empty.
+std::string known_failing_reason(const std::string& file);
 
 }  // namespace rvs::tools
