@@ -150,6 +150,19 @@ int run_command(const ScenarioArgs& args, rvs::engine::RunOptions options) {
   return s.passed ? kExitOk : kExitFailedExpectation;
 }
 
+// The events of a loaded script, fired against a dry simulation to the scenario's end: oracle
+// perception, no files, no video. What only shows at run time (a throw without `from`, a misspelt
+// key or query, an event in the past, a throw that cannot reach) is found here. Returns the first
+// error, or empty.
+std::string dry_run_events(ScenarioArgs args) {
+  args.perception = "oracle";
+  auto script = load(args);
+  rvs::engine::RunOptions options;
+  options.write_files = false;
+  options.script = script.get();
+  return rvs::engine::run_scenario(script->spec(), options).error;
+}
+
 int check_command(const std::vector<std::string>& files, ScenarioArgs args) {
   int bad = 0;
   for (const auto& file : files) {
@@ -157,9 +170,14 @@ int check_command(const std::vector<std::string>& files, ScenarioArgs args) {
     try {
       auto script = load(args);
       const auto& spec = script->spec();
-      std::printf("ok    %s: '%s', %.3g s, %zu target%s, task %s, %zu expectation%s\n", file.c_str(), spec.name.c_str(),
-                  spec.duration, spec.targets.size(), spec.targets.size() == 1 ? "" : "s", rvs::to_string(spec.onboard.task),
-                  spec.expect.clauses.size(), spec.expect.clauses.size() == 1 ? "" : "s");
+      if (const std::string error = dry_run_events(args); !error.empty()) {
+        std::printf("error %s: in a dry run of its events (oracle, to %.3g s): %s\n", file.c_str(), spec.duration, error.c_str());
+        ++bad;
+        continue;
+      }
+      std::printf("ok    %s: '%s', %.3g s, %zu target%s, task %s, %zu expectation%s; events fired to the end in a dry run\n",
+                  file.c_str(), spec.name.c_str(), spec.duration, spec.targets.size(), spec.targets.size() == 1 ? "" : "s",
+                  rvs::to_string(spec.onboard.task), spec.expect.clauses.size(), spec.expect.clauses.size() == 1 ? "" : "s");
     } catch (const std::exception& e) {
       std::printf("error %s\n", e.what());
       ++bad;

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -114,6 +116,26 @@ TEST(RvsCli, TestRunsEachScenarioAndWritesJUnit) {
   // Well-formed XML (xmllint ships with libxml2-utils; skip the check where it is missing).
   if (std::system("command -v xmllint > /dev/null 2>&1") == 0) {
     EXPECT_EQ(std::system(("xmllint --noout " + junit).c_str()), 0) << xml;
+  }
+}
+
+TEST(RvsCli, CheckFiresTheEventsInADryRunAndReportsTheirMistakesWithTheirLine) {
+  const std::string dir = temp_dir("check_events");
+  const std::string head = "scenario{ name = \"ev\", duration = 3, perception = \"oracle\" }\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"at(1, function() throw{ at = \"drone\", speed = 7 } end)", "from is missing"},
+      {"at(1, function() push{ force = {0, 1, 0}, frame = \"bdy\", duration = 0.1 } end)", "did you mean 'body'?"},
+      {"at(1, function() local p = drone.positon() end)", "positon"},
+      {"at(1, function() at(0.5, function() end) end)", "is in the past"},
+      {"at(1, function() throw{ from = {30, 0, -1.5}, at = \"drone\", speed = 3 } end)", "cannot reach"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const std::string file = dir + "/case" + std::to_string(i) + ".lua";
+    std::ofstream(file) << head << cases[i].first << "\nexpect{ no_collision = true }\n";
+    const Result r = rvs("check " + file, "check_events");
+    EXPECT_EQ(r.code, 2) << cases[i].first << "\n" << r.output;
+    EXPECT_NE(r.output.find("case" + std::to_string(i) + ".lua:2:"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(cases[i].second), std::string::npos) << r.output;
   }
 }
 
