@@ -440,7 +440,7 @@ int l_expect(Impl& self, lua_State* L) {
   Fields f(L, 1, "expect{}",
            {"no_collision", "min_clearance", "min_altitude", "position_error", "orientation_error", "recovered", "reached",
             "max_solve_ms", "commands_bounded", "max_filter_resets", "min_filter_resets", "min_collisions",
-            "min_imu_rejected", "max_estimate_error", "would_hit"});
+            "min_imu_rejected", "max_estimate_error", "would_hit", "max_speed", "max_drift"});
   ExpectClause base;
   base.where = caller_where(L);
   std::vector<ExpectClause>& out = self.spec.expect.clauses;
@@ -461,7 +461,8 @@ int l_expect(Impl& self, lua_State* L) {
   }
   for (auto [key, kind, unit] : {std::tuple{"position_error", Kind::kPositionError, "m"},
                                  std::tuple{"orientation_error", Kind::kOrientationError, "rad"},
-                                 std::tuple{"max_estimate_error", Kind::kMaxEstimateError, "m"}}) {
+                                 std::tuple{"max_estimate_error", Kind::kMaxEstimateError, "m"},
+                                 std::tuple{"max_speed", Kind::kMaxSpeed, "m/s"}, std::tuple{"max_drift", Kind::kMaxDrift, "m"}}) {
     if (!f.has(key)) continue;
     ExpectClause c = base;
     c.kind = kind;

@@ -23,7 +23,7 @@ std::string describe(const EventRecord& e) {
 
 bool measures_against_goal(Kind k) {
   return k == Kind::kPositionError || k == Kind::kOrientationError || k == Kind::kRecovered || k == Kind::kReached ||
-         k == Kind::kMaxEstimateError;
+         k == Kind::kMaxEstimateError || k == Kind::kMaxSpeed || k == Kind::kMaxDrift;
 }
 
 /// Where a clause's window starts, and what it is called; or why it has none.
@@ -111,6 +111,31 @@ double max_from(const std::vector<std::pair<double, double>>& track, double t0) 
     if (t >= t0) worst = std::isnan(worst) ? v : std::max(worst, v);
   }
   return worst;
+}
+
+// The largest of a per-sample value at or after t0 (NaN: none there).
+template <class Value>
+double max_of_samples_from(const ExpectationRecord& record, double t0, Value value) {
+  double worst = kNotMeasured;
+  std::size_t first = record.position_error.size();
+  for (std::size_t i = 0; i < record.position_error.size(); ++i) {
+    if (record.position_error[i].first < t0) continue;
+    if (first == record.position_error.size()) first = i;
+    const double v = value(i, first);
+    worst = std::isnan(worst) ? v : std::max(worst, v);
+  }
+  return worst;
+}
+
+double max_speed_from(const ExpectationRecord& record, double t0) {
+  return max_of_samples_from(record, t0, [&](std::size_t i, std::size_t) { return record.speed[i]; });
+}
+
+// Horizontal distance (m, W) from the window's first position: how far a hover wanders.
+double max_drift_from(const ExpectationRecord& record, double t0) {
+  return max_of_samples_from(record, t0, [&](std::size_t i, std::size_t first) {
+    return (record.world_position[i] - record.world_position[first]).head<2>().norm();
+  });
 }
 
 double max_direction_from(const ExpectationRecord& record, double t0) {
@@ -208,6 +233,16 @@ ExpectationResult evaluate_clause(const ExpectClause& c, const ExpectationRecord
     case Kind::kOrientationError:
       text << "orientation error < " << c.limit << " rad " << window_text(c, ref);
       r.value = max_direction_from(record, t0);
+      r.passed = r.value < c.limit;
+      break;
+    case Kind::kMaxSpeed:
+      text << "speed < " << c.limit << " m/s " << window_text(c, ref);
+      r.value = max_speed_from(record, t0);
+      r.passed = r.value < c.limit;
+      break;
+    case Kind::kMaxDrift:
+      text << "horizontal drift < " << c.limit << " m " << window_text(c, ref);
+      r.value = max_drift_from(record, t0);
       r.passed = r.value < c.limit;
       break;
     case Kind::kRecovered:

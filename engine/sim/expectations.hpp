@@ -4,6 +4,7 @@
 // thrown — so a green verdict always means something was checked and held.
 #pragma once
 
+#include <Eigen/Core>
 #include <utility>
 #include <vector>
 
@@ -19,6 +20,8 @@ struct ExpectationRecord {
   /// there is no goal to measure against).
   std::vector<std::pair<double, double>> position_error;
   std::vector<double> direction_error;  ///< rad, ‖r ⊟ r_h‖ at the times of position_error
+  std::vector<Eigen::Vector3d> world_position;  ///< m, W, at the times of position_error
+  std::vector<double> speed;                    ///< m/s, ‖v‖ in W, at the times of position_error
   /// (s, m): ‖p̂ − p‖ at each command while the filter is initialised and the goal set.
   std::vector<std::pair<double, double>> estimate_error;
   double goal_time = -1.0;        ///< s, when the flight computer set its goal (< 0: never)

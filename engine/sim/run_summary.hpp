@@ -38,6 +38,12 @@ struct ThrowRecord {
   double t = 0.0;          ///< s, the launch
   double speed_mps = 0.0;  ///< launch speed
   double undisturbed_miss_m = 0.0;  ///< m, hull to ball surface; <= 0: it would have hit
+  /// The dodge: the drone's largest displacement from its throw-instant position within
+  /// kDodgeWindow s of the throw, in W and in the body frame of the throw instant (FRD).
+  Eigen::Vector3d dodge_world_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d dodge_body_m = Eigen::Vector3d::Zero();
+  std::string dodge_direction;  ///< the largest body component: forward, backward, right, left, down, up
+  static constexpr double kDodgeWindow = 1.5;  ///< s
 };
 
 struct CollisionRecord {

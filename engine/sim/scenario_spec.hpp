@@ -94,6 +94,8 @@ struct ExpectClause {
     kMinCollisions,     ///< contacts >= limit (a ball that must hit did hit)
     kMinImuRejected,    ///< IMU samples the flight computer replaced >= limit
     kMaxEstimateError,  ///< ‖p̂ − p‖ (estimate vs truth) < limit (m) from `after` s on, while initialised
+    kMaxSpeed,          ///< ‖v‖ (world) < limit (m/s) from `after` s on: a hover that holds still
+    kMaxDrift,          ///< horizontal world distance from the window's first position < limit (m)
     kWouldHit,          ///< every throw (or the one named after_event_name) would have hit a drone
                         ///< that stayed put: a real threat (RunSummary::throws)
   };

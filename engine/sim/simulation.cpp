@@ -144,6 +144,8 @@ class Simulation final : public SimulationControl {
     const auto rows = static_cast<std::size_t>(spec_.duration * spec_.telemetry_rate_hz) + 16;
     record_.position_error.reserve(rows);
     record_.direction_error.reserve(rows);
+    record_.world_position.reserve(rows);
+    record_.speed.reserve(rows);
     record_.estimate_error.reserve(solves);
     throws_.reserve(16);
     thrown_touching_.reserve(16);
@@ -207,9 +209,32 @@ class Simulation final : public SimulationControl {
     std::vector<ThrowRecord> out;
     for (const ThrowInstant& th : throws_) {
       const double horizon = std::min(kLongestFlight, spec_.duration - th.t);
-      out.push_back({th.event, th.name, th.t, th.ball.world_v.norm(), undisturbed_miss(th, asset_.model, spec_.targets, horizon)});
+      ThrowRecord r;
+      r.event = th.event;
+      r.name = th.name;
+      r.t = th.t;
+      r.speed_mps = th.ball.world_v.norm();
+      r.undisturbed_miss_m = undisturbed_miss(th, asset_.model, spec_.targets, horizon);
+      measure_dodge(th, &r);
+      out.push_back(r);
     }
     return out;
+  }
+
+  // The peak displacement from the throw-instant position in the window after the throw.
+  void measure_dodge(const ThrowInstant& th, ThrowRecord* r) const {
+    const Eigen::Vector3d p0 = th.world_T_drone.translation();
+    for (std::size_t i = 0; i < record_.world_position.size(); ++i) {
+      const double t = record_.position_error[i].first;
+      if (t < th.t || t > th.t + ThrowRecord::kDodgeWindow) continue;
+      const Eigen::Vector3d d = record_.world_position[i] - p0;
+      if (d.norm() > r->dodge_world_m.norm()) r->dodge_world_m = d;
+    }
+    r->dodge_body_m = th.world_T_drone.linear().transpose() * r->dodge_world_m;
+    static const char* kDirections[3][2] = {{"forward", "backward"}, {"right", "left"}, {"down", "up"}};
+    Eigen::Index axis = 0;
+    r->dodge_body_m.cwiseAbs().maxCoeff(&axis);
+    r->dodge_direction = r->dodge_world_m.norm() > 0.0 ? kDirections[axis][r->dodge_body_m[axis] < 0.0] : "none";
   }
   /// m, the largest true position error over the run (0 before the goal is set).
   double max_position_error() const { return max_error_; }
@@ -632,6 +657,9 @@ class Simulation final : public SimulationControl {
     if (record_.goal_time < 0.0 || record_.position_error.size() == record_.position_error.capacity()) return;
     record_.position_error.emplace_back(time(), e);
     record_.direction_error.push_back(true_direction_error());
+    const QuadrotorState q = world_.quadrotor_state();
+    record_.world_position.push_back(q.world_T_body.translation());
+    record_.speed.push_back(q.world_v.norm());
   }
 
   // Bullet resolves a contact from a few millimetres away (its collision margins), so a ball can

@@ -82,7 +82,11 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
   j["throws"] = nlohmann::json::array();
   for (const auto& t : s.throws) {
     j["throws"].push_back({{"event", t.event}, {"name", t.name}, {"time_s", t.t}, {"speed_mps", t.speed_mps},
-                           {"undisturbed_miss_m", t.undisturbed_miss_m}});
+                           {"undisturbed_miss_m", t.undisturbed_miss_m},
+                           {"dodge", {{"peak_m", t.dodge_world_m.norm()}, {"direction", t.dodge_direction},
+                                      {"world_m", {t.dodge_world_m.x(), t.dodge_world_m.y(), t.dodge_world_m.z()}},
+                                      {"body_m", {t.dodge_body_m.x(), t.dodge_body_m.y(), t.dodge_body_m.z()}},
+                                      {"window_s", ThrowRecord::kDodgeWindow}}}});
   }
   j["impc_solve_us"] = stats_json(s.solve_us);
   if (s.solve_us_avoidance.solves + s.solve_us_recovery.solves > 0) {

@@ -13,8 +13,12 @@
 -- @measured: (camera, seed 7) the ball is seen at 4.33 m (the camera sees 6 m; the paper detected
 --   it at 2.5 m) and is within d 0.41 s after the throw; it passes 0.199 m from the drone, which has
 --   climbed 0.46 m by then; at most 0.97 m from its hover point, back under 0.3 m 2.05 s after the
---   throw (1.64 s after reacting; bound 4.8 s). Seeds 1-17: 16 of 17 pass, back in 1.48-3.64 s
---   (seed 11: 6.6 s). The dodge is a climb, not the paper's 1.3 m backward.
+--   throw (1.64 s after reacting; bound 4.8 s). The dodge (summary.json throws[].dodge) is 0.97 m,
+--   mostly up: body +0.42 forward, -0.37 right, -0.79 down m within 1.5 s - a climb, not the
+--   paper's 1.3 m backward. The throw would hit a drone that stayed put (undisturbed miss
+--   -0.001 m). Evaluation seeds 1000-1009: 9 of 10 pass (Wilson 95 % 60-98 %), closest approach
+--   median 0.159 m; seed 1002 is grazed (`tools/rvs sweep scripts/paper/avoid_backward.lua
+--   --repeat --runs 10 --base-seed 1000 -j 2`).
 -- @differs: until the hover iMPC took over once the ball recedes (FlightComputerSettings::recovery)
 --   this episode failed: the avoidance iMPC also flew the return, and with N = 20, the LQR terminal
 --   and the avoidance weights (v: 30, 5, 5; rates +-7 rad/s, thrust down to 2 m/s^2) a 1-2 m error

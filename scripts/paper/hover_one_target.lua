@@ -6,8 +6,8 @@
 -- @figure: error < 0.07 m after 2.5 s, then < 0.07 m and < 0.1 m/s; drifts freely on a horizontal
 --   circle
 -- @bounds: position error < 0.07 m from t = 2.5 s (the paper counts from the start of the
---   convergence; rvs takes the goal ~0.33 s after t = 0, so this is 0.33 s stricter). The velocity
---   and the drift are not expectations: rvs report measures them from the telemetry.
+--   convergence; rvs takes the goal ~0.33 s after t = 0, so this is 0.33 s stricter); speed
+--   < 0.1 m/s from t = 2.5 s. The drift along the circle is free (one target) and not bounded.
 -- @measured: (camera, seed 7) error under 0.07 m 1.72 s after the goal (0.035 m max from t = 2.5 s
 --   on, speed <= 0.04 m/s). The heading drifts freely: -0.12 rad (6.4 deg) of yaw over 22 s, the
 --   drone sliding 0.22 m along the circle while its horizontal distance to the target stays
@@ -25,3 +25,4 @@ hover{ offset = {-0.5, 0, 0} }            -- p_h = p0 - 0.5 e1
 
 expect{ no_collision = true, min_altitude = 0.3 }
 expect{ position_error = {below = 0.07, after = 2.5} }
+expect{ max_speed = {below = 0.1, after = 2.5} }   -- the paper's "velocity below 0.1 m/s"

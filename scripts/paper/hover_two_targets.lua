@@ -3,8 +3,8 @@
 --   heading is observable, so the drone holds position and heading without drift.
 -- @figure: error < 0.07 m after 2.5 s; no drift (issue 6: world position within 0.07 m)
 -- @bounds: position error < 0.07 m and direction error < 0.05 rad from t = 2.5 s (0.33 s stricter
---   than the paper, see hover_one_target.lua). "No drift: the world position stays within 0.07 m"
---   is measured by rvs report from the telemetry (after t = 2.5 s).
+--   than the paper, see hover_one_target.lua); "no drift": the horizontal world position stays
+--   within 0.07 m of where it was at t = 2.5 s (expect{ max_drift }; camera, seed 7: 0.056 m).
 -- @measured: (camera, seed 7) error under 0.07 m 1.71 s after the goal; from t = 2.5 s the error
 --   stays <= 0.033 m, speed <= 0.04 m/s. The world position stays within 0.038 m and the yaw
 --   within 0.4 deg over 17 s: no drift.
@@ -21,3 +21,4 @@ hover{ offset = {-0.5, 0, 0} }
 expect{ no_collision = true, min_altitude = 0.3 }
 expect{ position_error = {below = 0.07, after = 2.5} }
 expect{ orientation_error = {below = 0.05, after = 2.5} }
+expect{ max_drift = {below = 0.07, after = 2.5} }   -- "no drift": the world position stays within 0.07 m

@@ -121,6 +121,8 @@ void print_summary(const ScenarioScriptLua& script, const rvs::engine::RunSummar
     std::printf("throw      event %d%s at %.3f s, %.1f m/s: undisturbed miss %.3f m (%s)\n", t.event,
                 t.name.empty() ? "" : (" '" + t.name + "'").c_str(), t.t, t.speed_mps, t.undisturbed_miss_m,
                 t.undisturbed_miss_m <= 0.0 ? "a drone that stayed put would have been hit" : "it would have missed a drone that stayed put");
+    std::printf("dodge      %.2f m %s at most within %.1f s (body: %+.2f forward, %+.2f right, %+.2f down m)\n", t.dodge_world_m.norm(),
+                t.dodge_direction.c_str(), rvs::engine::ThrowRecord::kDodgeWindow, t.dodge_body_m.x(), t.dodge_body_m.y(), t.dodge_body_m.z());
   }
   std::printf("hover      max position error %.3f m, final %.3f m\n", s.max_position_error_m, s.final_position_error_m);
   print_command_times(s);

@@ -16,7 +16,7 @@ and why", taken from the scripts' headers. --sweep 1-6 (or 1,4,9) also runs ever
 of those seeds (into RUN_DIR/<stem>.seed<k>/) and adds a table of how many pass, and which
 expectations failed: a single run of a dodge can flip with small changes. --no-run writes the
 report from what RUN_DIR holds (the sweep's folders included, when --sweep names them). --plots
-draws each run's error figure (and the obstacle figure for a throw) with tools/plot/rvs_plot.py
+draws each run's error figure (and the obstacle figure for a throw) with `rvs plot`
 ($RVS_PLOT names another) and links them from report.md.
 The path of report.md is printed on stdout. Exit status: 0 when every experiment passed or is
 marked known-failing and failed as known; 1 when an experiment's verdict is not what its script
@@ -338,6 +338,16 @@ def rvs_figure(m, summary):
             parts.append("back under 0.3 m %s after reacting" % secs(m["recovery_from_reacting_s"]))
         if "min_altitude_m" in m:
             parts.append("lowest %s" % fmt(m["min_altitude_m"], "m"))
+    for t in summary.get("throws", []):
+        d = t.get("dodge")
+        miss = t.get("undisturbed_miss_m")
+        if miss is not None:
+            parts.append("the throw %s a drone that stayed put (undisturbed miss %s)" % (
+                "would have hit" if miss <= 0 else "**would have missed**", fmt(miss, "m", 3)))
+        if d and d.get("peak_m") is not None:
+            bx, by, bz = d["body_m"]
+            parts.append("dodge %s %s at most (body: %+.2f forward, %+.2f right, %+.2f down)" % (
+                fmt(d["peak_m"], "m"), d["direction"], bx, by, bz))
     if summary.get("collisions"):
         parts.append("%d collision(s)" % len(summary["collisions"]))
     return "; ".join(parts) if parts else "-"
@@ -493,7 +503,7 @@ def write_report(runs, out_dir, argv_note, sweep=None):
                  argv_note, time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
                  (", runs from " + state) if state else ""),
              "Each experiment is scripts/paper/<name>.lua, run with `rvs run` (outputs in the folder of this "
-             "report, one sub-folder each; `tools/plot/rvs_plot.py DIR` draws the figures).", ""]
+             "report, one sub-folder each; `rvs plot DIR` draws the figures).", ""]
     n_pass = sum(1 for r in runs if verdict_of(r).startswith("PASS"))
     lines.append("**%d of %d experiments pass.**" % (n_pass, len(runs)))
     known = [r["stem"] for r in runs if "known-failing" in r["header"]]
@@ -543,7 +553,11 @@ def write_report(runs, out_dir, argv_note, sweep=None):
     lines += ["", "## What differs from the paper and why", ""]
     for r in runs:
         h = r["header"]
-        notes = [x for x in (h.get("differs"), h.get("measured")) if x]
+        notes = []
+        if h.get("differs"):
+            notes.append(h["differs"])
+        if h.get("measured"):
+            notes.append("*Quoted from the script's header (@measured), not measured in this run:* " + h["measured"])
         if h.get("known-failing"):
             notes.insert(0, "Known failing: " + h["known-failing"])
         if notes:
@@ -620,7 +634,7 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, help="passed to rvs run --seed")
     ap.add_argument("--perception", choices=("camera", "oracle"), help="passed to rvs run (the suite's verdicts are with the camera)")
     ap.add_argument("--sweep", help="also run every script with these seeds: 1-6 or 1,4,9")
-    ap.add_argument("--plots", action="store_true", help="draw each run's figures (tools/plot/rvs_plot.py) into report.md")
+    ap.add_argument("--plots", action="store_true", help="draw each run's figures (rvs plot) into report.md")
     ap.add_argument("--no-run", action="store_true", help="write the report from the run folder as it is")
     args = ap.parse_args(argv)
     if args.jobs < 1:

@@ -76,6 +76,19 @@ TEST(Verdict, TheSameBoundInsideTheRunPasses) {
   EXPECT_TRUE(s.passed);
 }
 
+TEST(Verdict, SpeedAndDriftBoundsHoldInAHoverAndFailUnderAPush) {
+  const std::string push = "at(2, function() push{ force = {0, 3, 0}, duration = 0.4 } end)\n";
+  const RunSummary still = fly(std::string(kHover) + "expect{ max_speed = {below = 0.5, after = 1}, max_drift = {below = 0.3, after = 1} }");
+  ASSERT_EQ(still.expectations.size(), 2u);
+  EXPECT_TRUE(still.passed) << still.expectations[0].text << " " << still.expectations[1].text;
+  const RunSummary pushed = fly(std::string(kHover) + push + "expect{ max_speed = {below = 0.1, after = 1}, max_drift = {below = 0.05, after = 1} }");
+  ASSERT_EQ(pushed.expectations.size(), 2u);
+  EXPECT_FALSE(pushed.expectations[0].passed) << pushed.expectations[0].text;
+  EXPECT_FALSE(pushed.expectations[1].passed) << pushed.expectations[1].text;
+  const RunSummary behind = fly(std::string(kTargetsBehind) + "expect{ max_speed = 10 }");
+  EXPECT_FALSE(only(behind).passed) << "no goal: nothing measured";
+}
+
 TEST(Verdict, AScriptWithoutExpectationsChecksNothingAndDoesNotPass) {
   const RunSummary s = fly(kHover);
   EXPECT_TRUE(s.checks_nothing);
@@ -105,6 +118,7 @@ TEST(Verdict, TheCounterfactualTellsAThrowThatWouldHitFromOneThatMisses) {
   EXPECT_NEAR(s.throws[1].undisturbed_miss_m, 1.0 - 0.0335 - 0.15, 0.05) << "1 m beside the centre: about 0.8 m from the hull";
   EXPECT_NEAR(s.throws[0].speed_mps, 8.0, 1e-9);
   EXPECT_FALSE(s.collisions.empty()) << "the hover controller does not dodge: the aimed ball hits, as the counterfactual said";
+  EXPECT_FALSE(s.throws[0].dodge_direction.empty());
 }
 
 TEST(Verdict, WouldHitFailsForAThrowThatCouldNotHit) {
