@@ -39,10 +39,43 @@ inline std::string join(const std::vector<std::string>& words) {
   return out;
 }
 
+/// Every number a declaration gives is within ±this (a documented outer bound; many keys have a
+/// tighter one), so that no count, size or tick computed from it can overflow.
+inline constexpr double kMaxMagnitude = 1e9;
+/// The longest string value (a name, a description).
+inline constexpr std::size_t kMaxText = 1024;
+
+/// Whether s[0, n) is well-formed UTF-8 with no NUL byte: names go to summary.json and the
+/// terminal, where neither may appear.
+inline bool is_clean_text(const char* s, std::size_t n) {
+  for (std::size_t i = 0; i < n;) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c == 0) return false;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    const std::size_t len = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC2 ? 2 : 0;
+    if (len == 0 || c > 0xF4 || i + len > n) return false;
+    for (std::size_t k = 1; k < len; ++k) {
+      if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return false;
+    }
+    const auto c1 = static_cast<unsigned char>(s[i + 1]);
+    if ((c == 0xE0 && c1 < 0xA0) || (c == 0xED && c1 > 0x9F) || (c == 0xF0 && c1 < 0x90) || (c == 0xF4 && c1 > 0x8F)) return false;
+    i += len;
+  }
+  return true;
+}
+
 // What a Lua value is, for "got …" in messages.
 inline std::string describe_value(lua_State* L, int index) {
   switch (lua_type(L, index)) {
-    case LUA_TSTRING: return std::string("the string \"") + lua_tostring(L, index) + "\"";
+    case LUA_TSTRING: {
+      std::size_t n = 0;
+      const char* text = lua_tolstring(L, index, &n);
+      if (n > 80 || !is_clean_text(text, n)) return "a string of " + std::to_string(n) + " bytes";
+      return std::string("the string \"") + text + "\"";
+    }
     case LUA_TNUMBER: return "the number " + fmt(lua_tonumber(L, index));
     case LUA_TBOOLEAN: return lua_toboolean(L, index) ? "true" : "false";
     case LUA_TNIL: return "nothing (nil)";
@@ -51,6 +84,7 @@ inline std::string describe_value(lua_State* L, int index) {
 }
 
 enum class Range { kFinite, kPositive, kNonNegative };
+
 
 // The fields of one declaration table, e.g. drone{ position = {…}, yaw_deg = 0 }.
 class Fields {
@@ -64,6 +98,7 @@ class Fields {
   }
 
   const std::string& section() const { return section_; }
+  lua_State* state() const { return L_; }
 
   bool has(const char* key) {
     push(key);
@@ -78,6 +113,36 @@ class Fields {
     const double v = checked_number(-1, key, unit);
     lua_pop(L_, 1);
     check_range(key, v, range, unit);
+    return v;
+  }
+
+  /// A number that must also be at most `max` (with the range's lower bound).
+  double number_up_to(const char* key, double current, Range range, double max, const char* unit = "") {
+    const double v = number(key, current, range, unit);
+    if (v > max) {
+      fail_at(key, section_ + ": " + key + " = " + fmt(v) + (*unit ? std::string(" ") + unit : "") + ": must be at most " + fmt(max) +
+                       (*unit ? std::string(" ") + unit : ""));
+    }
+    return v;
+  }
+
+  /// A number from min to max.
+  double number_in(const char* key, double current, double min, double max, const char* unit = "") {
+    const double v = number(key, current, Range::kFinite, unit);
+    if (v < min || v > max) {
+      const std::string u = *unit ? std::string(" ") + unit : "";
+      fail_at(key, section_ + ": " + key + " = " + fmt(v) + u + ": must be from " + fmt(min) + " to " + fmt(max) + u);
+    }
+    return v;
+  }
+
+  /// A list of three numbers each within ±max_abs (a position within the world).
+  Eigen::Vector3d vec3_within(const char* key, const Eigen::Vector3d& current, const char* what, double max_abs) {
+    const Eigen::Vector3d v = vec3(key, current, what);
+    if (v.cwiseAbs().maxCoeff() > max_abs) {
+      fail_at(key, section_ + ": " + key + " = {" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + "}: each coordinate must be within ±" +
+                       fmt(max_abs) + " m of the origin");
+    }
     return v;
   }
 
@@ -104,8 +169,11 @@ class Fields {
     if (!has(key)) return current;
     push(key);
     if (lua_type(L_, -1) != LUA_TSTRING) fail_at(key, section_ + ": " + key + " must be a string; got " + describe_value(L_, -1));
-    std::string v = lua_tostring(L_, -1);
+    std::size_t n = 0;
+    const char* text = lua_tolstring(L_, -1, &n);
+    std::string v(text, n);
     lua_pop(L_, 1);
+    check_text(key, v);
     return v;
   }
 
@@ -154,6 +222,16 @@ class Fields {
 
   [[noreturn]] void bad(const char* key, const std::string& what) { fail_at(key, section_ + ": " + key + " " + what); }
 
+  /// A string value must be short, clean text.
+  void check_text(const char* key, const std::string& v) const {
+    if (v.size() > kMaxText) {
+      fail_at(key, section_ + ": " + key + " is " + std::to_string(v.size()) + " bytes long; at most " + std::to_string(kMaxText));
+    }
+    if (!is_clean_text(v.data(), v.size())) {
+      fail_at(key, section_ + ": " + key + " must be text: valid UTF-8 with no NUL byte");
+    }
+  }
+
  private:
   std::string example() const {
     const std::string bare = section_.substr(0, section_.find('{'));
@@ -185,6 +263,9 @@ class Fields {
     }
     const double v = lua_tonumber(L_, index);
     if (!std::isfinite(v)) fail_at(key, section_ + ": " + key + " is " + fmt(v) + "; it must be a finite number");
+    if (std::abs(v) > kMaxMagnitude) {
+      fail_at(key, section_ + ": " + key + " = " + fmt(v) + ": out of range; every number in a scenario is within ±" + fmt(kMaxMagnitude));
+    }
     return v;
   }
 

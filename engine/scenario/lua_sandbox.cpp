@@ -3,6 +3,8 @@
 #include "engine/scenario/lua_sandbox.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <lua.hpp>
@@ -13,6 +15,18 @@ namespace rvs::engine {
 namespace {
 
 constexpr int kHookEvery = 1000;  // instructions between budget checks
+
+// A stop request (SIGINT, SIGTERM) for whatever script runs; set from a signal handler.
+std::atomic<bool> g_interrupt{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+
+// Names longer than this get no did-you-mean (the distance is quadratic in the length), and the
+// cache of suggestions holds this many names.
+constexpr std::size_t kMaxSuggestedName = 64, kSuggestionCache = 256;
+
+// The exit status for an error outside any protected call, which Lua cannot recover from
+// (see README: 70, internal error).
+constexpr int kExitInternal = 70;
 
 // Where the memory cap was hit is read from the allocator by walking the call stack. Up to Lua
 // 5.4.4 the stack is consistent whenever the allocator runs; from 5.4.5 a stack reallocation turns
@@ -49,10 +63,13 @@ int sandbox_print(lua_State* L) {
   return 0;
 }
 
+void collect_reader(lua_State* L);
+
 // load(chunk [, chunkname [, mode [, env]]]) with mode forced to text: a binary chunk could crash
 // the interpreter (Lua does not verify bytecode).
 int sandbox_load(lua_State* L) {
   lua_settop(L, 4);
+  if (lua_type(L, 1) == LUA_TFUNCTION) collect_reader(L);
   lua_pushstring(L, "t");
   lua_replace(L, 3);
   if (lua_isnone(L, 4) || lua_isnil(L, 4)) lua_settop(L, 3);
@@ -63,15 +80,15 @@ int sandbox_load(lua_State* L) {
   return lua_gettop(L);
 }
 
-// pcall/xpcall that cannot swallow the instruction budget or the memory cap: when the inner call
-// failed on one of them, it is raised again.
+// pcall/xpcall that cannot swallow a limit (instructions, memory, time, a stop request): when the
+// inner call failed on one of them, it is raised again.
 int sandbox_guarded_call(lua_State* L) {
   const int n = lua_gettop(L);
   lua_pushvalue(L, lua_upvalueindex(1));  // the original pcall or xpcall
   lua_insert(L, 1);
   lua_call(L, n, LUA_MULTRET);
   LuaSandbox* self = LuaSandbox::from(L);
-  if (!lua_toboolean(L, 1) && (self->out_of_budget() || self->out_of_memory())) {
+  if (!lua_toboolean(L, 1) && self->limit_hit()) {
     lua_pushstring(L, self->limit_message().c_str());
     return lua_error(L);
   }
@@ -85,6 +102,168 @@ int refuse_dump(lua_State* L) {
 int refuse_randomseed(lua_State* L) {
   return luaL_error(L, "math.randomseed is not available: the run's seed (scenario{seed = …} or --seed) "
                        "seeds random and math.random");
+}
+
+// The worst-case steps of matching `pattern` against `n` bytes: every repetition item may
+// backtrack over the whole subject, and an unanchored search starts at every byte.
+double pattern_steps(std::size_t n, const char* pattern, std::size_t length) {
+  int repeats = 0;
+  for (std::size_t i = 0; i < length; ++i) {
+    const char c = pattern[i];
+    if (c == '%' && i + 1 < length) {
+      const char next = pattern[++i];
+      repeats += next == 'b' || (next >= '1' && next <= '9');  // a balance scan, a back-reference
+    } else {
+      repeats += c == '*' || c == '+' || c == '-' || c == '?';
+    }
+  }
+  const bool anchored = length > 0 && pattern[0] == '^';
+  return std::pow(static_cast<double>(n) + 1.0, repeats + (anchored ? 0 : 1));
+}
+
+// The most elements table.move may move in one call (it loops in C over the whole range).
+constexpr lua_Integer kMaxMove = 10'000'000;
+
+// The message handler of a wrapped library call: an error the library function raised itself has
+// no location (its caller is the wrapper, a C function), so it gets the script's line.
+int locate_library_error(lua_State* L) {
+  lua_Debug ar;
+  if (lua_type(L, 1) != LUA_TSTRING || !lua_getstack(L, 1, &ar) || !lua_getinfo(L, "f", &ar)) return 1;
+  const bool raised_by_library = lua_rawequal(L, -1, lua_upvalueindex(1));
+  lua_pop(L, 1);
+  if (!raised_by_library) return 1;
+  luaL_where(L, 3);  // 1: the library function, 2: the wrapper, 3: the script
+  lua_insert(L, 1);
+  lua_concat(L, 2);
+  return 1;
+}
+
+// Refuses a library call whose work in C would be unbounded or too long; "" when it may run.
+// Raises (for the clock) only when nothing C++ is alive.
+bool refuse_library_call(lua_State* L, const char* name, char* why, std::size_t size) {
+  const std::string_view n(name);
+  if (n == "find" || n == "match" || n == "gmatch" || n == "gsub") {
+    std::size_t length = 0, pattern_length = 0;
+    luaL_checklstring(L, 1, &length);
+    const char* pattern = luaL_checklstring(L, 2, &pattern_length);
+    const bool plain = n == "find" && lua_toboolean(L, 4);
+    const double steps = plain ? static_cast<double>(length) : pattern_steps(length, pattern, pattern_length);
+    if (steps > kMaxPatternSteps) {
+      std::snprintf(why, size,
+                    "string.%s: matching this pattern against a string of %zu bytes could take about %.3g steps, more than "
+                    "the %.3g a scenario may spend on one call; use a shorter string or fewer repetition items (* + - ?)",
+                    name, length, steps, kMaxPatternSteps);
+      return true;
+    }
+  } else if (n == "move") {
+    const lua_Integer first = luaL_checkinteger(L, 2), last = luaL_checkinteger(L, 3);
+    if (last >= first && (first < 0 ? last > kMaxMove + first : last - first >= kMaxMove)) {
+      std::snprintf(why, size, "table.move: moving the elements %lld to %lld is more than the %lld a scenario may move in one call",
+                    static_cast<long long>(first), static_cast<long long>(last), static_cast<long long>(kMaxMove));
+      return true;
+    }
+  }
+  return false;
+}
+
+// A library function that does its work in C, where neither the instruction budget nor the
+// deadline can stop it: the clock is checked before every call (so a loop of costly calls ends
+// at most one call past the deadline), and a call whose work would be unbounded is refused.
+int guarded_library_call(lua_State* L) {
+  const char* name = lua_tostring(L, lua_upvalueindex(2));
+  char why[512];
+  if (refuse_library_call(L, name, why, sizeof why)) return luaL_error(L, "%s", why);
+  if (std::string_view(name) == "rep") {  // Lua loops n times even when copying nothing
+    std::size_t length = 0, separator = 0;
+    luaL_checklstring(L, 1, &length);
+    luaL_checkinteger(L, 2);
+    luaL_optlstring(L, 3, "", &separator);
+    if (length + separator == 0) {
+      lua_pushliteral(L, "");
+      return 1;
+    }
+  }
+  LuaSandbox::from(L)->check_clock(L);
+  const int nargs = lua_gettop(L);
+  lua_pushvalue(L, lua_upvalueindex(3));
+  lua_insert(L, 1);
+  lua_pushvalue(L, lua_upvalueindex(1));
+  lua_insert(L, 2);
+  if (lua_pcall(L, nargs, LUA_MULTRET, 1) != LUA_OK) return lua_error(L);
+  return lua_gettop(L) - 1;
+}
+
+// setmetatable that refuses __gc: Lua runs finalizers with hooks off, so a finalizer that loops
+// could never be stopped; and that refuses the globals, whose strict metatable is locked.
+int sandbox_setmetatable(lua_State* L) {
+  if (lua_type(L, 2) == LUA_TTABLE) {
+    lua_pushliteral(L, "__gc");
+    const int gc = lua_rawget(L, 2);
+    lua_pop(L, 1);
+    if (gc != LUA_TNIL) {
+      return luaL_error(L, "setmetatable: a metatable with __gc is not available in scenarios (finalizers run outside "
+                           "the instruction budget); release what you need at the end of an event instead");
+    }
+  }
+  lua_pushglobaltable(L);
+  const bool globals = lua_rawequal(L, 1, -1);
+  lua_pop(L, 1);
+  if (globals) {
+    return luaL_error(L, "setmetatable(_ENV, …): the globals' metatable is locked (it makes unknown names an error); "
+                         "keep your own names in a local table");
+  }
+  const int nargs = lua_gettop(L);
+  lua_pushvalue(L, lua_upvalueindex(1));
+  lua_insert(L, 1);
+  lua_call(L, nargs, LUA_MULTRET);
+  return lua_gettop(L);
+}
+
+// load(reader, …) collects the reader's pieces first, with a cap and the clock checked between
+// pieces: the parser runs in C and would follow an endless reader for ever.
+void collect_reader(lua_State* L) {
+  LuaSandbox* self = LuaSandbox::from(L);
+  luaL_Buffer b;
+  luaL_buffinit(L, &b);
+  std::size_t total = 0;
+  for (;;) {
+    lua_pushvalue(L, 1);
+    lua_call(L, 0, 1);
+    if (lua_isnil(L, -1)) {
+      lua_pop(L, 1);
+      break;
+    }
+    if (lua_type(L, -1) != LUA_TSTRING) luaL_error(L, "load: the reader function must return a string or nil");
+    const std::size_t n = lua_rawlen(L, -1);
+    if (n == 0) {
+      lua_pop(L, 1);
+      break;
+    }
+    total += n;
+    if (total > kMaxLoadReaderBytes) {
+      luaL_error(L, "load: the reader function gave more than %d bytes of source, the most a scenario may load",
+                 static_cast<int>(kMaxLoadReaderBytes));
+    }
+    self->check_clock(L);
+    luaL_addvalue(&b);
+  }
+  luaL_pushresult(&b);
+  lua_replace(L, 1);
+}
+
+// luaL_tolstring for a protected call: an error object's __tostring may itself fail.
+int error_to_string(lua_State* L) {
+  luaL_tolstring(L, 1, nullptr);
+  return 1;
+}
+
+// An error outside every protected call (a bug in rvs, not in the script): say so and exit with
+// the internal-error status instead of abort().
+int on_panic(lua_State* L) {
+  const char* msg = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : "(not a string)";
+  std::fprintf(stderr, "rvs: internal error: Lua raised an error outside protection: %s\n", msg);
+  std::fflush(nullptr);
+  std::_Exit(kExitInternal);
 }
 
 // __index of the globals: reading an unknown global is an error, with a suggestion.
@@ -101,7 +280,7 @@ int strict_index(lua_State* L) {
   luaL_Buffer b;
   luaL_buffinit(L, &b);
   {
-    const std::string hint = did_you_mean(name, self->known_globals());  // destroyed before the error
+    const std::string hint = self->global_suggestion(name);  // destroyed before the error
     luaL_addlstring(&b, hint.data(), hint.size());
   }
   luaL_pushresult(&b);
@@ -114,8 +293,10 @@ LuaSandbox::LuaSandbox(const LuaLimits& limits) : limits_(limits) {
   L_ = lua_newstate(&LuaSandbox::allocate, this);
   if (!L_) throw std::runtime_error("cannot create a Lua state");
   *static_cast<LuaSandbox**>(lua_getextraspace(L_)) = this;
+  lua_atpanic(L_, on_panic);
   lua_sethook(L_, &LuaSandbox::count_hook, LUA_MASKCOUNT, kHookEvery);
   remaining_ = limits_.load_instructions;
+  deadline_ = deadline_in(limits_.load_seconds, std::to_string(limits_.load_seconds) + " s at load");
   open_libraries();
 }
 
@@ -124,6 +305,38 @@ LuaSandbox::~LuaSandbox() {
 }
 
 LuaSandbox* LuaSandbox::from(lua_State* L) { return *static_cast<LuaSandbox**>(lua_getextraspace(L)); }
+
+// The message handler of protected_call: an error value that is not a string carries no
+// location, so the line that raised it is noted while the stack is still there.
+int LuaSandbox::note_error_where(lua_State* L) {
+  LuaSandbox* self = from(L);
+  if (lua_type(L, 1) != LUA_TSTRING) innermost_lua_where(L, self->error_where_, sizeof self->error_where_);
+  return 1;
+}
+
+LuaSandbox::Deadline LuaSandbox::deadline_in(double seconds, std::string what) {
+  const auto span = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(std::max(0.0, seconds)));
+  return {Clock::now() + span, std::move(what)};
+}
+
+void LuaSandbox::request_interrupt() { g_interrupt.store(true, std::memory_order_relaxed); }
+void LuaSandbox::clear_interrupt() { g_interrupt.store(false, std::memory_order_relaxed); }
+bool LuaSandbox::interrupt_requested() { return g_interrupt.load(std::memory_order_relaxed); }
+
+void LuaSandbox::check_clock(lua_State* L) {
+  if (interrupt_requested()) raise_limit(L, nullptr, &interrupted_);
+  if (Clock::now() > deadline_.at) raise_limit(L, nullptr, &out_of_time_);
+}
+
+std::string LuaSandbox::global_suggestion(const std::string& name) {
+  if (name.size() > kMaxSuggestedName) return "";
+  for (const auto& [word, hint] : suggestions_) {
+    if (word == name) return hint;
+  }
+  std::string hint = did_you_mean(name, known_globals_);
+  if (suggestions_.size() < kSuggestionCache) suggestions_.emplace_back(name, hint);
+  return hint;
+}
 
 void* LuaSandbox::allocate(void* ud, void* ptr, std::size_t old_size, std::size_t new_size) {
   auto* self = static_cast<LuaSandbox*>(ud);
@@ -155,16 +368,26 @@ void LuaSandbox::count_hook(lua_State* L, lua_Debug* ar) {
   if (!kWhereFromAllocator && lua_getinfo(L, "Sl", ar) && ar->currentline > 0) {
     std::snprintf(self->sampled_where_, sizeof self->sampled_where_, "%s:%d", ar->short_src, ar->currentline);
   }
-  if (self->remaining_ > 0 && !self->out_of_budget_) return;
-  if (!self->out_of_budget_) {
-    self->out_of_budget_ = true;
+  if (self->remaining_ <= 0 || self->out_of_budget_) self->raise_limit(L, ar, &self->out_of_budget_);
+  if (interrupt_requested()) self->raise_limit(L, ar, &self->interrupted_);
+  if (Clock::now() > self->deadline_.at) self->raise_limit(L, ar, &self->out_of_time_);
+}
+
+// Records where the first limit was hit, then raises its message (again on every later check, so
+// that no pcall can go on past it).
+void LuaSandbox::raise_limit(lua_State* L, lua_Debug* ar, bool* flag) {
+  if (!limit_hit()) {
     char where[256] = "";
-    if (lua_getinfo(L, "Sl", ar) && ar->currentline > 0) std::snprintf(where, sizeof where, "%s:%d", ar->short_src, ar->currentline);
+    if (ar && lua_getinfo(L, "Sl", ar) && ar->currentline > 0) std::snprintf(where, sizeof where, "%s:%d", ar->short_src, ar->currentline);
     else innermost_lua_where(L, where, sizeof where);
-    std::snprintf(self->budget_where_, sizeof self->budget_where_, "%s", where);
+    std::snprintf(budget_where_, sizeof budget_where_, "%s", where);
   }
-  lua_pushstring(L, self->limit_message().c_str());
+  *flag = true;
+  char message[768];
+  std::snprintf(message, sizeof message, "%s", limit_message().c_str());  // no C++ object across the error
+  lua_pushstring(L, message);
   lua_error(L);
+  std::abort();  // lua_error does not return
 }
 
 std::string LuaSandbox::limit_message() const {
@@ -172,10 +395,30 @@ std::string LuaSandbox::limit_message() const {
     return std::string(memory_where_[0] ? memory_where_ : "?") + ": memory cap of " +
            std::to_string(limits_.memory_bytes >> 20) + " MiB exceeded (a table or string that keeps growing?)";
   }
-  return std::string(budget_where_[0] ? budget_where_ : "?") + ": instruction budget exceeded (a loop that never ends?): " +
+  const std::string where = budget_where_[0] ? budget_where_ : "?";
+  if (interrupted_) return where + ": interrupted (a stop was requested)";
+  if (out_of_time_) {
+    return where + ": time limit exceeded (a loop that never ends, or a string function on a huge input?): a scenario may run " +
+           deadline_.what;
+  }
+  return where + ": instruction budget exceeded (a loop that never ends?): " +
          "a scenario may run " + std::to_string(limits_.load_instructions) + " Lua instructions at load and " +
          std::to_string(limits_.callback_instructions) + " in each event call";
 }
+
+namespace {
+
+// Replaces table[name] (the table on top) with guarded_library_call around it.
+void wrap_library_function(lua_State* L, const char* name) {
+  lua_getfield(L, -1, name);
+  lua_pushstring(L, name);
+  lua_pushvalue(L, -2);
+  lua_pushcclosure(L, locate_library_error, 1);
+  lua_pushcclosure(L, guarded_library_call, 3);  // the function, its name, the message handler
+  lua_setfield(L, -2, name);
+}
+
+}  // namespace
 
 void LuaSandbox::open_libraries() {
   luaL_requiref(L_, LUA_GNAME, luaopen_base, 1);
@@ -199,9 +442,16 @@ void LuaSandbox::open_libraries() {
     lua_pushcclosure(L_, sandbox_guarded_call, 1);
     lua_setfield(L_, -2, name);
   }
+  lua_getfield(L_, -1, "setmetatable");
+  lua_pushcclosure(L_, sandbox_setmetatable, 1);
+  lua_setfield(L_, -2, "setmetatable");
   lua_getfield(L_, -1, LUA_STRLIBNAME);
   lua_pushcfunction(L_, refuse_dump);
   lua_setfield(L_, -2, "dump");
+  for (const char* name : {"find", "match", "gmatch", "gsub", "rep"}) wrap_library_function(L_, name);
+  lua_pop(L_, 1);
+  lua_getfield(L_, -1, LUA_TABLIBNAME);
+  for (const char* name : {"sort", "concat", "move", "unpack"}) wrap_library_function(L_, name);
   lua_pop(L_, 1);
   lua_getfield(L_, -1, LUA_MATHLIBNAME);
   lua_pushnil(L_);  // the DSL installs a seeded math.random
@@ -219,6 +469,8 @@ void LuaSandbox::open_libraries() {
   lua_newtable(L_);
   lua_pushcfunction(L_, strict_index);
   lua_setfield(L_, -2, "__index");
+  lua_pushliteral(L_, "locked: unknown names are errors");  // getmetatable(_G) sees this; setmetatable refuses
+  lua_setfield(L_, -2, "__metatable");
   lua_setmetatable(L_, -2);
   lua_pop(L_, 1);
 }
@@ -226,6 +478,7 @@ void LuaSandbox::open_libraries() {
 void LuaSandbox::load_text(const std::string& text, const std::string& chunk_name) {
   const std::string name = "@" + chunk_name;
   remaining_ = limits_.load_instructions;
+  out_of_budget_ = out_of_memory_ = out_of_time_ = interrupted_ = false;
   const int status = luaL_loadbufferx(L_, text.data(), text.size(), name.c_str(), "t");
   if (status == LUA_OK) return;
   std::string msg = lua_tostring(L_, -1) ? lua_tostring(L_, -1) : "cannot load the script";
@@ -234,23 +487,49 @@ void LuaSandbox::load_text(const std::string& text, const std::string& chunk_nam
   throw ScenarioError(msg);
 }
 
-std::string LuaSandbox::protected_call(int nargs, int nresults, std::int64_t budget) {
+std::string LuaSandbox::protected_call(int nargs, int nresults, std::int64_t budget, const Deadline& deadline) {
   remaining_ = budget;
-  out_of_budget_ = out_of_memory_ = false;
-  const int status = lua_pcall(L_, nargs, nresults, 0);
+  deadline_ = deadline;
+  out_of_budget_ = out_of_memory_ = out_of_time_ = interrupted_ = false;
+  error_where_[0] = '\0';
+  const int handler = lua_gettop(L_) - nargs;  // below the function
+  lua_pushcfunction(L_, note_error_where);
+  lua_insert(L_, handler);
+  const int status = lua_pcall(L_, nargs, nresults, handler);
+  lua_remove(L_, handler);
   if (status == LUA_OK) return "";
+  if (interrupted_) {
+    lua_pop(L_, 1);
+    throw ScenarioInterrupted(limit_message());
+  }
   std::string msg;
-  if (out_of_budget_ || out_of_memory_ || status == LUA_ERRMEM) {
+  if (limit_hit() || status == LUA_ERRMEM) {
     out_of_memory_ = out_of_memory_ || status == LUA_ERRMEM;
     msg = limit_message();
   } else {
-    std::size_t len = 0;
-    const char* s = luaL_tolstring(L_, -1, &len);
-    msg.assign(s, len);
-    lua_pop(L_, 1);
+    msg = error_text();
   }
   lua_pop(L_, 1);
+  if (interrupted_) throw ScenarioInterrupted(limit_message());
   return msg;
+}
+
+// The error object on top as text. A table's __tostring is Lua code that may fail or loop, so it
+// runs protected, with a small budget and deadline of its own.
+std::string LuaSandbox::error_text() {
+  if (lua_type(L_, -1) == LUA_TSTRING) return lua_tostring(L_, -1);
+  const std::string type = luaL_typename(L_, -1);
+  lua_pushcfunction(L_, error_to_string);
+  lua_pushvalue(L_, -2);
+  remaining_ = 100'000;
+  deadline_ = deadline_in(0.5, "0.5 s turning an error into text");
+  std::string text;
+  if (lua_pcall(L_, 1, 1, 0) == LUA_OK && lua_type(L_, -1) == LUA_TSTRING) text = lua_tostring(L_, -1);
+  else text = "an error whose value (a " + type + ") cannot be turned into text";
+  if (error_where_[0]) text = error_where_ + std::string(": ") + text;
+  lua_pop(L_, 1);
+  out_of_budget_ = out_of_time_ = false;
+  return text;
 }
 
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates) {

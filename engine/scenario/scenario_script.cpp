@@ -13,8 +13,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <tuple>
 
@@ -28,6 +28,14 @@ namespace {
 using namespace lua_fields;
 
 constexpr double kTick = 1e-3;  // s: the simulation's step; events fire on whole ticks
+constexpr double kMaxDuration = 3600.0;       // s: the longest run (and the latest event)
+constexpr double kMaxRate = 1.0 / kTick;      // Hz: no sensor or output faster than the physics
+constexpr double kMinRate = 0.01;             // Hz: a period the tick counters can hold
+constexpr double kWorldExtent = 1000.0;       // m: every position within ±this of the origin
+constexpr std::size_t kMaxScriptBytes = 1u << 20;  // a scenario file
+// The camera's frames in flight (capture to delivery) are allocated up front; this many pixels
+// over all of them keeps that within a few hundred MB.
+constexpr double kMaxPixelsInFlight = 16e6;
 
 const std::vector<std::string> kSections = {"scenario", "drone", "controller", "hover", "camera", "imu", "airframe"};
 
@@ -65,6 +73,9 @@ struct ScenarioScriptLua::Impl {
   std::vector<When> whens;
   std::vector<Override> overrides;
   std::vector<RandomDraw> draws;
+  std::size_t pending = 0;          // at/every/when not yet done
+  std::size_t finished = 0;         // done entries still in `timed` and `whens`
+  double event_seconds_used = 0.0;  // Lua wall time of all event calls so far
 
   // Records a load-time draw. An optional string argument after the numbers names it for sweeps
   // (random.uniform(4, 12, "speed")).
@@ -76,7 +87,13 @@ struct ScenarioScriptLua::Impl {
         fail(std::string(call) + ": argument " + std::to_string(name_arg) + " names the draw and must be a string; got " +
              describe_value(L, name_arg));
       }
-      name = lua_tostring(L, name_arg);
+      std::size_t n = 0;
+      const char* text = lua_tolstring(L, name_arg, &n);
+      if (n > kMaxText || !is_clean_text(text, n)) {
+        fail(std::string(call) + ": the draw's name must be text (valid UTF-8, no NUL byte, at most " + std::to_string(kMaxText) +
+             " bytes)");
+      }
+      name.assign(text, n);
     }
     draws.push_back({caller_where(L), call, value, name});
     return value;
@@ -87,8 +104,14 @@ struct ScenarioScriptLua::Impl {
   void parse_overrides();
   void apply_overrides();
   void check_after_load();
-  void call_event(int fn, int nresults, const std::string& where);
+  void call_event(int fn, int nresults, const std::string& where, const LuaSandbox::Deadline& deadline);
+  LuaSandbox::Deadline tick_deadline() const;
+  void retire(int* ref);
+  void compact_events();
   std::string key_where(const std::string& call_where, const std::string& key) const;
+  LuaSandbox::Deadline load_deadline() const {
+    return LuaSandbox::deadline_in(options.limits.load_seconds, fmt(options.limits.load_seconds) + " s of Lua at load");
+  }
   void reseed(std::uint64_t seed) { rng = Random(seed ^ 0x5c3e7a91d2b4f068ULL); }  // its own stream
 
   SimulationControl& running(const char* what) {
@@ -130,9 +153,13 @@ void apply_scenario(Impl& self, Fields& f) {
   ScenarioSpec& s = self.spec;
   s.name = f.string("name", s.name);
   f.string("description", "");
-  s.duration = f.number("duration", s.duration, Range::kPositive, "s");
+  s.duration = f.number_up_to("duration", s.duration, Range::kPositive, kMaxDuration, "s");
   if (f.has("seed")) {
-    const double seed = f.number("seed", 0.0, Range::kNonNegative);
+    // Seeds go up to 2^53, past the outer bound on other numbers.
+    const int type = f.push("seed");
+    const double seed = lua_tonumber(f.state(), -1);
+    lua_pop(f.state(), 1);
+    if (type != LUA_TNUMBER || !std::isfinite(seed) || seed < 0.0) f.bad("seed", "must be a whole number >= 0, e.g. seed = 7");
     if (seed != std::floor(seed) || seed > 9007199254740992.0) f.bad("seed", "= " + fmt(seed) + ": must be a whole number >= 0");
     if (!self.options.seed) {
       s.seed = static_cast<std::uint64_t>(seed);
@@ -141,12 +168,12 @@ void apply_scenario(Impl& self, Fields& f) {
   }
   const std::string p = f.choice("perception", s.perception == PerceptionMode::kCamera ? "camera" : "oracle", {"camera", "oracle"});
   s.perception = p == "camera" ? PerceptionMode::kCamera : PerceptionMode::kOracle;
-  s.telemetry_rate_hz = f.number("telemetry_rate_hz", s.telemetry_rate_hz, Range::kPositive, "Hz");
+  s.telemetry_rate_hz = f.number_in("telemetry_rate_hz", s.telemetry_rate_hz, kMinRate, kMaxRate, "Hz");
 }
 
 void apply_drone(Impl& self, Fields& f) {
   ScenarioSpec& s = self.spec;
-  s.drone_world_p = f.vec3("position", s.drone_world_p, "{x, y, z} (m, world NED: z < 0 is up)");
+  s.drone_world_p = f.vec3_within("position", s.drone_world_p, "{x, y, z} (m, world NED: z < 0 is up)", kWorldExtent);
   if (!(s.drone_world_p.z() < 0.0)) {
     f.bad("position", "z = " + fmt(s.drone_world_p.z()) + " m is not above the ground: NED has z down, so use z < 0 (e.g. -1.5)");
   }
@@ -155,17 +182,24 @@ void apply_drone(Impl& self, Fields& f) {
 
 void apply_camera(Impl& self, Fields& f) {
   CameraSpec& c = self.spec.camera;
-  c.width = f.integer("width", c.width, 16, 8192);
-  c.height = f.integer("height", c.height, 16, 8192);
+  c.width = f.integer("width", c.width, 16, 4096);
+  c.height = f.integer("height", c.height, 16, 4096);
   c.hfov_deg = f.number("hfov_deg", c.hfov_deg, Range::kPositive, "deg");
   if (c.hfov_deg >= 180.0) f.bad("hfov_deg", "= " + fmt(c.hfov_deg) + " deg: must be below 180");
-  c.rate_hz = f.number("rate_hz", c.rate_hz, Range::kPositive, "Hz");
-  c.latency = f.number("latency", c.latency, Range::kNonNegative, "s");
-  c.min_range = f.number("min_range", c.min_range, Range::kNonNegative, "m");
-  c.max_range = f.number("max_range", c.max_range, Range::kPositive, "m");
+  c.rate_hz = f.number_in("rate_hz", c.rate_hz, kMinRate, kMaxRate, "Hz");
+  c.latency = f.number_in("latency", c.latency, 0.0, 1.0, "s");
+  const double in_flight = static_cast<double>(c.width) * c.height * (std::ceil(c.latency * c.rate_hz) + 2.0);
+  if (in_flight > kMaxPixelsInFlight) {
+    f.bad(f.has("rate_hz") ? "rate_hz" : f.has("latency") ? "latency" : "width",
+          "with width " + std::to_string(c.width) + ", height " + std::to_string(c.height) + ", rate_hz " + fmt(c.rate_hz) +
+              " and latency " + fmt(c.latency) + " s keeps " + fmt(in_flight) + " pixels in flight; at most " +
+              fmt(kMaxPixelsInFlight) + ": lower the rate, the latency or the resolution");
+  }
+  c.min_range = f.number_up_to("min_range", c.min_range, Range::kNonNegative, kWorldExtent, "m");
+  c.max_range = f.number_up_to("max_range", c.max_range, Range::kPositive, kWorldExtent, "m");
   if (c.max_range <= c.min_range) f.bad("max_range", "= " + fmt(c.max_range) + " m: must exceed min_range = " + fmt(c.min_range) + " m");
   c.disparity_sigma = f.number("disparity_sigma", c.disparity_sigma, Range::kNonNegative, "px");
-  c.baseline = f.number("baseline", c.baseline, Range::kPositive, "m");
+  c.baseline = f.number_up_to("baseline", c.baseline, Range::kPositive, 10.0, "m");
   c.speckle = f.number("speckle", c.speckle, Range::kNonNegative);
   if (c.speckle > 1.0) f.bad("speckle", "= " + fmt(c.speckle) + ": a fraction, from 0 to 1");
   c.pixel_sigma = f.number("pixel_sigma", c.pixel_sigma, Range::kNonNegative, "px");
@@ -198,7 +232,7 @@ void apply_imu_faults(ImuSpec& m, Fields& f) {
 
 void apply_imu(Impl& self, Fields& f) {
   ImuSpec& m = self.spec.imu;
-  m.rate_hz = f.number("rate_hz", m.rate_hz, Range::kPositive, "Hz");
+  m.rate_hz = f.number_in("rate_hz", m.rate_hz, 1.0, kMaxRate, "Hz");
   m.gyro_noise_density = f.number("gyro_noise_density", m.gyro_noise_density, Range::kNonNegative, "rad/s/sqrt(Hz)");
   m.accel_noise_density = f.number("accel_noise_density", m.accel_noise_density, Range::kNonNegative, "m/s^2/sqrt(Hz)");
   m.gyro_random_walk = f.number("gyro_random_walk", m.gyro_random_walk, Range::kNonNegative, "rad/s^2/sqrt(Hz)");
@@ -307,7 +341,7 @@ void apply_hover(Impl& self, Fields& f) {
   if (f.has("goal")) {
     if (f.has("offset")) f.bad("goal", "and offset both given: the goal is either a world position or an offset from the first estimate");
     self.spec.has_world_goal = true;
-    self.spec.goal_world_p = f.vec3("goal", self.spec.goal_world_p, "{x, y, z} (m, world NED: where to hover)");
+    self.spec.goal_world_p = f.vec3_within("goal", self.spec.goal_world_p, "{x, y, z} (m, world NED: where to hover)", kWorldExtent);
     if (!(self.spec.goal_world_p.z() < 0.0)) {
       f.bad("goal", "z = " + fmt(self.spec.goal_world_p.z()) + " m is not above the ground: NED has z down, so use z < 0");
     }
@@ -384,8 +418,8 @@ int l_targets(Impl& self, lua_State* L) {
     Fields f(L, -1, "targets{} entry " + std::to_string(i), {"position", "radius"});
     if (!f.has("position")) fail(f.section() + ": needs a position = {x, y, z} (m, world NED)");
     TargetLayout t;
-    t.world_p = f.vec3("position", t.world_p, "{x, y, z} (m, world NED)");
-    t.radius = f.number("radius", t.radius, Range::kPositive, "m");
+    t.world_p = f.vec3_within("position", t.world_p, "{x, y, z} (m, world NED)", kWorldExtent);
+    t.radius = f.number_up_to("radius", t.radius, Range::kPositive, 100.0, "m");
     targets.push_back(t);
     lua_pop(L, 1);
   }
@@ -522,10 +556,25 @@ double time_argument(lua_State* L, int index, const char* call) {
   if (lua_type(L, index) != LUA_TNUMBER) fail(std::string(call) + ": the first argument must be a time in seconds; got " + describe_value(L, index));
   const double t = lua_tonumber(L, index);
   if (!std::isfinite(t)) fail(std::string(call) + ": the time is " + fmt(t) + "; it must be a finite number of seconds");
+  if (t > kMaxDuration) {
+    fail(std::string(call) + ": the time is " + fmt(t) + " s, after the end of any run (a run lasts at most " + fmt(kMaxDuration) +
+         " s); use a time within scenario{duration}");
+  }
   return t;
 }
 
+// Refuses one more at/every/when when too many are pending: every one is called each tick it is due
+// (a `when` every tick), and their Lua time per tick is bounded.
+void schedule_check(const Impl& self) {
+  const std::size_t most = self.options.limits.max_pending_events;
+  if (self.pending >= most) {
+    fail("too many events scheduled: " + std::to_string(self.pending) + " at/every/when are pending, at most " +
+         std::to_string(most) + "; schedule fewer, or let an every() return false to stop");
+  }
+}
+
 int l_at(Impl& self, lua_State* L) {
+  schedule_check(self);
   const double t = time_argument(L, 1, "at(t, fn)");
   const std::int64_t tick = std::llround(t / kTick);
   if (t < 0.0 || tick < now_tick(self)) {
@@ -537,10 +586,12 @@ int l_at(Impl& self, lua_State* L) {
   e.where = caller_where(L);
   e.fn = function_ref(L, 2, "at(t, fn): fn");
   self.timed.push_back(e);
+  ++self.pending;
   return 0;
 }
 
 int l_every(Impl& self, lua_State* L) {
+  schedule_check(self);
   const double dt = time_argument(L, 1, "every(dt, fn)");
   if (dt < kTick) fail("every(" + fmt(dt) + ", …): the period must be at least the simulation step, 0.001 s");
   Impl::Timed e;
@@ -549,15 +600,18 @@ int l_every(Impl& self, lua_State* L) {
   e.where = caller_where(L);
   e.fn = function_ref(L, 2, "every(dt, fn): fn");
   self.timed.push_back(e);
+  ++self.pending;
   return 0;
 }
 
 int l_when(Impl& self, lua_State* L) {
+  schedule_check(self);
   Impl::When w;
   w.where = caller_where(L);
   w.predicate = function_ref(L, 1, "when(predicate, fn): predicate");
   w.fn = function_ref(L, 2, "when(predicate, fn): fn");
   self.whens.push_back(w);
+  ++self.pending;
   return 0;
 }
 
@@ -570,9 +624,9 @@ int l_throw(Impl& self, lua_State* L) {
   Fields f(L, 1, "throw{}", {"from", "at", "speed", "velocity", "radius", "mass", "drag", "drag_coefficient", "restitution", "name"});
   ThrowSpec th;
   if (!f.has("from")) f.bad("from", "is missing: the launch point {x, y, z} (m, world NED)");
-  th.world_from = f.vec3("from", th.world_from, "{x, y, z} (m, world NED)");
-  th.ball.radius = f.number("radius", th.ball.radius, Range::kPositive, "m");
-  th.ball.mass = f.number("mass", th.ball.mass, Range::kPositive, "kg");
+  th.world_from = f.vec3_within("from", th.world_from, "{x, y, z} (m, world NED)", kWorldExtent);
+  th.ball.radius = f.number_up_to("radius", th.ball.radius, Range::kPositive, 10.0, "m");
+  th.ball.mass = f.number_up_to("mass", th.ball.mass, Range::kPositive, 1000.0, "kg");
   th.ball.air_drag = f.boolean("drag", th.ball.air_drag);
   th.ball.drag_coefficient = f.number("drag_coefficient", th.ball.drag_coefficient, Range::kNonNegative);
   th.ball.restitution = f.number("restitution", th.ball.restitution, Range::kNonNegative);
@@ -582,10 +636,10 @@ int l_throw(Impl& self, lua_State* L) {
     th.world_velocity = f.vec3("velocity", th.world_velocity, "{vx, vy, vz} (m/s, world NED)");
   } else {
     if (!f.has("speed")) f.bad("speed", "is missing: throw{ from = {…}, at = \"drone\", speed = 7.4 } (m/s), or give velocity = {vx, vy, vz}");
-    th.speed = f.number("speed", th.speed, Range::kPositive, "m/s");
+    th.speed = f.number_up_to("speed", th.speed, Range::kPositive, 1000.0, "m/s");
     if (f.push("at") == LUA_TTABLE) {  // at a fixed point: aim here, the same way as at the drone
       lua_pop(L, 1);
-      const Eigen::Vector3d to = f.vec3("at", Eigen::Vector3d::Zero(), "{x, y, z} (m, world NED), or \"drone\"");
+      const Eigen::Vector3d to = f.vec3_within("at", Eigen::Vector3d::Zero(), "{x, y, z} (m, world NED), or \"drone\"", kWorldExtent);
       BallFlight flight;
       flight.radius = th.ball.radius;
       flight.mass = th.ball.mass;
@@ -613,7 +667,7 @@ int l_push(Impl& self, lua_State* L) {
   d.force = f.vec3("force", d.force, "{fx, fy, fz} (N)");
   d.frame = f.choice("frame", "world", {"world", "body"}) == "world" ? Frame::kWorld : Frame::kBody;
   d.body_point = f.vec3("point", d.body_point, "{x, y, z} (m, body, from the CoM)");
-  d.duration = f.number("duration", 0.0, Range::kPositive, "s");
+  d.duration = f.number_up_to("duration", 0.0, Range::kPositive, kMaxDuration, "s");
   lua_pushinteger(L, sim.push(d, event_name(f)));
   return 1;
 }
@@ -631,7 +685,7 @@ int l_spin(Impl& self, lua_State* L) {
     TorqueDisturbance d;
     d.torque = f.vec3("torque", d.torque, "{tx, ty, tz} (N m)");
     d.frame = f.choice("frame", "body", {"world", "body"}) == "world" ? Frame::kWorld : Frame::kBody;
-    d.duration = f.number("duration", 0.0, Range::kPositive, "s");
+    d.duration = f.number_up_to("duration", 0.0, Range::kPositive, kMaxDuration, "s");
     lua_pushinteger(L, sim.torque(d, event_name(f)));
     return 1;
   }
@@ -657,7 +711,7 @@ int l_dropout(Impl& self, lua_State* L) {
       index = f.integer("target", 1, 1, n) - 1;
     }
   }
-  const double duration = f.number("duration", 0.0, Range::kPositive, "s");
+  const double duration = f.number_up_to("duration", 0.0, Range::kPositive, kMaxDuration, "s");
   lua_pushinteger(L, sim.dropout(index, duration, event_name(f)));
   return 1;
 }
@@ -667,7 +721,7 @@ int l_wind(Impl& self, lua_State* L) {
   Fields f(L, 1, "wind{}", {"force", "duration", "name"});
   if (!f.has("force")) f.bad("force", "is missing: {fx, fy, fz} (N on the drone, world NED)");
   const Eigen::Vector3d force = f.vec3("force", Eigen::Vector3d::Zero(), "{fx, fy, fz} (N, world NED)");
-  const double duration = f.number("duration", 0.0, Range::kPositive, "s");  // absent: steady
+  const double duration = f.number_up_to("duration", 0.0, Range::kPositive, kMaxDuration, "s");  // absent: steady
   lua_pushinteger(L, sim.wind(force, duration, event_name(f)));
   return 1;
 }
@@ -677,7 +731,7 @@ int l_imu_freeze(Impl& self, lua_State* L) {
   SimulationControl& sim = self.running("imu_freeze{…}");
   Fields f(L, 1, "imu_freeze{}", {"duration", "name"});
   if (!f.has("duration")) f.bad("duration", "is missing: how long the IMU driver repeats its last sample (s)");
-  const double duration = f.number("duration", 0.0, Range::kPositive, "s");
+  const double duration = f.number_up_to("duration", 0.0, Range::kPositive, kMaxDuration, "s");
   lua_pushinteger(L, sim.imu_freeze(duration, event_name(f)));
   return 1;
 }
@@ -689,7 +743,7 @@ int l_depth_holes(Impl& self, lua_State* L) {
   if (!f.has("duration")) f.bad("duration", "is missing: how long frames lose depth (s)");
   if (!f.has("fraction")) f.bad("fraction", "is missing: the probability that a block of the depth image is lost, e.g. 0.3");
   DepthHoles holes;
-  const double duration = f.number("duration", 0.0, Range::kPositive, "s");
+  const double duration = f.number_up_to("duration", 0.0, Range::kPositive, kMaxDuration, "s");
   holes.fraction = f.number("fraction", 0.0, Range::kNonNegative);
   if (holes.fraction > 1.0) f.bad("fraction", "= " + fmt(holes.fraction) + ": a probability, from 0 to 1");
   holes.size_px = f.integer("size", holes.size_px, 1, 4096);
@@ -756,13 +810,25 @@ lua_Integer draw_integer(Random& rng, lua_Integer lo, lua_Integer hi) {
   return static_cast<lua_Integer>(static_cast<std::uint64_t>(lo) + x % span);
 }
 
+// Draws are recorded as doubles (summary.json, sweeps), so the integers are those a double holds
+// exactly: within ±2^53.
+constexpr lua_Integer kMaxDrawnInteger = lua_Integer{1} << 53;
+
 lua_Integer integer_argument(lua_State* L, int index, const char* call) {
+  lua_Integer i = 0;
   if (!lua_isinteger(L, index)) {
     const double v = number_argument(L, index, call);
     if (v != std::floor(v)) fail(std::string(call) + ": argument " + std::to_string(index) + " = " + fmt(v) + " must be a whole number");
-    return static_cast<lua_Integer>(v);
+    if (std::abs(v) > static_cast<double>(kMaxDrawnInteger)) i = kMaxDrawnInteger + 1;
+    else i = static_cast<lua_Integer>(v);
+  } else {
+    i = lua_tointeger(L, index);
   }
-  return lua_tointeger(L, index);
+  if (i > kMaxDrawnInteger || i < -kMaxDrawnInteger) {
+    fail(std::string(call) + ": argument " + std::to_string(index) + " is out of range; random integers are drawn within ±2^53 (" +
+         std::to_string(kMaxDrawnInteger) + ")");
+  }
+  return i;
 }
 
 int l_integer(Impl& self, lua_State* L) {
@@ -891,14 +957,14 @@ void Impl::apply_overrides() {
       lua_pushboolean(L, o.value == "true");
     } else if (!o.value.empty() && (o.value[0] == '{' || o.value[0] == '"' || o.value[0] == '\'')) {
       lua.load_text("return " + o.value, "--set " + o.text);
-      const std::string err = lua.protected_call(0, 1, lua.limits().callback_instructions);
+      const std::string err = lua.protected_call(0, 1, lua.limits().callback_instructions, load_deadline());
       if (!err.empty()) throw ScenarioError("--set " + o.text + ": the value is not valid: " + err);
     } else {
       lua_pushstring(L, o.value.c_str());
     }
     lua_setfield(L, -2, o.key.c_str());
     lua_pushstring(L, o.text.c_str());
-    const std::string err = lua.protected_call(3, 0, lua.limits().callback_instructions);
+    const std::string err = lua.protected_call(3, 0, lua.limits().callback_instructions, load_deadline());
     if (!err.empty()) throw ScenarioError(err);
   }
 }
@@ -920,6 +986,34 @@ void Impl::check_after_load() {
   }
 }
 
+namespace {
+
+bool is_name_char(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_'; }
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+// Whether the line assigns `key`: the key as a whole word, then spaces and one '=' (not '==').
+// A plain search: the key is the user's text and must not be read as a pattern.
+bool assigns_key(const std::string& line, const std::string& key) {
+  for (std::size_t at = line.find(key); at != std::string::npos; at = line.find(key, at + 1)) {
+    if (at > 0 && is_name_char(line[at - 1])) continue;
+    std::size_t i = at + key.size();
+    while (i < line.size() && is_space(line[i])) ++i;
+    if (i < line.size() && line[i] == '=' && (i + 1 == line.size() || line[i + 1] != '=')) return true;
+  }
+  return false;
+}
+
+// Whether the line starts a new top-level statement: a (dotted) name, then '{' or '('.
+bool starts_statement(const std::string& line) {
+  if (line.empty() || !is_name_char(line[0]) || (line[0] >= '0' && line[0] <= '9')) return false;
+  std::size_t i = 1;
+  while (i < line.size() && (is_name_char(line[i]) || line[i] == '.')) ++i;
+  while (i < line.size() && is_space(line[i])) ++i;
+  return i < line.size() && (line[i] == '{' || line[i] == '(');
+}
+
+}  // namespace
+
 // In a declaration spread over several lines the call's line is its first; the key's own line is
 // more useful. It is the one line, up to the next top-level statement, that assigns the key;
 // with none or several (the same key in two targets) the call's line stays.
@@ -928,13 +1022,12 @@ std::string Impl::key_where(const std::string& call_where, const std::string& ke
   if (key.empty() || colon == std::string::npos || call_where.substr(0, colon) != chunk) return call_where;
   const int call_line = std::atoi(call_where.c_str() + colon + 1);
   const std::string bare = key.substr(0, key.find('['));  // position[2] → position
-  const std::regex assigns("(^|[^A-Za-z0-9_])" + bare + "\\s*=([^=]|$)");
-  const std::regex statement("^[A-Za-z_][A-Za-z0-9_.]*\\s*[{(]");
+  if (bare.empty()) return call_where;
   int found = 0, matches = 0;
   for (int line = call_line; line >= 1 && line <= static_cast<int>(source_lines.size()) && line < call_line + 200; ++line) {
     const std::string& text = source_lines[line - 1];
-    if (line > call_line && std::regex_search(text, statement)) break;
-    if (std::regex_search(text, assigns)) {
+    if (line > call_line && starts_statement(text)) break;
+    if (assigns_key(text, bare)) {
       found = line;
       ++matches;
     }
@@ -956,17 +1049,54 @@ void Impl::load(const std::string& text, const std::string& chunk_name) {
   reseed(spec.seed);
   install();
   lua.load_text(text, chunk_name);
-  const std::string err = lua.protected_call(0, 0, lua.limits().load_instructions);
+  const std::string err = lua.protected_call(0, 0, lua.limits().load_instructions, load_deadline());
   if (!err.empty()) throw ScenarioError(err);
   apply_overrides();
   loading = false;
   check_after_load();
 }
 
-void Impl::call_event(int fn, int nresults, const std::string& where) {
+void Impl::call_event(int fn, int nresults, const std::string& where, const LuaSandbox::Deadline& deadline) {
   lua_rawgeti(lua.state(), LUA_REGISTRYINDEX, fn);
-  const std::string err = lua.protected_call(0, nresults, lua.limits().callback_instructions);
+  const auto start = LuaSandbox::Clock::now();
+  std::string err;
+  try {
+    err = lua.protected_call(0, nresults, lua.limits().callback_instructions, deadline);
+  } catch (const ScenarioInterrupted&) {
+    throw RunInterrupted("interrupted in the event scheduled at " + where);
+  }
+  const auto end = LuaSandbox::Clock::now();
+  event_seconds_used += std::chrono::duration<double>(end - start).count();
+  // Calls too short for the count hook to look at the clock add up too.
+  if (err.empty() && end > deadline.at) {
+    err = where + ": time limit exceeded (too many events, or events that run too long): a scenario may run " + deadline.what;
+  }
   if (!err.empty()) throw ScenarioError(err + " (in the event scheduled at " + where + ")");
+}
+
+// The deadline of the event calls of this tick: the tick's own limit, or what is left of the run's.
+LuaSandbox::Deadline Impl::tick_deadline() const {
+  const LuaLimits& l = options.limits;
+  const double run_left = l.run_event_seconds - event_seconds_used;
+  if (run_left < l.tick_event_seconds) {
+    return LuaSandbox::deadline_in(run_left, fmt(l.run_event_seconds) + " s of Lua in the events of a whole run");
+  }
+  return LuaSandbox::deadline_in(l.tick_event_seconds, fmt(l.tick_event_seconds) + " s of Lua in the events of one simulated tick");
+}
+
+// A done event's functions are released, so that events scheduled in a loop do not pile up.
+void Impl::retire(int* ref) {
+  luaL_unref(lua.state(), LUA_REGISTRYINDEX, *ref);
+  *ref = LUA_NOREF;
+}
+
+// Drops the done entries once they outnumber the pending ones; the order of the rest (the order
+// they fire in) stays.
+void Impl::compact_events() {
+  if (finished < 64 || finished < pending) return;
+  timed.erase(std::remove_if(timed.begin(), timed.end(), [](const Timed& e) { return e.done; }), timed.end());
+  whens.erase(std::remove_if(whens.begin(), whens.end(), [](const When& w) { return w.done; }), whens.end());
+  finished = 0;
 }
 
 ScenarioScriptLua::ScenarioScriptLua() = default;
@@ -981,11 +1111,25 @@ std::unique_ptr<ScenarioScriptLua> ScenarioScriptLua::load_string(const std::str
 }
 
 std::unique_ptr<ScenarioScriptLua> ScenarioScriptLua::load_file(const std::string& path, const ScenarioLoadOptions& options) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) throw ScenarioError("cannot read scenario '" + path + "' (check the path)");
+  // Not opened unless a regular file: a FIFO would block, a device (/dev/zero) never end.
+  if (!fs::is_regular_file(status)) {
+    throw ScenarioError(path + ": not a scenario file (a " + (fs::is_directory(status) ? std::string("directory") : "device or other special file") +
+                        "); give the path of a .lua file");
+  }
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read scenario '" + path + "' (check the path)");
-  std::stringstream text;
-  text << in.rdbuf();
-  return load_string(text.str(), path, options);
+  if (!in) throw ScenarioError("cannot read scenario '" + path + "' (check the path and its permissions)");
+  std::string text(kMaxScriptBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxScriptBytes) {
+    throw ScenarioError(path + ": the file is larger than " + std::to_string(kMaxScriptBytes >> 20) +
+                        " MiB, the most a scenario may have; is it a scenario?");
+  }
+  return load_string(text, path, options);
 }
 
 const ScenarioSpec& ScenarioScriptLua::spec() const { return impl_->spec; }
@@ -1000,7 +1144,7 @@ std::vector<std::pair<std::string, double>> ScenarioScriptLua::parameters() cons
 
 void ScenarioScriptLua::on_tick(double t, SimulationControl& sim) {
   Impl& self = *impl_;
-  if (self.timed.empty() && self.whens.empty()) return;
+  if (self.pending == 0) return;
   struct Running {  // the actions see the simulation only during the call
     Impl& self;
     ~Running() { self.sim = nullptr; }
@@ -1008,29 +1152,40 @@ void ScenarioScriptLua::on_tick(double t, SimulationControl& sim) {
   self.sim = &sim;
   lua_State* L = self.lua.state();
   const std::int64_t tick = std::llround(t / kTick);
+  const LuaSandbox::Deadline deadline = self.tick_deadline();
   // By index: an event may schedule more (at(sim.time(), …) fires in this same tick).
   for (std::size_t i = 0; i < self.timed.size(); ++i) {
     if (self.timed[i].done || self.timed[i].tick != tick) continue;
     const Impl::Timed e = self.timed[i];
     if (e.every_ticks == 0) self.timed[i].done = true;
-    self.call_event(e.fn, 1, e.where);
+    self.call_event(e.fn, 1, e.where, deadline);
     const bool stop = lua_type(L, -1) == LUA_TBOOLEAN && !lua_toboolean(L, -1);  // every: return false to stop
     lua_pop(L, 1);
     if (e.every_ticks > 0) {
       if (stop) self.timed[i].done = true;
       else self.timed[i].tick += e.every_ticks;
     }
+    if (self.timed[i].done) {
+      self.retire(&self.timed[i].fn);
+      --self.pending;
+      ++self.finished;
+    }
   }
   for (std::size_t i = 0; i < self.whens.size(); ++i) {
     if (self.whens[i].done) continue;
     const Impl::When w = self.whens[i];
-    self.call_event(w.predicate, 1, w.where);
+    self.call_event(w.predicate, 1, w.where, deadline);
     const bool fire = lua_toboolean(L, -1);
     lua_pop(L, 1);
     if (!fire) continue;
     self.whens[i].done = true;
-    self.call_event(w.fn, 0, w.where);
+    self.call_event(w.fn, 0, w.where, deadline);
+    self.retire(&self.whens[i].predicate);
+    self.retire(&self.whens[i].fn);
+    --self.pending;
+    ++self.finished;
   }
+  self.compact_events();
 }
 
 }  // namespace rvs::engine

@@ -1056,6 +1056,18 @@ int LiveRun::step_ticks(int n) {
       s_->summary.error = msg.str();
       s_->interrupted = true;
       break;
+    } catch (const RunInterrupted&) {
+      s_->interrupted = true;
+      break;
+    } catch (const std::exception& e) {
+      // A failure of rvs itself (OpenCV, memory): the same, marked as internal, so that the
+      // telemetry so far and an incomplete summary.json are still written.
+      std::ostringstream msg;
+      msg << "internal error at t = " << sim.time() << " s: " << e.what();
+      s_->summary.error = msg.str();
+      s_->summary.internal_error = true;
+      s_->interrupted = true;
+      break;
     }
     ++stepped;
     if (sim.tick() % sim.telemetry_every() == 0) s_->write_row();
@@ -1227,9 +1239,12 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
   }
   j["telemetry_rows"] = s.telemetry_rows;
   if (!s.error.empty()) j["error"] = s.error;
+  if (s.internal_error) j["internal_error"] = true;
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write '" + path + "'");
-  out << j.dump(2) << "\n";
+  // Names and paths come from the user: bytes that are not UTF-8 become U+FFFD instead of an
+  // exception from the writer.
+  out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
 }
 
 }  // namespace rvs::engine

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <atomic>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -109,6 +110,16 @@ struct RunSummary {
   std::string telemetry_path, summary_path;
   std::vector<EventRecord> events;
   std::string error;  ///< set when the run stopped on a scenario error (e.g. an impossible throw)
+  /// Set when the run stopped on a failure of rvs itself (OpenCV, memory, …), not of the script;
+  /// `error` says what. The run is then incomplete.
+  bool internal_error = false;
+};
+
+/// Thrown by a ScenarioScript when a stop was requested while its Lua ran: the run ends as if
+/// stopped between ticks (incomplete, no error).
+class RunInterrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// What a scenario script may ask of and do to a running simulation: the whole surface Lua sees.

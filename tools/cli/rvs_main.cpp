@@ -1,5 +1,6 @@
 // rvs: the command-line entry point — run, check and test Lua scenarios, and model-sim.
 #include <CLI/CLI.hpp>
+#include <pthread.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -10,13 +11,16 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include "engine/assets/mesh_loader.hpp"
 #include "engine/scenario/scenario_script.hpp"
@@ -37,10 +41,53 @@ constexpr int kExitBadScenario = 2;  // the script, its --set overrides or the c
 constexpr int kExitNoDisplay = 3;    // rvs view without a display
 constexpr int kExitAsset = 4;
 constexpr int kExitIo = 5;
-constexpr int kExitInterrupted = 130;
+constexpr int kExitInternal = 70;      // a failure of rvs itself (OpenCV, memory, …); the message says what
+constexpr int kExitInterrupted = 130;  // SIGINT; SIGTERM gives 143 (128 + the signal)
 
 std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
+std::atomic<int> g_signal{0};
+
+int interrupted_exit_code() {
+  const int sig = g_signal.load();
+  return sig > 0 ? 128 + sig : kExitInterrupted;
+}
+
+// The run stops at its next tick, a running script at its next check. A second signal ends the
+// process at once.
+extern "C" void on_signal(int sig) {
+  if (g_stop.load()) _exit(128 + sig);
+  g_signal.store(sig);
+  g_stop.store(true);
+  rvs::engine::LuaSandbox::request_interrupt();
+}
+
+// A phase that looks at neither (loading assets, closing the video) is cut short: a signalled rvs
+// exits within a second, with whatever it has written so far.
+constexpr auto kStopGrace = std::chrono::milliseconds(900);
+
+void start_stop_watchdog() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    sigset_t all, previous;
+    sigfillset(&all);
+    pthread_sigmask(SIG_BLOCK, &all, &previous);  // the signals stay with the main thread
+    std::thread([] {
+      while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      std::this_thread::sleep_for(kStopGrace);
+      static const char message[] = "rvs: interrupted; still busy a second later, so exiting now\n";
+      if (write(STDERR_FILENO, message, sizeof message - 1) < 0) {
+      }
+      _exit(interrupted_exit_code());
+    }).detach();
+    pthread_sigmask(SIG_SETMASK, &previous, nullptr);
+  });
+}
+
+void install_stop_handlers() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  start_stop_watchdog();
+}
 
 struct ScenarioArgs {
   std::string file;
@@ -101,22 +148,26 @@ void print_summary(const ScenarioScriptLua& script, const rvs::engine::RunSummar
 }
 
 int run_command(const ScenarioArgs& args, rvs::engine::RunOptions options) {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  install_stop_handlers();
   options.stop = &g_stop;
   auto script = load(args);
   options.script = script.get();
   const rvs::engine::RunSummary s = rvs::engine::run_scenario(script->spec(), options);
   print_summary(*script, s);
+  if (s.internal_error) {
+    std::fprintf(stderr, "rvs: scenario '%s' (%s): %s\n", s.scenario.c_str(), s.source.c_str(), s.error.c_str());
+    return kExitInternal;
+  }
   if (!s.error.empty()) {
     std::fprintf(stderr, "rvs: scenario '%s' (%s): %s\n", s.scenario.c_str(), s.source.c_str(), s.error.c_str());
     return kExitBadScenario;
   }
-  if (!s.complete) return kExitInterrupted;
+  if (!s.complete) return interrupted_exit_code();
   return s.passed ? kExitOk : kExitFailedExpectation;
 }
 
 int check_command(const std::vector<std::string>& files, ScenarioArgs args) {
+  install_stop_handlers();
   int bad = 0;
   for (const auto& file : files) {
     args.file = file;
@@ -126,6 +177,8 @@ int check_command(const std::vector<std::string>& files, ScenarioArgs args) {
       std::printf("ok    %s: '%s', %.3g s, %zu target%s, task %s, %zu expectation%s\n", file.c_str(), spec.name.c_str(),
                   spec.duration, spec.targets.size(), spec.targets.size() == 1 ? "" : "s", rvs::to_string(spec.onboard.task),
                   spec.expect.clauses.size(), spec.expect.clauses.size() == 1 ? "" : "s");
+    } catch (const rvs::engine::ScenarioInterrupted&) {
+      throw;
     } catch (const std::exception& e) {
       std::printf("error %s\n", e.what());
       ++bad;
@@ -423,7 +476,7 @@ int sweep_command(const std::string& exe, ScenarioArgs args, int runs, int jobs,
       if (in) summary = nlohmann::json::parse(in, nullptr, false);
       if (summary.is_discarded()) summary = nullptr;
       const nlohmann::json record = rvs::tools::sweep_record(k, rvs::tools::sweep_seed(base, k), code, summary);
-      lines << record.dump() << "\n" << std::flush;
+      lines << record.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n" << std::flush;
       passed += record["passed"].get<bool>();
       ++done;
       if (!keep) fs::remove_all(t.out_dir);  // telemetry of 1000 runs would be gigabytes
@@ -433,7 +486,7 @@ int sweep_command(const std::string& exe, ScenarioArgs args, int runs, int jobs,
     if (g_stop.load()) std::fprintf(stderr, "\nrvs sweep: interrupted after %d runs; their lines are kept\n", done);
   }
   const nlohmann::json s = rvs::tools::sweep_summary(args.file, rvs::tools::read_sweep_records(out));
-  std::ofstream(summary_path) << s.dump(2) << "\n";
+  std::ofstream(summary_path) << s.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   print_sweep_summary(s, summary_path);
   return g_stop.load() ? kExitInterrupted : kExitOk;
 }
@@ -468,8 +521,7 @@ int run_model_sim_command(const rvs::tools::ModelSimSpec& spec, const std::strin
 
 // rvs view: the operator window; the verdict of its last session is the exit code, as for `run`.
 int view_command(rvs::view::ViewOptions options) {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  install_stop_handlers();
   options.stop = &g_stop;  // Ctrl-C closes the window as its close button does: summary written
   const rvs::view::ViewResult r = rvs::view::run_view(options);
   print_summary(*r.script, r.summary);
@@ -481,7 +533,7 @@ int view_command(rvs::view::ViewOptions options) {
     std::fprintf(stderr, "rvs: scenario '%s' (%s): %s\n", s.scenario.c_str(), s.source.c_str(), s.error.c_str());
     return kExitBadScenario;
   }
-  if (!s.complete) return kExitInterrupted;
+  if (!s.complete) return interrupted_exit_code();
   return s.passed ? kExitOk : kExitFailedExpectation;
 }
 
@@ -495,11 +547,19 @@ void add_scenario_options(CLI::App* app, ScenarioArgs* args, std::uint64_t* seed
 
 }  // namespace
 
+// Whatever escapes every handler still ends with a message and the internal-error status.
+[[noreturn]] void on_terminate() {
+  std::fputs("rvs: internal error: an unexpected exception or failure; this is a bug in rvs\n", stderr);
+  std::fflush(nullptr);
+  _exit(kExitInternal);
+}
+
 int main(int argc, char** argv) {
+  std::set_terminate(on_terminate);
   CLI::App app{"rvs — robocentric visual servoing quadrotor simulator"};
   app.require_subcommand(1);
   app.footer("Exit codes: 0 passed, 1 an expectation failed, 2 bad script or arguments, 3 no display (view),\n"
-             "4 bad asset, 5 an output could not be written, 130 interrupted.");
+             "4 bad asset, 5 an output could not be written, 70 internal error, 130 interrupted (143 by SIGTERM).");
 
   rvs::tools::ModelSimSpec spec;
   std::string case_name = "hover", out_path;
@@ -665,10 +725,19 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::cerr << "rvs: " << e.what() << "\n";
     return kExitBadScenario;
+  } catch (const rvs::engine::ScenarioInterrupted&) {
+    std::cerr << "rvs: interrupted\n";
+    return interrupted_exit_code();
   } catch (const std::runtime_error& e) {
     std::cerr << "rvs: " << e.what() << "\n";
     // An unreadable scenario is a wrong argument; anything else here is an output problem.
     return std::string(e.what()).rfind("cannot read scenario", 0) == 0 ? kExitBadScenario : kExitIo;
+  } catch (const std::exception& e) {
+    std::cerr << "rvs: internal error: " << e.what() << "\n";
+    return kExitInternal;
+  } catch (...) {
+    std::cerr << "rvs: internal error: an exception of unknown type\n";
+    return kExitInternal;
   }
   return kExitOk;
 }

@@ -1,0 +1,4 @@
+-- exit: 2
+-- output: random integers are drawn within
+-- line: 4
+local n = math.random(1, 1e300)

@@ -1,0 +1,4 @@
+-- exit: 2
+-- output: name must be text: valid UTF-8 with no NUL byte
+-- line: 4
+scenario{ name = "a\0b" }
