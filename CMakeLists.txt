@@ -14,6 +14,12 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(RVS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RVS_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+# clang only (tools/fuzz): coverage instrumentation for libFuzzer in every target, with the
+# sanitizers; the scenario loader's harness is then built.
+option(RVS_FUZZ "Build for libFuzzer (clang): sanitizers and coverage in every target" OFF)
+if(RVS_FUZZ)
+  set(RVS_SANITIZE ON)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(GTest REQUIRED)
@@ -28,10 +34,15 @@ endif()
 function(rvs_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Werror)
   if(RVS_SANITIZE)
-    # GCC 12's -Wmaybe-uninitialized misfires inside <regex> and <functional> under the sanitizers.
-    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
-      -Wno-maybe-uninitialized)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      # GCC 12's -Wmaybe-uninitialized misfires inside <regex> and <functional> under the sanitizers.
+      target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+    endif()
+  endif()
+  if(RVS_FUZZ)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
   endif()
 endfunction()
 

@@ -263,7 +263,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   ImpcSettings& m = fc.task_mpc();
   m.horizon = f.integer("horizon", m.horizon, 1, 200);
   m.max_iterations = f.integer("iterations", m.max_iterations, 1, 100);
-  m.dt = f.number("dt", m.dt, Range::kPositive, "s");
+  m.dt = f.number_in("dt", m.dt, kTick, 1.0, "s");  // the iMPC runs on whole physics ticks
   m.tolerance = f.number("tolerance", m.tolerance, Range::kNonNegative);
   m.line_search_halvings = f.integer("line_search", m.line_search_halvings, 0, 30);
   m.safe_distance = f.number("safe_distance", m.safe_distance, Range::kPositive, "m");

@@ -59,7 +59,7 @@ void DepthNoise::apply(cv::Mat* depth) {
     for (int x = 0; x < width; ++x) {
       const float z = d[x];
       const float noisy = z + k * z * z * n[x];
-      d[x] = (z > 0.f) & (noisy >= lo) & (noisy <= hi) ? noisy : 0.f;
+      d[x] = ((z > 0.f) & (noisy >= lo) & (noisy <= hi)) ? noisy : 0.f;
     }
   }
   // Every pixel is missing with probability `speckle`, independently; a pixel without depth stays

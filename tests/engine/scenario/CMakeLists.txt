@@ -29,11 +29,11 @@ foreach(script ${rvs_scripts})
   set_tests_properties(script.${name} PROPERTIES LABELS scenario)
 endforeach()
 
-# libFuzzer harness for the loader (clang only; not part of the test run).
-if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+# libFuzzer harness for the loader: built with -DRVS_FUZZ=ON under clang (tools/fuzz builds and
+# runs it); not part of the test run. What it finds goes to hostile/ as a regression script.
+if(RVS_FUZZ)
   add_executable(scenario_loader_fuzz scenario_loader_fuzz.cpp)
   rvs_target_defaults(scenario_loader_fuzz)
-  target_compile_options(scenario_loader_fuzz PRIVATE -fsanitize=fuzzer)
   target_link_options(scenario_loader_fuzz PRIVATE -fsanitize=fuzzer)
   target_link_libraries(scenario_loader_fuzz PRIVATE rvs_engine)
 endif()
