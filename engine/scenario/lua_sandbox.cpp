@@ -167,8 +167,9 @@ bool refuse_library_call(lua_State* L, const char* name, char* why, std::size_t 
 }
 
 // A library function that does its work in C, where neither the instruction budget nor the
-// deadline can stop it: the clock is checked before every call (so a loop of costly calls ends
-// at most one call past the deadline), and a call whose work would be unbounded is refused.
+// deadline can stop it: a call whose work would be unbounded, or far too long, is refused. (The
+// clock is checked before every call by the call hook, so a loop of costly calls still ends at
+// most one call past the deadline.)
 int guarded_library_call(lua_State* L) {
   const char* name = lua_tostring(L, lua_upvalueindex(2));
   char why[512];
@@ -183,7 +184,6 @@ int guarded_library_call(lua_State* L) {
       return 1;
     }
   }
-  LuaSandbox::from(L)->check_clock(L);
   const int nargs = lua_gettop(L);
   lua_pushvalue(L, lua_upvalueindex(3));
   lua_insert(L, 1);
@@ -219,10 +219,9 @@ int sandbox_setmetatable(lua_State* L) {
   return lua_gettop(L);
 }
 
-// load(reader, …) collects the reader's pieces first, with a cap and the clock checked between
-// pieces: the parser runs in C and would follow an endless reader for ever.
+// load(reader, …) collects the reader's pieces first, with a cap: the parser runs in C and would
+// follow an endless reader for ever.
 void collect_reader(lua_State* L) {
-  LuaSandbox* self = LuaSandbox::from(L);
   luaL_Buffer b;
   luaL_buffinit(L, &b);
   std::size_t total = 0;
@@ -244,7 +243,6 @@ void collect_reader(lua_State* L) {
       luaL_error(L, "load: the reader function gave more than %d bytes of source, the most a scenario may load",
                  static_cast<int>(kMaxLoadReaderBytes));
     }
-    self->check_clock(L);
     luaL_addvalue(&b);
   }
   luaL_pushresult(&b);
@@ -294,7 +292,7 @@ LuaSandbox::LuaSandbox(const LuaLimits& limits) : limits_(limits) {
   if (!L_) throw std::runtime_error("cannot create a Lua state");
   *static_cast<LuaSandbox**>(lua_getextraspace(L_)) = this;
   lua_atpanic(L_, on_panic);
-  lua_sethook(L_, &LuaSandbox::count_hook, LUA_MASKCOUNT, kHookEvery);
+  lua_sethook(L_, &LuaSandbox::count_hook, LUA_MASKCOUNT | LUA_MASKCALL, kHookEvery);
   remaining_ = limits_.load_instructions;
   deadline_ = deadline_in(limits_.load_seconds, std::to_string(limits_.load_seconds) + " s at load");
   open_libraries();
@@ -323,10 +321,6 @@ void LuaSandbox::request_interrupt() { g_interrupt.store(true, std::memory_order
 void LuaSandbox::clear_interrupt() { g_interrupt.store(false, std::memory_order_relaxed); }
 bool LuaSandbox::interrupt_requested() { return g_interrupt.load(std::memory_order_relaxed); }
 
-void LuaSandbox::check_clock(lua_State* L) {
-  if (interrupt_requested()) raise_limit(L, nullptr, &interrupted_);
-  if (Clock::now() > deadline_.at) raise_limit(L, nullptr, &out_of_time_);
-}
 
 std::string LuaSandbox::global_suggestion(const std::string& name) {
   if (name.size() > kMaxSuggestedName) return "";
@@ -362,8 +356,16 @@ void* LuaSandbox::allocate(void* ud, void* ptr, std::size_t old_size, std::size_
   return p;
 }
 
+// Every kHookEvery instructions: the budget, the clock and a stop request. Before every function
+// call too, for the clock and a stop request: a C function can do much work in one instruction
+// (sort, a pattern, tonumber on a long string), so a loop of such calls is stopped at the next one.
 void LuaSandbox::count_hook(lua_State* L, lua_Debug* ar) {
   LuaSandbox* self = from(L);
+  if (ar->event != LUA_HOOKCOUNT) {
+    if (interrupt_requested()) self->raise_limit(L, ar, &self->interrupted_);
+    if (Clock::now() > self->deadline_.at) self->raise_limit(L, ar, &self->out_of_time_);
+    return;
+  }
   self->remaining_ -= kHookEvery;
   if (!kWhereFromAllocator && lua_getinfo(L, "Sl", ar) && ar->currentline > 0) {
     std::snprintf(self->sampled_where_, sizeof self->sampled_where_, "%s:%d", ar->short_src, ar->currentline);

@@ -1,8 +1,8 @@
 // A thin, sandboxed Lua 5.4 state for scenario scripts: only the base, math, string and table
 // libraries (no io, os, package, debug, dofile/loadfile, binary chunks, __gc finalizers), a memory
 // cap through our own allocator, an instruction budget and a wall-clock deadline through a count
-// hook, and caps on the work a single C function may do (pattern matching, load's reader), so a
-// script can neither touch the machine nor hang or exhaust it.
+// and call hook, and caps on the work a single C function may do (pattern matching, load's reader,
+// table.move), so a script can neither touch the machine nor hang or exhaust it.
 #pragma once
 
 #include <chrono>
@@ -80,10 +80,6 @@ class LuaSandbox {
   static void request_interrupt();
   static void clear_interrupt();
   static bool interrupt_requested();
-
-  /// Raises a Lua error when the deadline has passed or a stop was requested; for C functions
-  /// that may do much work between two instruction counts.
-  void check_clock(lua_State* L);
 
   /// Known global names (for did-you-mean on a misspelt one); the DSL registers its own.
   void add_known_global(const std::string& name) { known_globals_.push_back(name); }

@@ -47,9 +47,10 @@ struct Outcome {
   std::string output;
 };
 
-// Runs rvs with `args`; after `signal_after` s (if >= 0) sends it `sig`. Kills it only past the
-// limit, which then fails the test.
-Outcome run_rvs(const std::vector<std::string>& args, const std::string& name, double signal_after = -1.0, int sig = SIGINT) {
+// Runs rvs with `args`; once its output contains `signal_when` (if not empty) sends it `sig`. Kills
+// it only past the limit, which then fails the test. With a signal, `seconds` counts from it.
+Outcome run_rvs(const std::vector<std::string>& args, const std::string& name, const std::string& signal_when = "",
+                int sig = SIGINT) {
   const std::string log = temp_dir("log_" + name) + "/out.txt";
   std::vector<std::string> argv = {RVS_BINARY};
   argv.insert(argv.end(), args.begin(), args.end());
@@ -70,13 +71,15 @@ Outcome run_rvs(const std::vector<std::string>& args, const std::string& name, d
   Outcome o;
   int status = 0;
   bool signalled = false;
+  auto signalled_at = start;
   for (;;) {
     const pid_t r = waitpid(pid, &status, WNOHANG);
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     if (r == pid) break;
-    if (signal_after >= 0.0 && !signalled && elapsed >= signal_after) {
+    if (!signal_when.empty() && !signalled && read_file(log).find(signal_when) != std::string::npos) {
       kill(pid, sig);
       signalled = true;
+      signalled_at = Clock::now();
     }
     if (elapsed > kLimitSeconds + 10.0) {
       kill(pid, SIGKILL);
@@ -85,7 +88,7 @@ Outcome run_rvs(const std::vector<std::string>& args, const std::string& name, d
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  o.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  o.seconds = std::chrono::duration<double>(Clock::now() - (signalled ? signalled_at : start)).count();
   o.exited = WIFEXITED(status);
   o.code = o.exited ? WEXITSTATUS(status) : WTERMSIG(status);
   o.output = read_file(log);
@@ -172,21 +175,21 @@ TEST(RvsHostile, SetValuesGetTheSandboxToo) {
 TEST(RvsHostile, SignalsStopLoadingWithinASecond) {
   const std::string dir = temp_dir("signal_load");
   const std::string path = dir + "/busy_load.lua";
-  std::ofstream(path) << "local s = string.rep('a', 150)\nwhile true do string.find(s, 'a*a*b') end\n";
-  const Outcome o = run_rvs({"run", "--no-video", "--out", dir + "/out", path}, "signal_load", 0.5, SIGINT);
+  std::ofstream(path) << "local s = string.rep('a', 150)\nprint('busy')\nwhile true do string.find(s, 'a*a*b') end\n";
+  const Outcome o = run_rvs({"run", "--no-video", "--out", dir + "/out", path}, "signal_load", "[scenario] busy", SIGINT);
   EXPECT_TRUE(o.exited) << o.output;
   EXPECT_EQ(o.code, 130) << o.output;
-  EXPECT_LT(o.seconds, 1.5) << o.output;
+  EXPECT_LT(o.seconds, 1.0) << o.output;
 }
 
 TEST(RvsHostile, SigtermStopsARunWithItsTelemetryKept) {
   const std::string dir = temp_dir("signal_run");
   const std::string path = dir + "/long_run.lua";
-  std::ofstream(path) << "scenario{ name = \"long\", duration = 600 }\n";
-  const Outcome o = run_rvs({"run", "--no-video", "--out", dir + "/out", path}, "signal_run", 2.0, SIGTERM);
+  std::ofstream(path) << "scenario{ name = \"long\", duration = 600 }\nat(1, function() print('flying') end)\n";
+  const Outcome o = run_rvs({"run", "--no-video", "--out", dir + "/out", path}, "signal_run", "[scenario] flying", SIGTERM);
   EXPECT_TRUE(o.exited) << o.output;
   EXPECT_EQ(o.code, 143) << o.output;
-  EXPECT_LT(o.seconds, 3.0) << o.output;
+  EXPECT_LT(o.seconds, 1.0) << o.output;
   const std::string summary = read_file(dir + "/out/summary.json");
   EXPECT_NE(summary.find("\"complete\": false"), std::string::npos) << summary;
   EXPECT_GT(read_file(dir + "/out/telemetry.csv").size(), 1000u);
