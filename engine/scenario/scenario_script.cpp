@@ -35,7 +35,9 @@ constexpr double kWorldExtent = 1000.0;       // m: every position within ±this
 constexpr std::size_t kMaxScriptBytes = 1u << 20;  // a scenario file
 // The camera's frames in flight (capture to delivery) are allocated up front; this many pixels
 // over all of them keeps that within a few hundred MB.
-constexpr double kMaxPixelsInFlight = 16e6;
+constexpr double kMaxPixelsInFlight = 8e6;
+// Hz: every frame is rendered and processed; RGB-D cameras stop at about 90 frames per second.
+constexpr double kMaxCameraRate = 100.0;
 
 const std::vector<std::string> kSections = {"scenario", "drone", "controller", "hover", "camera", "imu", "airframe"};
 
@@ -182,11 +184,13 @@ void apply_drone(Impl& self, Fields& f) {
 
 void apply_camera(Impl& self, Fields& f) {
   CameraSpec& c = self.spec.camera;
-  c.width = f.integer("width", c.width, 16, 4096);
-  c.height = f.integer("height", c.height, 16, 4096);
+  // At most the D455's largest depth stream (1280 x 720) with room: every frame is rendered, and
+  // the episode video holds it beside the chase view.
+  c.width = f.integer("width", c.width, 16, 1280);
+  c.height = f.integer("height", c.height, 16, 800);
   c.hfov_deg = f.number("hfov_deg", c.hfov_deg, Range::kPositive, "deg");
   if (c.hfov_deg >= 180.0) f.bad("hfov_deg", "= " + fmt(c.hfov_deg) + " deg: must be below 180");
-  c.rate_hz = f.number_in("rate_hz", c.rate_hz, kMinRate, kMaxRate, "Hz");
+  c.rate_hz = f.number_in("rate_hz", c.rate_hz, kMinRate, kMaxCameraRate, "Hz");
   c.latency = f.number_in("latency", c.latency, 0.0, 1.0, "s");
   const double in_flight = static_cast<double>(c.width) * c.height * (std::ceil(c.latency * c.rate_hz) + 2.0);
   if (in_flight > kMaxPixelsInFlight) {

@@ -1098,7 +1098,13 @@ RunSummary LiveRun::finish() {
   RunSummary& summary = s_->summary;
   if (s_->telemetry) s_->telemetry->flush();
   if (EpisodeVideo* video = sim.video()) {
-    video->close();
+    try {
+      video->close();
+    } catch (const std::exception& e) {  // the telemetry and summary.json still get written
+      summary.error = std::string("internal error closing the video: ") + e.what();
+      summary.internal_error = true;
+      s_->interrupted = true;
+    }
     summary.video_frames = video->frames();
   }
   summary.complete = !s_->interrupted;
