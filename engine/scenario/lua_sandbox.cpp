@@ -138,8 +138,7 @@ int locate_library_error(lua_State* L) {
   return 1;
 }
 
-// Refuses a library call whose work in C would be unbounded or too long; "" when it may run.
-// Raises (for the clock) only when nothing C++ is alive.
+// Whether a library call's work in C would be unbounded or far too long; if so, `why` says so.
 bool refuse_library_call(lua_State* L, const char* name, char* why, std::size_t size) {
   const std::string_view n(name);
   if (n == "find" || n == "match" || n == "gmatch" || n == "gsub") {
@@ -294,7 +293,9 @@ LuaSandbox::LuaSandbox(const LuaLimits& limits) : limits_(limits) {
   lua_atpanic(L_, on_panic);
   lua_sethook(L_, &LuaSandbox::count_hook, LUA_MASKCOUNT | LUA_MASKCALL, kHookEvery);
   remaining_ = limits_.load_instructions;
-  deadline_ = deadline_in(limits_.load_seconds, std::to_string(limits_.load_seconds) + " s at load");
+  char what[64];
+  std::snprintf(what, sizeof what, "%g s of Lua at load", limits_.load_seconds);
+  deadline_ = deadline_in(limits_.load_seconds, what);
   open_libraries();
 }
 
@@ -320,7 +321,6 @@ LuaSandbox::Deadline LuaSandbox::deadline_in(double seconds, std::string what) {
 void LuaSandbox::request_interrupt() { g_interrupt.store(true, std::memory_order_relaxed); }
 void LuaSandbox::clear_interrupt() { g_interrupt.store(false, std::memory_order_relaxed); }
 bool LuaSandbox::interrupt_requested() { return g_interrupt.load(std::memory_order_relaxed); }
-
 
 std::string LuaSandbox::global_suggestion(const std::string& name) {
   if (name.size() > kMaxSuggestedName) return "";
@@ -453,7 +453,7 @@ void LuaSandbox::open_libraries() {
   for (const char* name : {"find", "match", "gmatch", "gsub", "rep"}) wrap_library_function(L_, name);
   lua_pop(L_, 1);
   lua_getfield(L_, -1, LUA_TABLIBNAME);
-  for (const char* name : {"sort", "concat", "move", "unpack"}) wrap_library_function(L_, name);
+  wrap_library_function(L_, "move");
   lua_pop(L_, 1);
   lua_getfield(L_, -1, LUA_MATHLIBNAME);
   lua_pushnil(L_);  // the DSL installs a seeded math.random
