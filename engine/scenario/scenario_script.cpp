@@ -38,6 +38,9 @@ constexpr std::size_t kMaxScriptBytes = 1u << 20;  // a scenario file
 constexpr double kMaxPixelsInFlight = 8e6;
 // Hz: every frame is rendered and processed; RGB-D cameras stop at about 90 frames per second.
 constexpr double kMaxCameraRate = 100.0;
+// Event calls in one tick: an event that schedules another for the same tick (at(sim.time(), f))
+// could otherwise chain without end, each link a new entry.
+constexpr std::size_t kMaxCallsPerTick = 100000;
 
 const std::vector<std::string> kSections = {"scenario", "drone", "controller", "hover", "camera", "imu", "airframe"};
 
@@ -77,6 +80,7 @@ struct ScenarioScriptLua::Impl {
   std::vector<RandomDraw> draws;
   std::size_t pending = 0;          // at/every/when not yet done
   std::size_t finished = 0;         // done entries still in `timed` and `whens`
+  std::size_t calls_this_tick = 0;
   double event_seconds_used = 0.0;  // Lua wall time of all event calls so far
 
   // Records a load-time draw. An optional string argument after the numbers names it for sweeps
@@ -1061,6 +1065,11 @@ void Impl::load(const std::string& text, const std::string& chunk_name) {
 }
 
 void Impl::call_event(int fn, int nresults, const std::string& where, const LuaSandbox::Deadline& deadline) {
+  if (++calls_this_tick > kMaxCallsPerTick) {
+    throw ScenarioError(where + ": more than " + std::to_string(kMaxCallsPerTick) +
+                        " event calls in one simulated tick (an event that schedules itself for the same tick?); "
+                        "schedule the next one later, e.g. at(sim.time() + 0.001, f)");
+  }
   lua_rawgeti(lua.state(), LUA_REGISTRYINDEX, fn);
   const auto start = LuaSandbox::Clock::now();
   std::string err;
@@ -1157,6 +1166,7 @@ void ScenarioScriptLua::on_tick(double t, SimulationControl& sim) {
   lua_State* L = self.lua.state();
   const std::int64_t tick = std::llround(t / kTick);
   const LuaSandbox::Deadline deadline = self.tick_deadline();
+  self.calls_this_tick = 0;
   // By index: an event may schedule more (at(sim.time(), …) fires in this same tick).
   for (std::size_t i = 0; i < self.timed.size(); ++i) {
     if (self.timed[i].done || self.timed[i].tick != tick) continue;

@@ -688,7 +688,11 @@ int main(int argc, char** argv) {
     }
     if (*run) {
       if (run->count("--seed")) run_args.seed = run_seed;
-      if (run_duration > 0.0) run_args.overrides.push_back("scenario.duration=" + std::to_string(run_duration));
+      if (run_duration > 0.0) {
+        char value[64];  // %.17g gives the same double back, in a few characters
+        std::snprintf(value, sizeof value, "%.17g", run_duration);
+        run_args.overrides.push_back(std::string("scenario.duration=") + value);
+      }
       run_options.video.enabled = !no_video;
       return run_command(run_args, run_options);
     }
