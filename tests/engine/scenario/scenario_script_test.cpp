@@ -386,6 +386,7 @@ TEST(ScenarioSandbox, NothingOutsideTheFourLibrariesIsReachable) {
 TEST(ScenarioSandbox, GarbageNearTheMemoryCapIsCollectedNotFatal) {
   ScenarioLoadOptions o;
   o.limits.memory_bytes = 8u << 20;
+  o.limits.load_seconds = 60.0;  // this is about memory: on a busy machine, or sanitized, it takes seconds
   // 200 MiB allocated in 1 MiB strings that die at once: emergency collections keep it under 8 MiB.
   EXPECT_EQ(load_error("for i = 1, 200 do local s = string.rep('x', 1 << 20) .. i end\n"
                        "local ok = pcall(function() return 1 end)\nassert(ok)", o),
