@@ -32,6 +32,7 @@ constexpr double kMaxDuration = 3600.0;       // s: the longest run (and the lat
 constexpr double kMaxRate = 1.0 / kTick;      // Hz: no sensor or output faster than the physics
 constexpr double kMinRate = 0.01;             // Hz: a period the tick counters can hold
 constexpr double kWorldExtent = 1000.0;       // m: every position within ±this of the origin
+constexpr double kBodyExtent = 10.0;          // m: a point on the drone, from its centre of mass
 constexpr std::size_t kMaxScriptBytes = 1u << 20;  // a scenario file
 // The camera's frames in flight (capture to delivery) are allocated up front; this many pixels
 // over all of them keeps that within a few hundred MB.
@@ -213,7 +214,8 @@ void apply_camera(Impl& self, Fields& f) {
   c.pixel_sigma = f.number("pixel_sigma", c.pixel_sigma, Range::kNonNegative, "px");
   c.frame_drop = f.number("frame_drop", c.frame_drop, Range::kNonNegative);
   if (c.frame_drop >= 1.0) f.bad("frame_drop", "= " + fmt(c.frame_drop) + ": a probability, from 0 to below 1");
-  self.spec.onboard.body_p_camera = f.vec3("position", self.spec.onboard.body_p_camera, "{x, y, z} (m, body FRD, from the CoM)");
+  self.spec.onboard.body_p_camera =
+      f.vec3_within("position", self.spec.onboard.body_p_camera, "{x, y, z} (m, body FRD, from the CoM)", kBodyExtent);
   if (f.has("tilt_deg")) {
     // The optical axis pitched down from the body x axis (0: forward, the D455 mount; 90: straight
     // down, the virtual-camera IBVS setup). Image x stays along body y.
@@ -344,12 +346,13 @@ const std::vector<std::string> kControllerKeys = {"task", "horizon", "iterations
                                                   "u_min", "u_max", "goal_delay", "actuation_delay", "recovery", "law", "ibvs"};
 
 void apply_hover(Impl& self, Fields& f) {
-  self.spec.onboard.hover_offset = f.vec3("offset", self.spec.onboard.hover_offset, "{x, y, z} (m, body: p_h = p0 + offset)");
+  self.spec.onboard.hover_offset = f.vec3_within("offset", self.spec.onboard.hover_offset, "{x, y, z} (m, body: p_h = p0 + offset)", kWorldExtent);
   self.spec.onboard.goal_delay = f.number("delay", self.spec.onboard.goal_delay, Range::kNonNegative, "s");
   if (f.has("goal")) {
     if (f.has("offset")) f.bad("goal", "and offset both given: the goal is either a world position or an offset from the first estimate");
     self.spec.has_world_goal = true;
-    self.spec.goal_world_p = f.vec3_within("goal", self.spec.goal_world_p, "{x, y, z} (m, world NED: where to hover)", kWorldExtent);
+    self.spec.goal_world_p =
+        f.vec3_within("goal", self.spec.goal_world_p, "{x, y, z} (m, world NED: where to hover)", kWorldExtent);
     if (!(self.spec.goal_world_p.z() < 0.0)) {
       f.bad("goal", "z = " + fmt(self.spec.goal_world_p.z()) + " m is not above the ground: NED has z down, so use z < 0");
     }
@@ -674,7 +677,7 @@ int l_push(Impl& self, lua_State* L) {
   ForceDisturbance d;
   d.force = f.vec3("force", d.force, "{fx, fy, fz} (N)");
   d.frame = f.choice("frame", "world", {"world", "body"}) == "world" ? Frame::kWorld : Frame::kBody;
-  d.body_point = f.vec3("point", d.body_point, "{x, y, z} (m, body, from the CoM)");
+  d.body_point = f.vec3_within("point", d.body_point, "{x, y, z} (m, body, from the CoM)", kBodyExtent);
   d.duration = f.number_up_to("duration", 0.0, Range::kPositive, kMaxDuration, "s");
   lua_pushinteger(L, sim.push(d, event_name(f)));
   return 1;
