@@ -75,8 +75,7 @@ void start_stop_watchdog() {
       while (!g_stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
       std::this_thread::sleep_for(kStopGrace);
       static const char message[] = "rvs: interrupted; still busy a second later, so exiting now\n";
-      if (write(STDERR_FILENO, message, sizeof message - 1) < 0) {
-      }
+      [[maybe_unused]] const ssize_t written = write(STDERR_FILENO, message, sizeof message - 1);
       _exit(interrupted_exit_code());
     }).detach();
     pthread_sigmask(SIG_SETMASK, &previous, nullptr);

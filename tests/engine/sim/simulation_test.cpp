@@ -79,6 +79,57 @@ TEST(Simulation, LiveRunStoppedEarlyIsIncomplete) {
   EXPECT_NEAR(s.sim_time_s, 0.5, 1e-12);
 }
 
+// A script whose tick fails at t = 0.2 s the way rvs itself can fail (OpenCV, memory), or asks the
+// run to stop there.
+class FailingScript : public ScenarioScript {
+ public:
+  explicit FailingScript(bool interrupt) : interrupt_(interrupt) {}
+  void on_tick(double t, SimulationControl&) override {
+    if (t < 0.2) return;
+    if (interrupt_) throw RunInterrupted("a stop was requested");
+    throw std::bad_alloc();
+  }
+
+ private:
+  bool interrupt_;
+};
+
+TEST(Simulation, AnInternalErrorEndsTheRunWithItsTelemetryAndAnIncompleteSummary) {
+  RunOptions o;
+  o.out_dir = temp_dir("internal");
+  FailingScript script(false);
+  o.script = &script;
+  const RunSummary s = run_scenario(short_avoid(), o);
+  EXPECT_TRUE(s.internal_error);
+  EXPECT_FALSE(s.complete);
+  EXPECT_FALSE(s.passed);
+  EXPECT_NE(s.error.find("internal error at t = 0.2 s"), std::string::npos) << s.error;
+  const auto summary = nlohmann::json::parse(read_file(o.out_dir + "/summary.json"));
+  EXPECT_EQ(summary["complete"], false);
+  EXPECT_EQ(summary["internal_error"], true);
+  EXPECT_GT(s.telemetry_rows, 10u);
+
+  o.out_dir = temp_dir("interrupted");
+  FailingScript stop(true);
+  o.script = &stop;
+  const RunSummary i = run_scenario(short_avoid(), o);
+  EXPECT_FALSE(i.complete);
+  EXPECT_FALSE(i.internal_error);
+  EXPECT_TRUE(i.error.empty()) << "a stop is not an error: " << i.error;
+}
+
+TEST(Simulation, NamesThatAreNotUtf8AreReplacedInSummaryJson) {
+  RunSummary s;
+  s.scenario = "bad \xff name";
+  s.source = "dir/\xc3(.lua";
+  const std::string dir = temp_dir("utf8");
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/summary.json";
+  write_summary_json(s, path);
+  const auto j = nlohmann::json::parse(read_file(path));
+  EXPECT_EQ(j["scenario"], "bad \xef\xbf\xbd name");
+}
+
 TEST(Simulation, HoversInFrontOfTwoTargetsWithOraclePerception) {
   ScenarioSpec spec;
   spec.perception = PerceptionMode::kOracle;
