@@ -127,6 +127,9 @@ struct RunSummary {
   std::string telemetry_path, summary_path;
   std::vector<EventRecord> events;
   std::string error;  ///< set when the run stopped on a scenario error (e.g. an impossible throw)
+  /// Set when the run stopped on a failure of rvs itself (OpenCV, memory, …), not of the script;
+  /// `error` says what. The run is then incomplete.
+  bool internal_error = false;
 };
 
 /// The verdict in one word: PASSED, FAILED, ERROR (a script error stopped the run or the

@@ -928,6 +928,18 @@ int LiveRun::step_ticks(int n) {
       s_->summary.error = msg.str();
       s_->interrupted = true;
       break;
+    } catch (const RunInterrupted&) {
+      s_->interrupted = s_->stopped = true;
+      break;
+    } catch (const std::exception& e) {
+      // A failure of rvs itself (OpenCV, memory): the same, marked as internal, so that the
+      // telemetry so far and an incomplete summary.json are still written.
+      std::ostringstream msg;
+      msg << "internal error at t = " << sim.time() << " s: " << e.what();
+      s_->summary.error = msg.str();
+      s_->summary.internal_error = true;
+      s_->interrupted = true;
+      break;
     }
     ++stepped;
     if (sim.tick() % sim.telemetry_every() == 0) s_->write_row();
@@ -958,7 +970,13 @@ RunSummary LiveRun::finish() {
   RunSummary& summary = s_->summary;
   if (s_->telemetry) s_->telemetry->flush();
   if (EpisodeVideo* video = sim.video()) {
-    video->close();
+    try {
+      video->close();
+    } catch (const std::exception& e) {  // the telemetry and summary.json still get written
+      summary.error = std::string("internal error closing the video: ") + e.what();
+      summary.internal_error = true;
+      s_->interrupted = true;
+    }
     summary.video_frames = video->frames();
   }
   summary.complete = !s_->interrupted;

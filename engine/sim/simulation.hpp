@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <atomic>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,13 @@
 #include "engine/sim/scenario_spec.hpp"
 
 namespace rvs::engine {
+
+/// Thrown by a ScenarioScript when a stop was requested while its Lua ran: the run ends as if
+/// stopped between ticks (incomplete, no error).
+class RunInterrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// What a scenario script may ask of and do to a running simulation: the whole surface Lua sees.
 /// Actions take effect now and return the event's index (1, 2, …); they throw

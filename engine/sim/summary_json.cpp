@@ -113,9 +113,12 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
   }
   j["telemetry_rows"] = s.telemetry_rows;
   if (!s.error.empty()) j["error"] = s.error;
+  if (s.internal_error) j["internal_error"] = true;
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write '" + path + "'");
-  out << j.dump(2) << "\n";
+  // Names and paths come from the user: bytes that are not UTF-8 become U+FFFD instead of an
+  // exception from the writer.
+  out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
 }
 
 }  // namespace rvs::engine

@@ -6,6 +6,12 @@ rvs_add_test(NAME rvs_cli_test SOURCES rvs_cli_test.cpp)
 target_compile_definitions(rvs_cli_test PRIVATE RVS_BINARY="$<TARGET_FILE:rvs>" RVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(rvs_cli_test rvs)
 
+# Hostile and absurd input (hostile/*.lua and command lines) through the built binary: refused
+# with exit 2 in time, never a crash or a hang.
+rvs_add_test(NAME rvs_hostile_test SOURCES rvs_hostile_test.cpp LABELS scenario)
+target_compile_definitions(rvs_hostile_test PRIVATE RVS_BINARY="$<TARGET_FILE:rvs>" RVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(rvs_hostile_test rvs)
+
 # Every scripts/**/*.lua is a scenario test: `rvs run FILE` must exit 0. Named by its path:
 # scripts/paper/push_lateral.lua → script.paper.push_lateral.
 file(GLOB_RECURSE rvs_scripts CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/*.lua)
@@ -23,11 +29,11 @@ foreach(script ${rvs_scripts})
   set_tests_properties(script.${name} PROPERTIES LABELS scenario)
 endforeach()
 
-# libFuzzer harness for the loader (clang only; not part of the test run).
-if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+# libFuzzer harness for the loader: built with -DRVS_FUZZ=ON under clang (tools/fuzz builds and
+# runs it); not part of the test run. What it finds goes to hostile/ as a regression script.
+if(RVS_FUZZ)
   add_executable(scenario_loader_fuzz scenario_loader_fuzz.cpp)
   rvs_target_defaults(scenario_loader_fuzz)
-  target_compile_options(scenario_loader_fuzz PRIVATE -fsanitize=fuzzer)
   target_link_options(scenario_loader_fuzz PRIVATE -fsanitize=fuzzer)
   target_link_libraries(scenario_loader_fuzz PRIVATE rvs_engine)
 endif()
