@@ -898,6 +898,39 @@ void set_function(lua_State* L, Impl& self, const char* name, lua_CFunction f) {
   lua_setfield(L, -2, name);
 }
 
+// __index of the query tables (drone, sim, random): reading a query that does not exist is an
+// error with a suggestion, as for declaration keys (drone.positon() would be "call a nil value").
+// Upvalues: the table's name and its queries, comma-separated.
+int strict_query_index(lua_State* L) {
+  char message[512];
+  {
+    const std::string table = lua_tostring(L, lua_upvalueindex(1));
+    const std::string known = lua_tostring(L, lua_upvalueindex(2));
+    std::vector<std::string> queries;
+    for (std::size_t start = 0; start < known.size();) {
+      const std::size_t end = std::min(known.find(", ", start), known.size());
+      std::string q = known.substr(start, end - start);
+      if (q.size() > 2 && q.compare(q.size() - 2, 2, "()") == 0) q.resize(q.size() - 2);
+      queries.push_back(q);
+      start = end + 2;
+    }
+    const char* raw = lua_type(L, 2) == LUA_TSTRING ? lua_tostring(L, 2) : nullptr;
+    const std::string key = raw ? std::string(raw).substr(0, 64) : std::string("?");
+    const std::string hint = raw ? did_you_mean(key, queries) : std::string();
+    std::snprintf(message, sizeof message, "%s.%s: no such query%s; %s has %s", table.c_str(), key.c_str(), hint.c_str(),
+                  table.c_str(), known.c_str());
+  }
+  return luaL_error(L, "%s", message);
+}
+
+// Sets __index = strict_query_index on the metatable at the top of the stack.
+void set_strict_index(lua_State* L, const char* table, const char* queries) {
+  lua_pushstring(L, table);
+  lua_pushstring(L, queries);
+  lua_pushcclosure(L, strict_query_index, 2);
+  lua_setfield(L, -2, "__index");
+}
+
 }  // namespace
 
 void Impl::install() {
@@ -928,15 +961,22 @@ void Impl::install() {
   set_function(L, *this, "velocity", thunk<l_velocity>);
   lua_newtable(L);
   set_function(L, *this, "__call", thunk<l_drone_call>);
+  set_strict_index(L, "drone", "position(), velocity()");
   lua_setmetatable(L, -2);
   lua_setfield(L, -2, "drone");
   lua_newtable(L);
   set_function(L, *this, "time", thunk<l_time>);
+  lua_newtable(L);
+  set_strict_index(L, "sim", "time()");
+  lua_setmetatable(L, -2);
   lua_setfield(L, -2, "sim");
   lua_newtable(L);
   set_function(L, *this, "uniform", thunk<l_uniform>);
   set_function(L, *this, "normal", thunk<l_normal>);
   set_function(L, *this, "integer", thunk<l_integer>);
+  lua_newtable(L);
+  set_strict_index(L, "random", "uniform(), normal(), integer()");
+  lua_setmetatable(L, -2);
   lua_setfield(L, -2, "random");
   lua_getfield(L, -1, LUA_MATHLIBNAME);
   set_function(L, *this, "random", thunk<l_math_random>);

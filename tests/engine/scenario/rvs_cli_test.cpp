@@ -125,7 +125,7 @@ TEST(RvsCli, CheckFiresTheEventsInADryRunAndReportsTheirMistakesWithTheirLine) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"at(1, function() throw{ at = \"drone\", speed = 7 } end)", "from is missing"},
       {"at(1, function() push{ force = {0, 1, 0}, frame = \"bdy\", duration = 0.1 } end)", "did you mean 'body'?"},
-      {"at(1, function() local p = drone.positon() end)", "positon"},
+      {"at(1, function() local p = drone.positon() end)", "drone.positon: no such query (did you mean 'position'?)"},
       {"at(1, function() at(0.5, function() end) end)", "is in the past"},
       {"at(1, function() throw{ from = {30, 0, -1.5}, at = \"drone\", speed = 3 } end)", "cannot reach"},
   };
