@@ -3,7 +3,18 @@ target_sources(rvs_engine PRIVATE
   episode_video.cpp
   oracle_camera.cpp
   expectations.cpp
+  game_loop.cpp
   simulation.cpp
+  stages/events.cpp
+  stages/sense.cpp
+  stages/onboard.cpp
+  stages/actuate.cpp
+  stages/physics.cpp
+  stages/collide.cpp
+  observers/expectation_recorder.cpp
+  observers/fault_monitor.cpp
+  observers/telemetry_recorder.cpp
+  observers/video_recorder.cpp
   summary_json.cpp
   telemetry.cpp
   throw_threat.cpp

@@ -1,0 +1,57 @@
+// Observer: what the expectations are evaluated on (engine/sim/expectations.hpp) — the errors from
+// the goal on, the altitude — and each throw's counterfactual and dodge.
+#include "engine/sim/game_loop.hpp"
+
+namespace rvs::engine {
+
+/// Every throw with its counterfactual: the miss had the drone stayed at its pose of the throw
+/// instant, over the rest of the run (at most a few seconds: a ball has passed by then).
+std::vector<ThrowRecord> GameLoop::throw_records() const {
+  constexpr double kLongestFlight = 4.0;  // s
+  std::vector<ThrowRecord> out;
+  for (const ThrowInstant& th : throws_) {
+    const double horizon = std::min(kLongestFlight, spec_.duration - th.t);
+    ThrowRecord r;
+    r.event = th.event;
+    r.name = th.name;
+    r.t = th.t;
+    r.speed_mps = th.ball.world_v.norm();
+    r.undisturbed_miss_m = undisturbed_miss(th, asset_.model, spec_.targets, horizon);
+    measure_dodge(th, &r);
+    out.push_back(r);
+  }
+  return out;
+}
+
+// The peak displacement from the throw-instant position in the window after the throw.
+void GameLoop::measure_dodge(const ThrowInstant& th, ThrowRecord* r) const {
+  const Eigen::Vector3d p0 = th.world_T_drone.translation();
+  for (std::size_t i = 0; i < record_.world_position.size(); ++i) {
+    const double t = record_.position_error[i].first;
+    if (t < th.t || t > th.t + ThrowRecord::kDodgeWindow) continue;
+    const Eigen::Vector3d d = record_.world_position[i] - p0;
+    if (d.norm() > r->dodge_world_m.norm()) r->dodge_world_m = d;
+  }
+  r->dodge_body_m = th.world_T_drone.linear().transpose() * r->dodge_world_m;
+  static const char* kDirections[3][2] = {{"forward", "backward"}, {"right", "left"}, {"down", "up"}};
+  Eigen::Index axis = 0;
+  r->dodge_body_m.cwiseAbs().maxCoeff(&axis);
+  r->dodge_direction = r->dodge_world_m.norm() > 0.0 ? kDirections[axis][r->dodge_body_m[axis] < 0.0] : "none";
+}
+
+// Per tick: the altitude and the goal instant; at the telemetry rate, the errors from the goal on.
+void GameLoop::track_errors() {
+  record_.min_altitude = std::min(record_.min_altitude, -world_.quadrotor_state().world_T_body.translation().z());
+  if (record_.goal_time < 0.0 && onboard_.status().goal_set) record_.goal_time = time();
+  if (tick_ % telemetry_every_ != 0) return;
+  const double e = true_position_error();
+  max_error_ = std::max(max_error_, e);
+  if (record_.goal_time < 0.0 || record_.position_error.size() == record_.position_error.capacity()) return;
+  record_.position_error.emplace_back(time(), e);
+  record_.direction_error.push_back(true_direction_error());
+  const QuadrotorState q = world_.quadrotor_state();
+  record_.world_position.push_back(q.world_T_body.translation());
+  record_.speed.push_back(q.world_v.norm());
+}
+
+}  // namespace rvs::engine

@@ -1,0 +1,58 @@
+// Observer: the episode video and the operator window's view of the tick.
+#include "engine/sim/game_loop.hpp"
+
+namespace rvs::engine {
+
+// The last onboard image and what perception made of it, for the video.
+void GameLoop::keep_for_video(const RgbdFrame& frame) {
+  frame.bgr.copyTo(video_onboard_);
+  video_detections_.clear();
+  const auto& p = onboard_.perception();
+  for (const auto& b : p.blobs()) {
+    VideoDetection d;
+    d.pixel = b.pixel;
+    d.radius_px = b.radius_px;
+    d.has_depth = b.has_depth;
+    for (int id = 0; id <= perception::TargetTracker::kObstacleId; ++id) {
+      const auto& tr = p.tracker().track(id);
+      if (tr.last_seen == frame.t_capture && (tr.pixel - b.pixel).norm() < 1e-9) d.id = id;
+    }
+    video_detections_.push_back(d);
+  }
+}
+
+/// What the episode video and the operator window draw now (true poses, onboard status).
+VideoState GameLoop::view_state() const {
+  VideoState v;
+  v.t = time();
+  v.world_T_body = world_.quadrotor_state().world_T_body;
+  for (const auto& t : spec_.targets) v.targets.emplace_back(t.world_p, t.radius);
+  for (int id : thrown_) {
+    BallState b;
+    if (world_.ball_state(id, &b)) v.balls.emplace_back(b.world_T_ball, ball_radius_.at(id));
+  }
+  v.clearance = clearance();
+  v.position_error = true_position_error();
+  const auto& st = onboard_.status();
+  const std::string law = spec_.onboard.control_law == ControlLaw::kIbvs
+                              ? " IBVS (moments + attitude cascade)"
+                              : " iMPC N=" + std::to_string(spec_.onboard.task_mpc().horizon);
+  v.controller = std::string(to_string(spec_.onboard.task)) + law + (st.goal_set ? "" : " (acquiring targets)");
+  v.obstacle_tracked = st.obstacle_tracked;
+  v.obstacle_distance = Vec3(st.estimate[Part::kPObs]).norm();
+  v.safe_distance = spec_.onboard.task == Task::kAvoid ? spec_.onboard.avoid_mpc.safe_distance : 0.0;
+  return v;
+}
+
+// Starts the episode video (RunOptions::video): a fixed third-person camera behind, right of and
+// above the drone's start, looking between the drone and the targets.
+void GameLoop::enable_video(const VideoSpec& spec) {
+  Eigen::Vector3d targets = Eigen::Vector3d::Zero();
+  for (const auto& t : spec_.targets) targets += t.world_p / static_cast<double>(spec_.targets.size());
+  const Eigen::Vector3d from = spec_.drone_world_p + Eigen::Vector3d(-1.5, 1.3, -0.5);
+  const Eigen::Vector3d at = 0.7 * spec_.drone_world_p + 0.3 * targets;
+  const Model ball = load_asset(resolve("assets/ball/manifest.json")).model;
+  video_ = std::make_unique<EpisodeVideo>(spec, spec_.camera.intrinsics(), asset_.model, ball, from, at);
+}
+
+}  // namespace rvs::engine

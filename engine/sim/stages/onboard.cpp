@@ -1,0 +1,48 @@
+// Stage 3, onboard: at the control rate the flight computer turns what it sensed into a command;
+// its wall-clock time is recorded and the command checked (finite, inside the bounds).
+#include "engine/sim/game_loop.hpp"
+
+#include <chrono>
+
+namespace rvs::engine {
+
+void GameLoop::onboard_stage(double t) {
+  command_due_ = tick_ % control_every_ == 0;
+  if (!command_due_) return;
+  const auto start = std::chrono::steady_clock::now();
+  pending_command_ = onboard_.compute_command(t);
+  const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  record_command_time(us);
+  monitor_command(pending_command_);
+}
+
+// What the flight controller receives must be finite and inside the task's bounds.
+void GameLoop::monitor_command(const RateThrustCommand& cmd) {
+  const ImpcSettings& mpc = spec_.onboard.task_mpc();
+  const Vec4 u(cmd.body_rate.x(), cmd.body_rate.y(), cmd.body_rate.z(), cmd.thrust_acc);
+  ++faults_.commands;
+  if (!u.allFinite()) {
+    ++faults_.commands_non_finite;
+    return;
+  }
+  constexpr double kSlack = 1e-9;  // bounds are compared in doubles
+  faults_.commands_out_of_bounds += ((u - mpc.u_min).array() < -kSlack).any() || ((u - mpc.u_max).array() > kSlack).any();
+  faults_.max_abs_command = faults_.max_abs_command.cwiseMax(u.cwiseAbs());
+  track_estimate_error();
+}
+
+// One command's wall-clock time, counted from the goal on (before it nothing is solved), by the
+// law and the controller that produced it; a command slower than the control period is a miss.
+void GameLoop::record_command_time(double us) {
+  const FlightComputerStatus& st = onboard_.status();
+  if (!st.goal_set) return;
+  if (us > control_period_ms() * 1e3) ++deadline_misses_;
+  if (spec_.onboard.control_law == ControlLaw::kIbvs) {
+    ibvs_us_.push_back(us);
+    return;
+  }
+  solve_us_.push_back(us);
+  if (spec_.onboard.task == Task::kAvoid) (st.avoidance_engaged ? avoidance_solve_us_ : recovery_solve_us_).push_back(us);
+}
+
+}  // namespace rvs::engine
