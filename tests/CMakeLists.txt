@@ -17,7 +17,7 @@ foreach(sub assets collision world vehicle sensors render sim scenario)
   add_subdirectory(engine/${sub})
 endforeach()
 rvs_add_test(NAME estimation_test SOURCES estimation/iterated_ekf_test.cpp LIBS rvs_onboard rvs_test_support)
-# Faults (issue 9): divergence detection, onboard IMU sanity, the flight computer's responses.
+# Faults: divergence detection, onboard IMU sanity, the flight computer's responses.
 rvs_add_test(NAME filter_health_test SOURCES estimation/filter_health_test.cpp LIBS rvs_onboard rvs_test_support)
 rvs_add_test(NAME flight_computer_faults_test
   SOURCES flight_computer/imu_sanity_test.cpp flight_computer/flight_computer_faults_test.cpp

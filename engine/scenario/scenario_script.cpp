@@ -231,7 +231,7 @@ void apply_camera(Impl& self, Fields& f) {
   }
 }
 
-// imu{ spike_rate, spike_gyro, spike_accel }: single corrupted samples (issue 9).
+// imu{ spike_rate, spike_gyro, spike_accel }: single corrupted samples.
 void apply_imu_faults(ImuSpec& m, Fields& f) {
   m.spike_rate = f.number("spike_rate", m.spike_rate, Range::kNonNegative, "spikes/s");
   if (m.spike_rate > m.rate_hz) {
@@ -458,7 +458,7 @@ void read_event_reference(Fields& f, lua_State* L, ExpectClause* c) {
 }
 
 // expect{ commands_bounded = true, max_filter_resets = n, min_filter_resets = n, min_collisions = n,
-// min_imu_rejected = n } (issue 9); max_estimate_error goes with position_error (a bound, or
+// min_imu_rejected = n }; max_estimate_error goes with position_error (a bound, or
 // {below, after, after_event}).
 void read_fault_expectations(Fields& f, const ExpectClause& base, std::vector<ExpectClause>* out) {
   using Kind = ExpectClause::Kind;
@@ -755,7 +755,7 @@ int l_wind(Impl& self, lua_State* L) {
   return 1;
 }
 
-// imu_freeze{ duration = s }: the IMU driver repeats its last sample (issue 9).
+// imu_freeze{ duration = s }: the IMU driver repeats its last sample.
 int l_imu_freeze(Impl& self, lua_State* L) {
   SimulationControl& sim = self.running("imu_freeze{…}");
   Fields f(L, 1, "imu_freeze{}", {"duration", "name"});

@@ -19,7 +19,7 @@ struct DepthNoiseSpec {
   double min_range = 0.33, max_range = 6.0;  ///< m; a noisy depth outside becomes 0
 };
 
-/// Depth holes, a fault (issue 9): the stereo matcher loses whole regions (glare, texture-less
+/// Depth holes, a fault: the stereo matcher loses whole regions (glare, texture-less
 /// patches) for some frames. The image is tiled in square blocks; each is missing with probability
 /// `fraction`, drawn afresh every frame.
 struct DepthHoles {

@@ -1,5 +1,5 @@
 // The onboard IMU (400 Hz, FRD at the CoM): true rate and specific force plus white noise, bias
-// random walks (Kalibr units), a turn-on bias and saturation; and the driver faults of issue 9:
+// random walks (Kalibr units), a turn-on bias and saturation; and the driver faults:
 // spikes (single corrupted samples) and a frozen driver that repeats its last sample.
 #pragma once
 

@@ -87,7 +87,7 @@ struct ExpectClause {
     kMaxSolveTime,      ///< slowest iMPC solve <= limit (ms, wall clock: machine dependent)
     kReached,           ///< position error first below position_bound within limit (s) of the
                         ///< reference (default: the goal being set, when the controller starts)
-    // Faults (issue 9): the stack survived what was injected, and the injection happened.
+    // Faults: the stack survived what was injected, and the injection happened.
     kCommandsBounded,   ///< every command finite and inside the task's [u_min, u_max] (limit unused)
     kMaxFilterResets,   ///< filter re-initialisations <= limit
     kMinFilterResets,   ///< filter re-initialisations >= limit (the fault was detected)

@@ -45,7 +45,7 @@ class SimulationControl {
   virtual int dropout(int index, double duration, const std::string& name) = 0;
   /// A force on the drone (N, W) for `duration` s; duration <= 0: until the end of the run.
   virtual int wind(const Eigen::Vector3d& world_force, double duration, const std::string& name) = 0;
-  /// Faults (issue 9). The IMU driver repeats its last sample for `duration` s.
+  /// Faults. The IMU driver repeats its last sample for `duration` s.
   virtual int imu_freeze(double duration, const std::string& name) = 0;
   /// Frames captured in the next `duration` s lose blocks of their depth image (oracle
   /// perception: each object is lost with probability holes.fraction).

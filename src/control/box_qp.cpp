@@ -19,7 +19,7 @@ constexpr int kMaxLineSearchSteps = 60;
 // Cost model that picks between updating the factor and refactoring, in units of one multiply-add
 // of the factorization (m³/3 for m free variables): appending a variable costs about m², removing
 // the one at position k about 4.5 (m − k)² (Givens rotations run slower than the Cholesky's
-// matrix-vector products; measured at m = 24..48).
+// matrix-vector products, at the MPC's m = 24..48).
 constexpr double kAppendCost = 1.0;
 constexpr double kRemoveCost = 4.5;
 
@@ -32,7 +32,7 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // In-place lower Cholesky factor of the block's lower triangle; false unless positive definite.
 // This is Eigen's unblocked LLT (llt_inplace::unblocked, one matrix-vector product per column).
 // Eigen::LLT switches to its blocked variant from 32 columns on, which at the MPC's 30–50 free
-// variables is 1.6–1.9× slower than this loop (measured on the target's 2-core machine).
+// variables is slower than this loop (BM_BoxQp* in tools/benchmarks).
 bool cholesky_in_place(Eigen::Ref<Eigen::MatrixXd> L) {
   const Eigen::Index m = L.rows();
   for (Eigen::Index k = 0; k < m; ++k) {

@@ -36,10 +36,8 @@ ImpcSettings ImpcSettings::paper_hover() {
   // r = (heading 180, tilt 10). The paper lists (180, 10) in its S² chart, which it does not give;
   // in the e3 chart of DESIGN.md a pair in front of the camera has the tilt first, and read that
   // way the heading weighs 10: a yaw is then the cheap answer to a sideways push (p_y moves by
-  // p_x ψ), and the drone swings around the targets. Measured (camera, seed 7), heading 180 vs 10:
-  // lateral push peak 0.40 m / 0.32 rad vs 0.45 m / 0.60 rad (the paper: 0.45 m / 0.28 rad, the
-  // 0.28 rad being the roll that holds the push), recovered 1.71 s vs 10.72 s (paper 8.6 s);
-  // forward push 1.02 s vs 4.25 s (paper 1.9 s). Heading 180 is the reading the figures support.
+  // p_x ψ), and the drone swings around the targets. Heading 180 is the reading the paper's push
+  // figures support (README, "Why the defaults are what they are").
   s.Q = {Vec3(125, 40, 45), Vec3(80, 30, 10), Vec2(10, 10), Vec2(180, 10)};
   s.P_N = s.Q;
   s.R = Vec4(1, 2, 1, 0.2);
@@ -55,9 +53,8 @@ ImpcSettings ImpcSettings::paper_avoid() {
   s.horizon = 4;
   s.max_iterations = 3;
   // r = (heading 15, tilt 40): the paper's (40, 15) read in the e3 chart of a pair in front of the
-  // camera, as every avoidance setting of rvs was tuned with. Measured with the hover recovery
-  // (FlightComputerSettings::recovery), camera, seeds 1-17 of the three avoid_*.lua: 50 of 51 pass;
-  // with (heading 40, tilt 15) 48 of 51. The hover weights are read the other way (paper_hover).
+  // camera, as every avoidance setting of rvs was tuned with; the hover weights are read the other
+  // way (paper_hover). One reading for both tasks is the paper preset's open question.
   s.Q = {Vec3(80, 30, 30), Vec3(30, 5, 5), Vec2(10, 10), Vec2(15, 40)};
   s.P_N = s.Q;
   s.R = Vec4(0.6, 0.6, 0.4, 0.1);

@@ -57,11 +57,9 @@ struct ImpcSettings {
   BoxQpSettings qp;
   /// Backtracking on the nonlinear cost: a step that does not lower it is halved up to this many
   /// times (0: every Gauss–Newton step taken whole, as the paper's iMPC does). See Impc::take_step.
-  /// Off by default, measured (avoidance, N = 20, 4 halvings): the recovery after a dodge improves
-  /// (avoid_sideward seeds 1-7: 5/7 pass instead of 1/7; avoid_backward 6/7, seed 7 included) but the
-  /// dodge itself weakens (speed_front.lua, 200 runs: 93 % -> 91.5 %, at 7.4 m/s 24/24 -> 18/24,
-  /// all six new failures contacts; avoid_forward 4/7 -> 0/7, back in 4.0-7.9 s for a 3.93 s bound):
-  /// halved steps are tamer than the full ones the lagging plant needs.
+  /// Off by default: it helps the recovery after a dodge but weakens the dodge itself, since halved
+  /// steps are tamer than the full ones the lagging plant needs (README, "Why the defaults are
+  /// what they are").
   int line_search_halvings = 0;
 
   /// Sec. IV-E: N = 12, N_iter = 1, linearised around the hover point.

@@ -1,4 +1,4 @@
-// Divergence detection for the iterated EKF (issue 9). A filter that has lost the truth shows it in
+// Divergence detection for the iterated EKF. A filter that has lost the truth shows it in
 // its innovations long before anyone sees the state: measurements it gates out frame after frame,
 // or accepted ones whose normalised innovation squared (NIS) stays far above its expectation (the
 // measurement's dimension), or a covariance that is no longer finite or has exploded. The flight

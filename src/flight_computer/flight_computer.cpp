@@ -208,15 +208,11 @@ class TaskPipeline final : public FlightComputer::Pipeline {
   // The recovery iMPC: the hover task's controller (its weights, horizon, rate bounds, one iteration
   // linearised at the hover point) with two changes for the state a dodge leaves behind.
   //   Thrust 2-16 m/s² (the avoidance range): a dodge can leave the drone tilted 60 deg and sinking
-  //     at 1-2 m/s, which 12 m/s² does not catch before the ground (speed_front.lua, oracle, 200
-  //     runs: 88 % with the hover's 5-12 m/s², several dodges ending on the ground).
+  //     at 1-2 m/s, which 12 m/s² does not catch before the ground.
   //   Q_g = 160 instead of 10: with the paper's tilt weight the return from a 1-2 m error rolls the
   //     drone past 90 deg (the cheapest way down at minimum thrust is upside down).
-  // Measured (camera, seeds 1-17 of scripts/paper/avoid_*.lua / speed_front.lua, oracle, 200 runs):
-  //   Q_g 10: 49 of 51 / 94.5 %, one false filter reset in six default dodges; Q_g 160: 49 of 51 /
-  //   95.0 %, no reset; Q_g 640: 47 of 51 / 95.0 %. Linearising around the roll-out and iterating
-  //   three times, as the avoidance iMPC does, was worse: 39 of 51 / 69.5 % (Q_g 10) — full
-  //   Gauss-Newton steps far from hover chatter between the rate bounds.
+  // It stays linearised at the hover point with one iteration: full Gauss-Newton steps far from
+  // hover chatter between the rate bounds. Measurements: README, "Why the defaults are what they are".
   static ImpcSettings recovery_settings(const FlightComputerSettings& s) {
     ImpcSettings r = s.hover_mpc;
     r.u_min[3] = s.avoid_mpc.u_min[3];
@@ -362,7 +358,7 @@ FlightComputer::FlightComputer(const FlightComputerSettings& settings)
 FlightComputer::~FlightComputer() = default;
 
 void FlightComputer::on_imu(const ImuSample& raw) {
-  // The driver is not trusted (issue 9): what reaches the filter is checked, and replaced if bad.
+  // The driver is not trusted: what reaches the filter is checked, and replaced if bad.
   ImuSample imu;
   double noise_scale = 1.0;
   imu_sanity_.check(raw, last_command_, status_.gyro_bias, status_.accel_bias, &imu, &noise_scale);
@@ -449,7 +445,7 @@ RateThrustCommand FlightComputer::compute_command(double t) {
   return out;
 }
 
-// ---- fault handling (issue 9) ----------------------------------------------------------------------
+// ---- fault handling ----------------------------------------------------------------------
 
 const char* to_string(OnboardMode mode) {
   switch (mode) {

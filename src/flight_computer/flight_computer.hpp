@@ -33,19 +33,15 @@ enum class ControlLaw { kImpc, kIbvs };
 const char* to_string(ControlLaw law);
 
 /// ImpcSettings::paper_avoid() with N = 20 and the LQR terminal cost (see avoid_mpc below); the
-/// paper's weights and limits otherwise. Tuned over seeds 1–6 of the default scenario once the LQR
-/// terminal was computed at the real goal (Impc::set_goal; before, it was the cost-to-go of the
-/// placeholder goal the controller is built with). Oracle perception, 6 s (simulation_test.cpp):
-///   N = 15, R: 4/6 without contact, 4/6 airborne;  N = 15, 2 R: 4/6, 4/6;  N = 20, 2 R: 6/6, 1/6;
-///   N = 18, R: 4/6, 5/6;  N = 22, R: 6/6, 3/6;  N = 20, R: 6/6, 6/6 (8 s: 6/6, 5/6; rendered
-///   camera frames, 8 s: 6/6, 5/6). Single dodges flip with small changes; these are the counts.
+/// paper's weights and limits otherwise. The paper's N = 4 sees 80 ms ahead, too short for the
+/// lagging plant to get out of the way; the LQR cost-to-go (computed at the real goal,
+/// Impc::set_goal) stands in for the rest of the flight.
 ///
 /// And 64 times the paper's weight on the gravity direction (Q_g = 640 instead of 10): the paper's
-/// weights let the dodge tilt the drone 70–80° within 0.2 s, and about 40 % of dodges then lost
-/// so much height that they ended below 0.3 m (oracle, 40 seeds of scripts/default.lua: 57.5 %
-/// success, 17 too low, 2 contacts). With the tilt held back the dodge is a move, not a flip:
-/// Q_g = 160: 72.5 % (7 too low, 4 contacts); 640: 90 % (1 too low, 3 contacts; rendered camera,
-/// 20 seeds: 85 %); 2560: 72.5 % (0 too low, 11 contacts: too stiff to get out of the way).
+/// weights let the dodge tilt the drone 70–80° within 0.2 s, and a dodge that flips loses so much
+/// height that it ends near the ground. With the tilt held back the dodge is a move, not a flip;
+/// much stiffer and it cannot get out of the way. The measurements behind both choices are in the
+/// README ("Why the defaults are what they are").
 inline ImpcSettings rvs_avoid_settings() {
   ImpcSettings s = ImpcSettings::paper_avoid();
   s.horizon = 20;
@@ -83,11 +79,9 @@ struct FlightComputerSettings {
   /// N = 20 and the LQR terminal, the avoidance weights (v: 30, 5, 5; rates ±7 rad/s, thrust down to
   /// 2 m/s²) turn a 1-2 m error after a dodge into bang-bang rate commands, the targets leave the
   /// image and the drone flies off. The recovery iMPC is hover_mpc with the avoidance thrust range
-  /// and a higher tilt weight (flight_computer.cpp, recovery_settings: why and what was measured).
-  /// Measured (camera, seeds 1-17 of scripts/paper/avoid_*.lua): 49 of 51 pass; with kAvoid 5 of 21
-  /// on seeds 1-7. scripts/sweeps/speed_front.lua (oracle, 200 runs): 95 % (7.4 m/s: 24/24), kAvoid
-  /// 93 % (24/24); handing over to the hover iMPC also before the first ball cost the dodge (92.5 %,
-  /// 17/24: the dodge then starts from the other controller's hover).
+  /// and a higher tilt weight (flight_computer.cpp, recovery_settings). The hover iMPC takes over
+  /// only after a dodge, not before the first ball: a dodge must start from the avoidance iMPC's
+  /// own hover. Measurements: README, "Why the defaults are what they are".
   enum class Recovery { kHover, kAvoid } recovery = Recovery::kHover;
   /// Camera extrinsic (DESIGN §3): camera z → body x, camera x → body y; 0.10 m ahead of the CoM.
   Mat3 body_R_camera = (Mat3() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished();
@@ -105,7 +99,7 @@ struct FlightComputerSettings {
   /// moments) instead of the first estimate plus hover_offset.
   std::array<Vec3, kMaxTargets> goal_view{};
   int goal_view_count = 0;
-  /// Fault handling (issue 9): which IMU samples are not trusted, when the filter has diverged.
+  /// Fault handling: which IMU samples are not trusted, when the filter has diverged.
   ImuSanitySettings imu_sanity;
   FilterHealthSettings filter_health;
   /// No measurement accepted for this long: the stack is flying on IMU prediction alone (s).
@@ -181,7 +175,7 @@ class FlightComputer {
   double last_frame_t_ = -1.0;
   Eigen::Isometry3d camera_motion(double t_before, double t_now) const;
 
-  // Fault handling (issue 9), kept apart from the flight logic above.
+  // Fault handling, kept apart from the flight logic above.
   ImuSanity imu_sanity_;
   RateThrustCommand last_command_;  // in force: the IMU replacement across long gaps
   double last_imu_t_ = 0.0;

@@ -1,4 +1,4 @@
-// Onboard input sanity for the IMU driver (issue 9): the flight computer cannot trust its drivers.
+// Onboard input sanity for the IMU driver: the flight computer cannot trust its drivers.
 // Each sample is judged — non-finite, clipped at the sensor's full scale, a spike, or one of a run
 // of bit-identical samples (a frozen driver) — and a bad one is replaced before it reaches the
 // filter: by the last good sample across a short gap, by the commands the rate loop is tracking

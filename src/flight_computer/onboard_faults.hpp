@@ -1,4 +1,4 @@
-// What the flight computer reports about the faults it met (issue 9): how it is flying now, the
+// What the flight computer reports about the faults it met: how it is flying now, the
 // IMU samples it would not trust, the filter re-initialisations and the commands it had to repair.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Divergence detection (issue 9): each test of the monitor fires on its own evidence and not on a
+// Divergence detection: each test of the monitor fires on its own evidence and not on a
 // consistent filter's innovations.
 #include "estimation/filter_health.hpp"
 

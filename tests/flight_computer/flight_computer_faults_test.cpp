@@ -1,4 +1,4 @@
-// The flight computer under faults (issue 9), fed directly through its interface: a drone at rest
+// The flight computer under faults, fed directly through its interface: a drone at rest
 // in front of two targets, a 400 Hz IMU and 40 Hz target measurements, commands at 50 Hz. Faults
 // are injected into what it is fed; every command must stay finite and inside the bounds.
 #include "flight_computer/flight_computer.hpp"

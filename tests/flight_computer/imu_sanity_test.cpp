@@ -1,4 +1,4 @@
-// Onboard IMU sanity (issue 9): each kind of bad sample is caught and replaced, a real step is
+// Onboard IMU sanity: each kind of bad sample is caught and replaced, a real step is
 // accepted, and the replacement follows the commands across a long gap.
 #include "flight_computer/imu_sanity.hpp"
 

@@ -22,7 +22,7 @@ foreach(script ${rvs_paper_scripts})
   set_tests_properties(script.paper.${stem} PROPERTIES LABELS "${labels}" TIMEOUT 300)
 endforeach()
 
-# Issue 7: the iMPC reaches the goal sooner than the IBVS baseline (both runs are fixtures).
+# The iMPC reaches the goal sooner than the IBVS baseline (both runs are fixtures).
 set_tests_properties(script.paper.compare_impc script.paper.compare_ibvs PROPERTIES FIXTURES_SETUP paper_compare_runs)
 add_test(NAME paper.ibvs_slower_than_impc
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/compare_controllers.py

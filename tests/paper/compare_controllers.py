@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Issue 7's comparison (paper Sec. IV-A): reads the summaries of scripts/paper/compare_impc.lua and
+"""The iMPC against the IBVS baseline (paper Sec. IV-A): reads the summaries of scripts/paper/compare_impc.lua and
 compare_ibvs.lua (the CTest fixtures run them first) and checks that the robocentric iMPC reaches
 0.2 m of the goal sooner than the IBVS baseline. Exit 0 when it does; 1 (with both times) when not.
 """

@@ -45,7 +45,7 @@ or a missing/garbled telemetry.csv or summary.json (the message names file:line)
 missing; 5 a PNG could not be written.
 
 Adding a figure: write `def fig_NAME(run) -> Figure | Skip` and add it to FIGURES. A sweep mode
-(issue 9) will get its own table next to FIGURES, fed by several runs.
+will get its own table next to FIGURES, fed by several runs.
 """
 
 import argparse

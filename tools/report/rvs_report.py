@@ -58,7 +58,7 @@ PAPER_SOLVE = {
     "hover": "6.4 ms average, 4.9-9.6 ms (N = 12, N_iter = 1)",
     "avoid": "18 ms average (N = 4, N_iter = 3)",
 }
-# The order of the paper's Sec. IV (issue 6's table); other scripts follow by name.
+# The order of the paper's Sec. IV (the report's table); other scripts follow by name.
 PAPER_ORDER = ("compare_impc", "compare_ibvs", "hover_one_target", "hover_two_targets", "push_lateral", "sudden_rotation", "push_forward",
                "avoid_backward", "avoid_forward", "avoid_sideward", "data_loss")
 HOVER_BOUND_M = 0.07        # Sec. IV-E: hover error bound

@@ -105,7 +105,7 @@ TEST(DepthNoise, BadSpecsAreErrors) {
   EXPECT_THROW(DepthNoise(spec, Random(1)), std::invalid_argument);
 }
 
-// Depth holes (issue 9): whole blocks go missing with the given probability, nothing else changes.
+// Depth holes: whole blocks go missing with the given probability, nothing else changes.
 TEST(DepthHoles, BlocksGoMissingWithTheGivenProbability) {
   cv::Mat depth(480, 848, CV_32F, cv::Scalar(2.5f));
   const cv::Mat before = depth.clone();

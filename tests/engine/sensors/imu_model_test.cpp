@@ -215,7 +215,7 @@ TEST(ImuModel, SaturatesAtItsRanges) {
   EXPECT_LT(std::abs(s.gyro.z() - 1.0), 0.1);
 }
 
-// Faults (issue 9). A sample stream of a slowly turning IMU, with the given faults.
+// Faults. A sample stream of a slowly turning IMU, with the given faults.
 std::vector<ImuSample> fault_run(const ImuSpec& spec, double freeze_from = -1.0, double freeze_to = -1.0) {
   ImuModel imu(spec, Random(12));
   imu.set_fault_stream(Random(13));

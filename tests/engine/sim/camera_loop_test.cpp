@@ -60,7 +60,7 @@ TEST(CameraLoop, DodgesThe74MetrePerSecondThrowOnRenderedFrames) {
 }
 
 TEST(CameraLoop, HoldsTheHoverWhenAFifthOfTheFramesAreLost) {
-  // A fault of issue 9: 20 % of the camera frames never arrive. The filter predicts through the
+  // A fault: 20 % of the camera frames never arrive. The filter predicts through the
   // gaps on the IMU; the hover must still meet the paper's bound.
   ScenarioSpec spec;
   spec.onboard.task = Task::kHoverTwoTargets;

@@ -1,4 +1,4 @@
-// Faults end to end (issue 9), oracle perception: nominal flights raise no false alarms, a faulty
+// Faults end to end, oracle perception: nominal flights raise no false alarms, a faulty
 // run replays byte for byte, and summary.json / telemetry report what was injected and how the
 // stack responded. The scenarios under scripts/faults/ fly each fault against its expectations.
 #include <gtest/gtest.h>
