@@ -8,7 +8,7 @@
 #include <algorithm>
 
 #include "engine/core/random.hpp"
-#include "interface/flight_computer.hpp"
+#include "interface/onboard_io.hpp"
 
 namespace rvs::engine {
 

@@ -12,7 +12,7 @@
 
 #include "engine/geometry/triangle_mesh.hpp"
 #include "engine/render/rgbd_renderer.hpp"
-#include "interface/flight_computer.hpp"
+#include "interface/onboard_io.hpp"
 #include "interface/rgbd_frame.hpp"
 
 namespace rvs::engine {

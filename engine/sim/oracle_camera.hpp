@@ -10,7 +10,7 @@
 
 #include "engine/core/random.hpp"
 #include "engine/sim/scenario_spec.hpp"
-#include "interface/flight_computer.hpp"
+#include "interface/onboard_io.hpp"
 
 namespace rvs::engine {
 

@@ -13,7 +13,7 @@
 #include "engine/vehicle/quadrotor_params.hpp"
 #include "engine/vehicle/rate_controller.hpp"
 #include "engine/world/physics_world.hpp"
-#include "interface/flight_computer.hpp"
+#include "interface/onboard_io.hpp"
 
 namespace rvs::engine {
 

@@ -20,7 +20,7 @@
 #include <array>
 #include <string>
 
-#include "interface/flight_computer.hpp"
+#include "interface/onboard_io.hpp"
 #include "manifold/types.hpp"
 
 namespace rvs {

@@ -9,7 +9,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "interface/flight_computer.hpp"
+#include "interface/onboard_io.hpp"
 #include "manifold/state.hpp"
 #include "model/robocentric_model.hpp"
 

@@ -14,7 +14,7 @@
 #include "estimation/iterated_ekf.hpp"
 #include "flight_computer/imu_sanity.hpp"
 #include "flight_computer/onboard_faults.hpp"
-#include "interface/flight_computer.hpp"
+#include "interface/onboard_io.hpp"
 #include "interface/rgbd_frame.hpp"
 #include "perception/perception.hpp"
 

@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "interface/flight_computer.hpp"
+#include "interface/onboard_io.hpp"
 
 namespace rvs {
 

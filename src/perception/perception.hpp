@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "interface/flight_computer.hpp"
+#include "interface/onboard_io.hpp"
 #include "interface/rgbd_frame.hpp"
 #include "perception/blob_detector.hpp"
 #include "perception/target_tracker.hpp"

@@ -9,7 +9,7 @@
 #include <array>
 #include <vector>
 
-#include "interface/flight_computer.hpp"
+#include "interface/onboard_io.hpp"
 #include "perception/blob_detector.hpp"
 
 namespace rvs::perception {

@@ -1,4 +1,4 @@
-// The flight-computer interface: the only door between the simulator (engine/) and the onboard
+// The onboard I/O: the only door between the simulator (engine/) and the onboard
 // stack (src/). Everything crossing it is a plain value with a timestamp, in the body frame B (FRD)
 // or the camera frame C (OpenCV optical), SI units.
 #pragma once
