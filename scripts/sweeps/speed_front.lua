@@ -4,13 +4,13 @@
 --   rvs plot runs/speed_front                       (success rate against speed)
 -- and with the paper's horizon: --set controller.horizon=4. Oracle perception (fast); pass
 -- --perception camera for the rendered pipeline. Each run replays alone with --seed S.
--- Measured (oracle, 200 runs each, seeds 1-200, 2026-12-13): success (no contact, never below 0.3 m)
---   N = 20 (rvs_avoid_settings, hover recovery, 2026-12-13 session 4): 95 %; 7.4 +- 0.5 m/s 24/24
---   N = 20 with recovery = "avoid" (the avoidance iMPC flies the return too): 93 %; 24/24; every
---           1 m/s bin from 4 to 8 m/s 100 %, 8-9 87 %, 9-11 >= 96 %, 11-12 78 %, 12-13 94 %, 13-14 83 %
---   (the N = 15 and N = 4 rows are from before the hover recovery)
---   N = 15: 81 %; 7.4 +- 0.5 m/s 19/24 (79 %); >= 90 % only at 4-6 and 10-11 m/s
---   N = 4 (the paper's): 22.5 %; 7.4 +- 0.5 m/s 13/24 (54 %); no bin reaches 90 %
+-- Measured (oracle, evaluation seeds 1000-1399, 400 runs; a contact in the physics counts):
+--   86.5 % (Wilson 95 % 82.8-89.5 %), closest approach median 0.132 m, 5th percentile 0.001 m;
+--   by speed: 4-6 m/s 91 % (83-95), 6-8 m/s 80 % (71-87), 8-10 m/s 93 % (85-97), 10-12 m/s
+--   92 % (84-96), 12-14 m/s 75 % (63-84); 7.4 +- 0.5 m/s 26 of 35.
+--   `tools/rvs sweep scripts/sweeps/speed_front.lua --runs 400 --base-seed 1000 -j 2`
+-- While the controller was tuned (seeds 1-200, physics contacts not yet collisions) it read 95 %;
+-- the README's "Why the defaults are what they are" has those tuning figures.
 
 scenario{ name = "speed-front", kind = "sweep", duration = 8, seed = 1, perception = "oracle" }
 
