@@ -100,6 +100,9 @@ class GameLoop final : public SimulationControl {
   const std::vector<EventRecord>& events() const { return events_; }
   const CollisionChecker& collision() const { return collision_; }
   const std::vector<PhysicsContact>& physics_contacts() const { return physics_contacts_; }
+  /// What a collision id is called in the summary: "target 1", or the throw that made the ball
+  /// ("ball 'name' (event 2)", "ball of event 3").
+  std::string object_name(int collision_id) const;
   const FlightComputer& onboard() const { return onboard_; }
   /// What the expectations are evaluated on (errors from the goal on, the last event, altitude).
   const ExpectationRecord& record() const { return record_; }

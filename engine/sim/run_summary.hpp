@@ -48,7 +48,7 @@ struct ThrowRecord {
 
 struct CollisionRecord {
   double t = 0.0;          ///< s
-  std::string object;      ///< "ball 0", "target 1", …
+  std::string object;      ///< "ball 'name' (event 2)", "ball of event 3", "target 1" (1-based, as declared)
   Eigen::Vector3d world_p = Eigen::Vector3d::Zero();  ///< contact point on the drone (m, W)
 };
 

@@ -28,20 +28,16 @@ RunSummary::SolveStats solve_stats(const std::vector<double>& us) {
 }
 
 // The mesh check's contacts, and the physics' contacts it did not see (within 10 ms, same ball).
-std::vector<CollisionRecord> collision_records(const CollisionChecker& checker, const std::vector<PhysicsContact>& physics) {
+std::vector<CollisionRecord> collision_records(const GameLoop& loop) {
+  const CollisionChecker& checker = loop.collision();
   std::vector<CollisionRecord> out;
-  for (const auto& e : checker.events()) {
-    out.push_back({e.t,
-                   e.ball_id >= kTargetCollisionId ? "target " + std::to_string(e.ball_id - kTargetCollisionId)
-                                                   : "ball " + std::to_string(e.ball_id),
-                   e.world_p_contact});
-  }
-  for (const PhysicsContact& c : physics) {
+  for (const auto& e : checker.events()) out.push_back({e.t, loop.object_name(e.ball_id), e.world_p_contact});
+  for (const PhysicsContact& c : loop.physics_contacts()) {
     const bool seen = std::any_of(checker.events().begin(), checker.events().end(),
                                   [&](const ContactEvent& e) { return e.ball_id == c.ball_id && std::abs(e.t - c.t) < 0.01; });
     if (seen) continue;
     std::ostringstream name;
-    name << "ball " << c.ball_id << " (a contact in the physics at a mesh clearance of " << std::lround(c.mesh_clearance * 1e3) << " mm)";
+    name << loop.object_name(c.ball_id) << ", a contact in the physics at a mesh clearance of " << std::lround(c.mesh_clearance * 1e3) << " mm";
     out.push_back({c.t, name.str(), c.world_p});
   }
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
@@ -196,7 +192,7 @@ RunSummary LiveRun::finish() {
   summary.max_position_error_m = sim.max_position_error();
   const ExpectationRecord& record = sim.record();
   summary.final_position_error_m = record.position_error.empty() ? 0.0 : record.position_error.back().second;
-  summary.collisions = collision_records(sim.collision(), sim.physics_contacts());
+  summary.collisions = collision_records(sim);
   summary.min_clearance_m = sim.collision().min_clearance();
   summary.events = sim.events();
   summary.throws = sim.throw_records();

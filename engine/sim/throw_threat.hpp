@@ -21,6 +21,7 @@ struct ThrowInstant {
   double t = 0.0;                   ///< s
   BallSpec ball;                    ///< launch point and velocity included
   Eigen::Isometry3d world_T_drone = Eigen::Isometry3d::Identity();
+  int ball_id = -1;                 ///< the ball it made in the physics world
 };
 
 /// m, the smallest distance between the drone's mesh (held at throw.world_T_drone) and the ball's

@@ -14,6 +14,16 @@ void GameLoop::collide_stage(double t) {
   prev_pose_ = pose;
 }
 
+std::string GameLoop::object_name(int collision_id) const {
+  if (collision_id >= kTargetCollisionId) return "target " + std::to_string(collision_id - kTargetCollisionId + 1);
+  for (const ThrowInstant& th : throws_) {
+    if (th.ball_id != collision_id) continue;
+    const std::string event = "event " + std::to_string(th.event);
+    return th.name.empty() ? "ball of " + event : "ball '" + th.name + "' (" + event + ")";
+  }
+  return "ball " + std::to_string(collision_id);
+}
+
 void GameLoop::ball_motions() {
   motions_.clear();
   for (std::size_t i = 0; i < spec_.targets.size(); ++i) {

@@ -56,7 +56,7 @@ int GameLoop::throw_ball(const ThrowSpec& th, const std::string& name) {
   ball_radius_[id] = ball.radius;
   if (video_) video_->slow_down_from(time());
   const int event = record_event("throw", name, time());
-  throws_.push_back({event, name, time(), ball, world_.quadrotor_state().world_T_body});
+  throws_.push_back({event, name, time(), ball, world_.quadrotor_state().world_T_body, id});
   return event;
 }
 

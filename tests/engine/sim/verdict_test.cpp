@@ -119,6 +119,8 @@ TEST(Verdict, TheCounterfactualTellsAThrowThatWouldHitFromOneThatMisses) {
   EXPECT_NEAR(s.throws[0].speed_mps, 8.0, 1e-9);
   EXPECT_FALSE(s.collisions.empty()) << "the hover controller does not dodge: the aimed ball hits, as the counterfactual said";
   EXPECT_FALSE(s.throws[0].dodge_direction.empty());
+  ASSERT_FALSE(s.collisions.empty());
+  EXPECT_EQ(s.collisions[0].object.rfind("ball 'aimed' (event 1)", 0), 0u) << "named by its throw: " << s.collisions[0].object;
 }
 
 TEST(Verdict, WouldHitFailsForAThrowThatCouldNotHit) {
