@@ -1,16 +1,17 @@
--- The avoidance envelope (issue 9): one ball thrown at the hovering drone from a random direction —
+-- The avoidance envelope: one ball thrown at the hovering drone from a random direction —
 -- from the front, the sides or from above — at a random speed of 4–12 m/s, from 5 m away. Sweep it:
 --   rvs sweep scripts/sweeps/envelope.lua --runs 1000 -j 2 --out runs/envelope
 -- Each run draws speed, azimuth and elevation from its own seed (summary.json "parameters"), so any
 -- run replays alone with `rvs run scripts/sweeps/envelope.lua --seed S`.
 -- Oracle perception keeps a run at ~0.3 s; pass --perception camera for the rendered pipeline.
--- Measured (oracle, 300 runs each, 2026-12-13): N = 20: 52 %, N = 15: 50 %, N = 4: 36 %. The
--- elevation decides (N = 20): level throws (0-15 deg) 68 % (82 % from within the camera's
--- +-43.5 deg), 15-30 deg 59 %, 30-45 deg 28 %: above 28 deg the ball starts outside the camera's
--- vertical field of view (+-28 deg) and is seen late; almost all failures are contacts.
--- Re-run with the hover recovery after dodges (session 4, N = 20): 52.3 % (0-15 deg 68 %, 15-30
--- deg 59 %, 30-45 deg 28 %; 142 of 143 failures are contacts): the recovery does not change the
--- envelope, which is decided during the dodge.
+-- Measured (oracle, evaluation seeds 1000-1299, 300 runs; a contact in the physics counts):
+--   17.7 % (Wilson 95 % 13.8-22.4 %), closest approach median 0.000 m. The elevation decides:
+--   level throws (0-15 deg) 40 % (31-50 %; 38 of 55 from within the camera's +-43.5 deg), 15-30
+--   deg 9 % (5-17 %), 30-45 deg 2 % (1-7 %): above 28 deg the ball starts outside the camera's
+--   vertical field of view and is seen late. Of the 247 failures 166 are contacts with the mesh
+--   and 80 contacts in the physics at a mesh clearance of 0-5 mm (counted as dodges before).
+--   `tools/rvs sweep scripts/sweeps/envelope.lua --runs 300 --base-seed 1000 -j 2`
+-- While the controller was tuned (seeds 1-300, physics contacts not yet collisions) it read 52 %.
 
 scenario{ name = "envelope", kind = "sweep", duration = 7, seed = 1, perception = "oracle" }
 
