@@ -105,20 +105,26 @@ int refuse_randomseed(lua_State* L) {
 }
 
 // The worst-case steps of matching `pattern` against `n` bytes: every repetition item may
-// backtrack over the whole subject, and an unanchored search starts at every byte.
+// backtrack over the whole subject, an unanchored search starts at every byte, and each step may
+// scan the longest set [...] of the pattern.
 double pattern_steps(std::size_t n, const char* pattern, std::size_t length) {
   int repeats = 0;
+  std::size_t longest_set = 1;
   for (std::size_t i = 0; i < length; ++i) {
     const char c = pattern[i];
     if (c == '%' && i + 1 < length) {
       const char next = pattern[++i];
       repeats += next == 'b' || (next >= '1' && next <= '9');  // a balance scan, a back-reference
+    } else if (c == '[') {
+      const std::size_t start = i;
+      for (++i; i < length && (pattern[i] != ']' || i == start + 1); ++i) i += pattern[i] == '%';
+      longest_set = std::max(longest_set, i - start);
     } else {
       repeats += c == '*' || c == '+' || c == '-' || c == '?';
     }
   }
   const bool anchored = length > 0 && pattern[0] == '^';
-  return std::pow(static_cast<double>(n) + 1.0, repeats + (anchored ? 0 : 1));
+  return std::pow(static_cast<double>(n) + 1.0, repeats + (anchored ? 0 : 1)) * static_cast<double>(longest_set);
 }
 
 // The most elements table.move may move in one call (it loops in C over the whole range).

@@ -44,7 +44,8 @@ struct LuaLimits {
 };
 
 /// The limit on the cost of one string.find/match/gmatch/gsub call: about (n+1)^(q+1) steps for a
-/// subject of n bytes and a pattern with q repetitions (* + - ? %b %1…), the backtracking worst case.
+/// subject of n bytes and a pattern with q repetitions (* + - ? %b %1…), the backtracking worst case,
+/// each step scanning at most the pattern's longest set [...].
 inline constexpr double kMaxPatternSteps = 5e7;
 /// The most source text load() may collect from a reader function.
 inline constexpr std::size_t kMaxLoadReaderBytes = 1u << 20;

@@ -383,6 +383,24 @@ TEST(ScenarioSandbox, NothingOutsideTheFourLibrariesIsReachable) {
   EXPECT_EQ(load_error("local ok, err = pcall(error, 'expected')\nassert(not ok and err == 'expected')"), "");
 }
 
+TEST(ScenarioSandbox, CappedLibraryCallsBehaveAsLuaWithinTheirCaps) {
+  EXPECT_EQ(load_error("local n = 0\n"
+                       "for k, v in string.gmatch('a=1, b=2, c=3', '(%w+)=(%w+)') do n = n + 1 end\n"
+                       "assert(n == 3)\n"
+                       "assert(('x-y'):find('[a-z]%-[a-z]') == 1 and string.find('a.b', '.', 1, true) == 2)\n"
+                       "assert(string.rep('ab', 3, ',') == 'ab,ab,ab' and string.rep('', 5) == '' and string.rep('x', 0) == '')\n"
+                       "assert(select(2, string.gsub('hello world', 'o', '0')) == 2 and string.match('key = 7', '^(%w+)') == 'key')\n"
+                       "local t = table.move({1, 2, 3}, 1, 3, 2)\n"
+                       "assert(t[1] == 1 and t[4] == 3)\n"),
+            "");
+  // An error the library function raises itself still names the script's line.
+  EXPECT_EQ(load_error("\nstring.find('x', '[')"), "test.lua:2: malformed pattern (missing ']')");
+  EXPECT_NE(load_error("string.rep('x', {})").find("test.lua:1: bad argument #2 to 'rep'"), std::string::npos)
+      << load_error("string.rep('x', {})");
+  // The globals' metatable is there to read, not to replace.
+  EXPECT_EQ(load_error("assert(type(getmetatable(_G)) == 'string')"), "");
+}
+
 TEST(ScenarioSandbox, GarbageNearTheMemoryCapIsCollectedNotFatal) {
   ScenarioLoadOptions o;
   o.limits.memory_bytes = 8u << 20;
