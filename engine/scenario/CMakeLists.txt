@@ -5,3 +5,7 @@ target_sources(rvs_engine PRIVATE
   scenario_script.cpp
 )
 target_link_libraries(rvs_engine PUBLIC PkgConfig::LUA)
+if(RVS_FUZZ)
+  # The sandbox's panic handler aborts under the fuzzer, so that libFuzzer keeps the input.
+  set_source_files_properties(lua_sandbox.cpp DIRECTORY ${PROJECT_SOURCE_DIR}/engine PROPERTIES COMPILE_DEFINITIONS RVS_FUZZING)
+endif()

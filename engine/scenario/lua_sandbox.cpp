@@ -266,6 +266,9 @@ int on_panic(lua_State* L) {
   const char* msg = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : "(not a string)";
   std::fprintf(stderr, "rvs: internal error: Lua raised an error outside protection: %s\n", msg);
   std::fflush(nullptr);
+#ifdef RVS_FUZZING
+  std::abort();  // libFuzzer keeps the input of a deadly signal, not of an exit
+#endif
   std::_Exit(kExitInternal);
 }
 
@@ -297,12 +300,13 @@ LuaSandbox::LuaSandbox(const LuaLimits& limits) : limits_(limits) {
   if (!L_) throw std::runtime_error("cannot create a Lua state");
   *static_cast<LuaSandbox**>(lua_getextraspace(L_)) = this;
   lua_atpanic(L_, on_panic);
-  lua_sethook(L_, &LuaSandbox::count_hook, LUA_MASKCOUNT | LUA_MASKCALL, kHookEvery);
-  remaining_ = limits_.load_instructions;
-  char what[64];
-  std::snprintf(what, sizeof what, "%g s of Lua at load", limits_.load_seconds);
-  deadline_ = deadline_in(limits_.load_seconds, what);
   open_libraries();
+  // Only now: opening the libraries calls them outside any protected call, where a limit raised
+  // by the hook (a stop request, a slow start) would reach the panic handler. Each protected_call
+  // sets its own deadline.
+  remaining_ = limits_.load_instructions;
+  deadline_ = {Clock::time_point::max(), "no time limit"};
+  lua_sethook(L_, &LuaSandbox::count_hook, LUA_MASKCOUNT | LUA_MASKCALL, kHookEvery);
 }
 
 LuaSandbox::~LuaSandbox() {

@@ -10,9 +10,11 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   rvs::engine::ScenarioLoadOptions options;
-  options.limits.load_instructions = 1'000'000;
-  options.limits.memory_bytes = 16u << 20;
-  options.limits.load_seconds = 1.0;
+  // Small limits: an input that loops or allocates reaches one in milliseconds, not seconds.
+  options.limits.load_instructions = 200'000;
+  options.limits.callback_instructions = 200'000;
+  options.limits.memory_bytes = 4u << 20;
+  options.limits.load_seconds = 0.1;
   try {
     rvs::engine::ScenarioScriptLua::load_string(std::string(reinterpret_cast<const char*>(data), size), "fuzz.lua", options);
   } catch (const rvs::engine::ScenarioError&) {

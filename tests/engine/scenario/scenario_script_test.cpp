@@ -401,6 +401,19 @@ TEST(ScenarioSandbox, CappedLibraryCallsBehaveAsLuaWithinTheirCaps) {
   EXPECT_EQ(load_error("assert(type(getmetatable(_G)) == 'string')"), "");
 }
 
+// Found by the fuzzer: the hook was installed before the libraries were opened, outside any
+// protected call, so a deadline already past (a stalled start) or a stop request then reached
+// Lua's panic handler. Now either is reported by the first protected call.
+TEST(ScenarioSandbox, ALimitAlreadyHitWhenTheStateIsBuiltIsReportedNotFatal) {
+  ScenarioLoadOptions o;
+  o.limits.load_seconds = 0.0;
+  EXPECT_NE(load_error("local x = 1", o).find("time limit exceeded"), std::string::npos) << load_error("local x = 1", o);
+  LuaSandbox::request_interrupt();
+  EXPECT_THROW(load("local x = 1"), ScenarioInterrupted);
+  LuaSandbox::clear_interrupt();
+  EXPECT_EQ(load_error("local x = 1"), "");
+}
+
 TEST(ScenarioSandbox, GarbageNearTheMemoryCapIsCollectedNotFatal) {
   ScenarioLoadOptions o;
   o.limits.memory_bytes = 8u << 20;
