@@ -323,9 +323,9 @@ int LuaSandbox::note_error_where(lua_State* L) {
   return 1;
 }
 
-LuaSandbox::Deadline LuaSandbox::deadline_in(double seconds, std::string what) {
+LuaSandbox::Deadline LuaSandbox::deadline_in(double seconds, std::string_view what) {
   const auto span = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(std::max(0.0, seconds)));
-  return {Clock::now() + span, std::move(what)};
+  return {Clock::now() + span, what};
 }
 
 void LuaSandbox::request_interrupt() { g_interrupt.store(true, std::memory_order_relaxed); }
@@ -411,7 +411,7 @@ std::string LuaSandbox::limit_message() const {
   if (interrupted_) return where + ": interrupted (a stop was requested)";
   if (out_of_time_) {
     return where + ": time limit exceeded (a loop that never ends, or a string function on a huge input?): a scenario may run " +
-           deadline_.what;
+           std::string(deadline_.what);
   }
   return where + ": instruction budget exceeded (a loop that never ends?): " +
          "a scenario may run " + std::to_string(limits_.load_instructions) + " Lua instructions at load and " +

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 struct lua_State;
@@ -65,12 +66,14 @@ class LuaSandbox {
   void load_text(const std::string& text, const std::string& chunk_name);
 
   using Clock = std::chrono::steady_clock;
-  /// When a call must end, and which limit that is for the message ("5 s at load").
+  /// When a call must end, and which limit that is for the message ("5 s of Lua at load"). The
+  /// text is not copied (an event's deadline is made every tick, which must not allocate): it must
+  /// outlive the calls made under it.
   struct Deadline {
     Clock::time_point at;
-    std::string what;
+    std::string_view what;
   };
-  static Deadline deadline_in(double seconds, std::string what);
+  static Deadline deadline_in(double seconds, std::string_view what);
 
   /// Calls the function below `nargs` arguments on the stack with `budget` instructions, until
   /// `deadline`; leaves `nresults` results. Returns the error message ("" on success); the limits

@@ -48,7 +48,12 @@ const std::vector<std::string> kSections = {"scenario", "drone", "controller", "
 }  // namespace
 
 struct ScenarioScriptLua::Impl {
-  explicit Impl(const ScenarioLoadOptions& o) : lua(o.limits), options(o) {}
+  explicit Impl(const ScenarioLoadOptions& o)
+      : load_limit_text(fmt(o.limits.load_seconds) + " s of Lua at load"),
+        tick_limit_text(fmt(o.limits.tick_event_seconds) + " s of Lua in the events of one simulated tick"),
+        run_limit_text(fmt(o.limits.run_event_seconds) + " s of Lua in the events of a whole run"),
+        lua(o.limits),
+        options(o) {}
 
   struct Timed {
     std::int64_t tick = 0;         // when it fires next
@@ -66,6 +71,8 @@ struct ScenarioScriptLua::Impl {
     std::string section, key, value, text;
   };
 
+  // The deadlines' texts, which the sandbox refers to (so declared before it, destroyed after it).
+  const std::string load_limit_text, tick_limit_text, run_limit_text;
   LuaSandbox lua;
   ScenarioLoadOptions options;
   ScenarioSpec spec;
@@ -116,9 +123,7 @@ struct ScenarioScriptLua::Impl {
   void retire(int* ref);
   void compact_events();
   std::string key_where(const std::string& call_where, const std::string& key) const;
-  LuaSandbox::Deadline load_deadline() const {
-    return LuaSandbox::deadline_in(options.limits.load_seconds, fmt(options.limits.load_seconds) + " s of Lua at load");
-  }
+  LuaSandbox::Deadline load_deadline() const { return LuaSandbox::deadline_in(options.limits.load_seconds, load_limit_text); }
   void reseed(std::uint64_t seed) { rng = Random(seed ^ 0x5c3e7a91d2b4f068ULL); }  // its own stream
 
   SimulationControl& running(const char* what) {
@@ -1085,7 +1090,8 @@ void Impl::call_event(int fn, int nresults, const std::string& where, const LuaS
   event_seconds_used += std::chrono::duration<double>(end - start).count();
   // Calls too short for the count hook to look at the clock add up too.
   if (err.empty() && end > deadline.at) {
-    err = where + ": time limit exceeded (too many events, or events that run too long): a scenario may run " + deadline.what;
+    err = where + ": time limit exceeded (too many events, or events that run too long): a scenario may run " +
+          std::string(deadline.what);
   }
   if (!err.empty()) throw ScenarioError(err + " (in the event scheduled at " + where + ")");
 }
@@ -1095,9 +1101,9 @@ LuaSandbox::Deadline Impl::tick_deadline() const {
   const LuaLimits& l = options.limits;
   const double run_left = l.run_event_seconds - event_seconds_used;
   if (run_left < l.tick_event_seconds) {
-    return LuaSandbox::deadline_in(run_left, fmt(l.run_event_seconds) + " s of Lua in the events of a whole run");
+    return LuaSandbox::deadline_in(run_left, run_limit_text);
   }
-  return LuaSandbox::deadline_in(l.tick_event_seconds, fmt(l.tick_event_seconds) + " s of Lua in the events of one simulated tick");
+  return LuaSandbox::deadline_in(l.tick_event_seconds, tick_limit_text);
 }
 
 // A done event's functions are released, so that events scheduled in a loop do not pile up.
