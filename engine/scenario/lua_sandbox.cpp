@@ -105,20 +105,26 @@ int refuse_randomseed(lua_State* L) {
 }
 
 // The worst-case steps of matching `pattern` against `n` bytes: every repetition item may
-// backtrack over the whole subject, and an unanchored search starts at every byte.
+// backtrack over the whole subject, an unanchored search starts at every byte, and each step may
+// scan the longest set [...] of the pattern.
 double pattern_steps(std::size_t n, const char* pattern, std::size_t length) {
   int repeats = 0;
+  std::size_t longest_set = 1;
   for (std::size_t i = 0; i < length; ++i) {
     const char c = pattern[i];
     if (c == '%' && i + 1 < length) {
       const char next = pattern[++i];
       repeats += next == 'b' || (next >= '1' && next <= '9');  // a balance scan, a back-reference
+    } else if (c == '[') {
+      const std::size_t start = i;
+      for (++i; i < length && (pattern[i] != ']' || i == start + 1); ++i) i += pattern[i] == '%';
+      longest_set = std::max(longest_set, i - start);
     } else {
       repeats += c == '*' || c == '+' || c == '-' || c == '?';
     }
   }
   const bool anchored = length > 0 && pattern[0] == '^';
-  return std::pow(static_cast<double>(n) + 1.0, repeats + (anchored ? 0 : 1));
+  return std::pow(static_cast<double>(n) + 1.0, repeats + (anchored ? 0 : 1)) * static_cast<double>(longest_set);
 }
 
 // The most elements table.move may move in one call (it loops in C over the whole range).
@@ -260,6 +266,9 @@ int on_panic(lua_State* L) {
   const char* msg = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : "(not a string)";
   std::fprintf(stderr, "rvs: internal error: Lua raised an error outside protection: %s\n", msg);
   std::fflush(nullptr);
+#ifdef RVS_FUZZING
+  std::abort();  // libFuzzer keeps the input of a deadly signal, not of an exit
+#endif
   std::_Exit(kExitInternal);
 }
 
@@ -291,12 +300,13 @@ LuaSandbox::LuaSandbox(const LuaLimits& limits) : limits_(limits) {
   if (!L_) throw std::runtime_error("cannot create a Lua state");
   *static_cast<LuaSandbox**>(lua_getextraspace(L_)) = this;
   lua_atpanic(L_, on_panic);
-  lua_sethook(L_, &LuaSandbox::count_hook, LUA_MASKCOUNT | LUA_MASKCALL, kHookEvery);
-  remaining_ = limits_.load_instructions;
-  char what[64];
-  std::snprintf(what, sizeof what, "%g s of Lua at load", limits_.load_seconds);
-  deadline_ = deadline_in(limits_.load_seconds, what);
   open_libraries();
+  // Only now: opening the libraries calls them outside any protected call, where a limit raised
+  // by the hook (a stop request, a slow start) would reach the panic handler. Each protected_call
+  // sets its own deadline.
+  remaining_ = limits_.load_instructions;
+  deadline_ = {Clock::time_point::max(), "no time limit"};
+  lua_sethook(L_, &LuaSandbox::count_hook, LUA_MASKCOUNT | LUA_MASKCALL, kHookEvery);
 }
 
 LuaSandbox::~LuaSandbox() {
@@ -313,9 +323,9 @@ int LuaSandbox::note_error_where(lua_State* L) {
   return 1;
 }
 
-LuaSandbox::Deadline LuaSandbox::deadline_in(double seconds, std::string what) {
+LuaSandbox::Deadline LuaSandbox::deadline_in(double seconds, std::string_view what) {
   const auto span = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(std::max(0.0, seconds)));
-  return {Clock::now() + span, std::move(what)};
+  return {Clock::now() + span, what};
 }
 
 void LuaSandbox::request_interrupt() { g_interrupt.store(true, std::memory_order_relaxed); }
@@ -401,7 +411,7 @@ std::string LuaSandbox::limit_message() const {
   if (interrupted_) return where + ": interrupted (a stop was requested)";
   if (out_of_time_) {
     return where + ": time limit exceeded (a loop that never ends, or a string function on a huge input?): a scenario may run " +
-           deadline_.what;
+           std::string(deadline_.what);
   }
   return where + ": instruction budget exceeded (a loop that never ends?): " +
          "a scenario may run " + std::to_string(limits_.load_instructions) + " Lua instructions at load and " +

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 struct lua_State;
@@ -44,7 +45,8 @@ struct LuaLimits {
 };
 
 /// The limit on the cost of one string.find/match/gmatch/gsub call: about (n+1)^(q+1) steps for a
-/// subject of n bytes and a pattern with q repetitions (* + - ? %b %1…), the backtracking worst case.
+/// subject of n bytes and a pattern with q repetitions (* + - ? %b %1…), the backtracking worst case,
+/// each step scanning at most the pattern's longest set [...].
 inline constexpr double kMaxPatternSteps = 5e7;
 /// The most source text load() may collect from a reader function.
 inline constexpr std::size_t kMaxLoadReaderBytes = 1u << 20;
@@ -64,12 +66,14 @@ class LuaSandbox {
   void load_text(const std::string& text, const std::string& chunk_name);
 
   using Clock = std::chrono::steady_clock;
-  /// When a call must end, and which limit that is for the message ("5 s at load").
+  /// When a call must end, and which limit that is for the message ("5 s of Lua at load"). The
+  /// text is not copied (an event's deadline is made every tick, which must not allocate): it must
+  /// outlive the calls made under it.
   struct Deadline {
     Clock::time_point at;
-    std::string what;
+    std::string_view what;
   };
-  static Deadline deadline_in(double seconds, std::string what);
+  static Deadline deadline_in(double seconds, std::string_view what);
 
   /// Calls the function below `nargs` arguments on the stack with `budget` instructions, until
   /// `deadline`; leaves `nresults` results. Returns the error message ("" on success); the limits
