@@ -3,6 +3,12 @@ pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
 target_sources(rvs_engine PRIVATE
   lua_sandbox.cpp
   scenario_script.cpp
+  declarations.cpp
+  expect.cpp
+  events.cpp
+  queries_random.cpp
+  overrides.cpp
+  source_lines.cpp
 )
 target_link_libraries(rvs_engine PUBLIC PkgConfig::LUA)
 if(RVS_FUZZ)
