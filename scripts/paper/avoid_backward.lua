@@ -23,7 +23,7 @@
 --   this episode failed: the avoidance iMPC also flew the return, and with N = 20, the LQR terminal
 --   and the avoidance weights (v: 30, 5, 5; rates +-7 rad/s, thrust down to 2 m/s^2) a 1-2 m error
 --   after the dodge became bang-bang rate commands; the targets left the image and the drone flew
---   off blind (seed 7: 34.7 m, hit the ground; seeds 1-6: 0 of 6). The paper's N = 4 with P_N = Q
+--   off blind (seed 7: 34.7 m, hit the ground; it failed on every tuning seed). The paper's N = 4 with P_N = Q
 --   is myopic enough to return gently; rvs needs the longer horizon for the dodge itself.
 -- rvs's avoidance controller as shipped (rvs_avoid_settings() in src/flight_computer/
 -- flight_computer.hpp): the paper's weights, limits, d = 2 m and Q_obs = 600, N_iter = 3, with a

@@ -21,7 +21,7 @@
 --   beside the target, and the iMPC kept dodging it. The tracker now re-identifies a target beyond
 --   its pixel gate when the pair's separation and direction vouch for it (tests/perception:
 --   ALoneTargetNamedAfterItsPartnerIsRenamed...). (2) The avoidance iMPC chattered between its rate
---   bounds on the way back (seeds 1-6: 0 of 6); the hover iMPC now flies the return
+--   bounds on the way back (it failed on every tuning seed); the hover iMPC now flies the return
 --   (FlightComputerSettings::recovery; see avoid_backward.lua).
 -- rvs's avoidance controller as shipped (rvs_avoid_settings() in src/flight_computer/
 -- flight_computer.hpp): the paper's weights, limits, d = 2 m and Q_obs = 600, N_iter = 3, with a
