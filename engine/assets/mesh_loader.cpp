@@ -2,6 +2,8 @@
 // file puts them, then applies the asset's scale/rotation. Assimp types stay inside this file.
 #include "engine/assets/mesh_loader.hpp"
 
+#include "engine/core/units.hpp"
+
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -162,7 +164,6 @@ void require_finite_result(const std::string& path, const Model& model) {
 }  // namespace
 
 Eigen::Matrix3d rotation_from_rpy_deg(const Eigen::Vector3d& rpy_deg) {
-  constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
   const Eigen::Vector3d rpy = rpy_deg * kRadPerDeg;
   return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
           Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *

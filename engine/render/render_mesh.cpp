@@ -1,6 +1,8 @@
 // Crease-angle normals and index buffers for the renderer (see render_mesh.hpp).
 #include "engine/render/render_mesh.hpp"
 
+#include "engine/core/units.hpp"
+
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -69,7 +71,7 @@ void append_part(const TriangleMesh& part, double cos_crease, RenderMesh* out) {
 RenderMesh build_render_mesh(const Model& model, double crease_deg) {
   if (model.triangle_count() == 0)
     throw RenderError("model '" + model.name + "' has no triangles to render");
-  const double cos_crease = std::cos(crease_deg * M_PI / 180.0);
+  const double cos_crease = std::cos(deg_to_rad(crease_deg));
   RenderMesh mesh;
   for (const auto& part : model.parts) {
     if (part.triangles.empty()) continue;

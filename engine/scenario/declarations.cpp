@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/core/units.hpp"
+
 namespace rvs::engine {
 namespace dsl {
 
@@ -25,8 +27,7 @@ void apply_scenario(Impl& self, Fields& f) {
       self.reseed(s.seed);
     }
   }
-  const std::string p = f.choice("perception", s.perception == PerceptionMode::kCamera ? "camera" : "oracle", {"camera", "oracle"});
-  s.perception = p == "camera" ? PerceptionMode::kCamera : PerceptionMode::kOracle;
+  parse_perception(f.choice("perception", to_string(s.perception), {"camera", "oracle"}), &s.perception);
   s.telemetry_rate_hz = f.number_in("telemetry_rate_hz", s.telemetry_rate_hz, kMinRate, kMaxRate, "Hz");
   // A sweep draws its throws at random and judges each run alone: `rvs test` leaves it to `rvs sweep`.
   s.kind = f.choice("kind", s.kind == ScenarioKind::kSweep ? "sweep" : "test", {"test", "sweep"}) == "sweep" ? ScenarioKind::kSweep
@@ -77,7 +78,7 @@ void apply_camera(Impl& self, Fields& f) {
     const double tilt = f.number("tilt_deg", 0.0, Range::kFinite, "deg");
     if (tilt < 0.0 || tilt > 90.0) f.bad("tilt_deg", "= " + fmt(tilt) + " deg: from 0 (forward) to 90 (straight down)");
     const Eigen::Matrix3d forward = (Eigen::Matrix3d() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished();
-    self.spec.onboard.body_R_camera = Eigen::AngleAxisd(-tilt * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix() * forward;
+    self.spec.onboard.body_R_camera = Eigen::AngleAxisd(-deg_to_rad(tilt), Eigen::Vector3d::UnitY()).toRotationMatrix() * forward;
   }
 }
 

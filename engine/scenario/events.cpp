@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "engine/core/units.hpp"
 #include "engine/sim/ballistics.hpp"
 
 namespace rvs::engine {
@@ -161,7 +162,7 @@ int l_spin(Impl& self, lua_State* L) {
   }
   if (f.has("duration") || f.has("frame")) fail("spin{}: duration and frame go with torque; a rate impulse is instantaneous and in the body frame");
   const Eigen::Vector3d rate = f.has("rate") ? f.vec3("rate", Eigen::Vector3d::Zero(), "{wx, wy, wz} (rad/s, body)")
-                                             : Eigen::Vector3d(f.vec3("rate_deg", Eigen::Vector3d::Zero(), "{wx, wy, wz} (deg/s, body)") * M_PI / 180.0);
+                                             : Eigen::Vector3d(f.vec3("rate_deg", Eigen::Vector3d::Zero(), "{wx, wy, wz} (deg/s, body)") * kRadPerDeg);
   lua_pushinteger(L, sim.spin(rate, event_name(f)));
   return 1;
 }

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/core/units.hpp"
 #include "manifold/s2.hpp"
 #include "manifold/so3.hpp"
 
@@ -20,7 +21,7 @@ FlightComputerSettings onboard_settings(const ScenarioSpec& s) {
   fc.imu_sanity.gyro_range = s.imu.gyro_range;
   fc.imu_sanity.accel_range = s.imu.accel_range;
   if (s.has_world_goal) {
-    const Eigen::Matrix3d world_R_goal = so3::Exp(Eigen::Vector3d(0.0, 0.0, s.goal_yaw_deg * M_PI / 180.0));
+    const Eigen::Matrix3d world_R_goal = so3::Exp(Eigen::Vector3d(0.0, 0.0, deg_to_rad(s.goal_yaw_deg)));
     fc.goal_view_count = std::min(fc.targets, kMaxTargets);
     for (int k = 0; k < fc.goal_view_count; ++k) fc.goal_view[k] = world_R_goal.transpose() * (s.targets[k].world_p - s.goal_world_p);
   }
@@ -131,7 +132,7 @@ Eigen::Isometry3d GameLoop::body_T_camera(const FlightComputerSettings& s) {
 
 Eigen::Isometry3d GameLoop::start_pose() const {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = so3::Exp(Eigen::Vector3d(0.0, 0.0, spec_.drone_yaw_deg * M_PI / 180.0));
+  T.linear() = so3::Exp(Eigen::Vector3d(0.0, 0.0, deg_to_rad(spec_.drone_yaw_deg)));
   T.translation() = spec_.drone_world_p;
   return T;
 }
@@ -156,7 +157,7 @@ ManifoldState<AvoidLayout> GameLoop::true_state() const {
   s[Part::kG] = Rt * spec_.imu.world_gravity;
   s[Part::kR] = spec_.targets.size() >= 2 ? Eigen::Vector3d(Rt * (spec_.targets[1].world_p - spec_.targets[0].world_p).normalized())
                                           : Eigen::Vector3d::UnitY();
-  s[Part::kPObs] = Eigen::Vector3d(100.0, 0.0, 0.0);
+  s[Part::kPObs] = kParkedObstacle;
   if (!thrown_.empty()) {
     BallState b;
     if (world_.ball_state(thrown_.back(), &b)) {

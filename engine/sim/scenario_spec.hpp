@@ -51,6 +51,15 @@ enum class PerceptionMode {
   kOracle,  ///< ground truth plus the same noise model: fast, for tests and sweeps
 };
 
+/// "camera" or "oracle", as scenario{ perception }, --perception and summary.json spell them.
+inline const char* to_string(PerceptionMode p) { return p == PerceptionMode::kCamera ? "camera" : "oracle"; }
+/// The mode of that name; false for any other word.
+inline bool parse_perception(const std::string& word, PerceptionMode* out) {
+  if (word != "camera" && word != "oracle") return false;
+  *out = word == "camera" ? PerceptionMode::kCamera : PerceptionMode::kOracle;
+  return true;
+}
+
 /// The RGB-D camera (Intel D455). Both perception modes use it: the rendered camera for its
 /// image size, field of view, range, noise and timing; the oracle for the same visibility, noise
 /// and timing without pixels.

@@ -174,7 +174,7 @@ RunSummary LiveRun::finish() {
   summary.sim_time_s = sim.time();
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - s_->wall_start).count();
   summary.real_time_factor = summary.wall_time_s > 0.0 ? summary.sim_time_s / summary.wall_time_s : 0.0;
-  summary.perception = s_->spec.perception == PerceptionMode::kCamera ? "camera" : "oracle";
+  summary.perception = to_string(s_->spec.perception);
   summary.faults = sim.fault_report();
   summary.camera_platform = sim.camera_platform();
   summary.render_ms_median = percentile(sim.render_ms(), 0.5);

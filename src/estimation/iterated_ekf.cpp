@@ -54,7 +54,7 @@ typename IteratedEkf<TL>::TaskState IteratedEkf<TL>::task_state() const {
   if constexpr (kHasObstacle) {
     if (!obstacle_tracked_) {
       // Park an untracked obstacle far ahead at rest, so the obstacle cost (23) is exactly zero.
-      out[Part::kPObs] = Vec3(100.0, 0.0, 0.0);
+      out[Part::kPObs] = kParkedObstacle;
       out[Part::kVObs].setZero();
     }
   }

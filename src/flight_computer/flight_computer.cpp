@@ -275,7 +275,7 @@ class TaskPipeline final : public FlightComputer::Pipeline {
   void export_estimate(const ManifoldState<L>& x, FlightComputerStatus* status) const {
     status->estimate.x.setZero();
     for (Part p : L::kOrder) status->estimate[p] = x[p];
-    if constexpr (!L::has(Part::kPObs)) status->estimate[Part::kPObs] = Vec3(100.0, 0.0, 0.0);
+    if constexpr (!L::has(Part::kPObs)) status->estimate[Part::kPObs] = kParkedObstacle;
     status->obstacle_tracked = filter_.obstacle_tracked();
     status->gyro_bias = filter_.state()[Part::kBg];
     status->accel_bias = filter_.state()[Part::kBa];

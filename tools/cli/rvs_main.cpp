@@ -107,18 +107,10 @@ std::unique_ptr<ScenarioScriptLua> load(const ScenarioArgs& args) {
   options.overrides = args.overrides;
   options.seed = args.seed;
   auto script = ScenarioScriptLua::load_file(args.file.empty() ? default_scenario() : args.file, options);
-  if (!args.perception.empty()) {
-    if (args.perception != "camera" && args.perception != "oracle") {
-      throw std::invalid_argument("--perception " + args.perception + ": expected camera or oracle");
-    }
-    script->spec().perception =
-        args.perception == "camera" ? rvs::engine::PerceptionMode::kCamera : rvs::engine::PerceptionMode::kOracle;
+  if (!args.perception.empty() && !rvs::engine::parse_perception(args.perception, &script->spec().perception)) {
+    throw std::invalid_argument("--perception " + args.perception + ": expected camera or oracle");
   }
   return script;
-}
-
-const char* perception_name(rvs::engine::PerceptionMode p) {
-  return p == rvs::engine::PerceptionMode::kCamera ? "camera" : "oracle";
 }
 
 // The controller's command times from the goal on: the iMPC's (split by controller in the avoid
@@ -154,7 +146,7 @@ std::string verdict_reason(const rvs::engine::RunSummary& s) {
 void print_summary(const ScenarioScriptLua& script, const rvs::engine::RunSummary& s) {
   const rvs::engine::ScenarioSpec& spec = script.spec();
   std::printf("scenario   %s (%s), seed %llu, task %s, perception %s\n", s.scenario.c_str(), s.source.c_str(),
-              static_cast<unsigned long long>(s.seed), rvs::to_string(spec.onboard.task), perception_name(spec.perception));
+              static_cast<unsigned long long>(s.seed), rvs::to_string(spec.onboard.task), rvs::engine::to_string(spec.perception));
   std::printf("simulated  %.2f s in %.2f s wall (%.1f× real time)%s\n", s.sim_time_s, s.wall_time_s, s.real_time_factor,
               s.complete ? "" : " — STOPPED EARLY");
   for (const auto& e : s.events) {
