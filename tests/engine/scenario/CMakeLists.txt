@@ -5,12 +5,14 @@ rvs_add_test(NAME scenario_script_test SOURCES scenario_script_test.cpp LIBS rvs
 rvs_add_test(NAME rvs_cli_test SOURCES rvs_cli_test.cpp)
 target_compile_definitions(rvs_cli_test PRIVATE RVS_BINARY="$<TARGET_FILE:rvs>" RVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(rvs_cli_test rvs)
+target_include_directories(rvs_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 # Hostile and absurd input (hostile/*.lua and command lines) through the built binary: refused
 # with exit 2 in time, never a crash or a hang.
 rvs_add_test(NAME rvs_hostile_test SOURCES rvs_hostile_test.cpp LABELS scenario)
 target_compile_definitions(rvs_hostile_test PRIVATE RVS_BINARY="$<TARGET_FILE:rvs>" RVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(rvs_hostile_test rvs)
+target_include_directories(rvs_hostile_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 # Every scripts/**/*.lua is a scenario test: `rvs run FILE` must exit 0. Named by its path:
 # scripts/paper/push_lateral.lua → script.paper.push_lateral.

@@ -11,24 +11,20 @@
 #include <utility>
 #include <vector>
 
+#include "support/temp_files.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 const std::string kGood = std::string(RVS_SOURCE_DIR) + "/tests/engine/scenario/good/";
 const std::string kBad = std::string(RVS_SOURCE_DIR) + "/tests/engine/scenario/bad/";
 
-std::string temp_dir(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("rvs_cli_test_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+using rvs::testing::read_file;
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+std::string temp_dir(const std::string& name) {
+  const std::string dir = rvs::testing::fresh_temp_dir("rvs_cli_test_", name);
+  fs::create_directories(dir);
+  return dir;
 }
 
 struct Result {

@@ -18,6 +18,8 @@
 #include <thread>
 #include <vector>
 
+#include "support/temp_files.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -26,18 +28,12 @@ using Clock = std::chrono::steady_clock;
 const std::string kHostile = std::string(RVS_SOURCE_DIR) + "/tests/engine/scenario/hostile/";
 constexpr double kLimitSeconds = 15.0;  // the most any hostile input may take to be refused
 
-std::string temp_dir(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("rvs_hostile_test_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+using rvs::testing::read_file;
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+std::string temp_dir(const std::string& name) {
+  const std::string dir = rvs::testing::fresh_temp_dir("rvs_hostile_test_", name);
+  fs::create_directories(dir);
+  return dir;
 }
 
 struct Outcome {
