@@ -29,6 +29,7 @@ bool measures_against_goal(Kind k) {
 /// Where a clause's window starts, and what it is called; or why it has none.
 struct Reference {
   double t = 0.0;       ///< s
+  double window_start = 0.0;  ///< s: t + the clause's `after`, and no earlier than the goal for errors
   std::string label;    ///< "event 2 (push 'shove' at 4 s)", "the goal being set", … or empty: time zero
   std::string script_error;   ///< the clause names an event that never happened: a script error
   std::string not_evaluated;  ///< nothing to measure (no goal, no ball, …): the clause fails
@@ -71,10 +72,10 @@ Reference reference_of(const ExpectClause& c, const ExpectationRecord& record, c
     return r;
   }
   // Errors are measured against the goal: a window opens no earlier than the goal being set.
-  const double window_start = measures_against_goal(c.kind) ? std::max(r.t + c.after, record.goal_time) : r.t + c.after;
-  if (window_start > record.end_time) {
+  r.window_start = measures_against_goal(c.kind) ? std::max(r.t + c.after, record.goal_time) : r.t + c.after;
+  if (r.window_start > record.end_time) {
     std::ostringstream s;
-    s << "not evaluated: the window starts at " << window_start << " s but the run ended at " << record.end_time << " s";
+    s << "not evaluated: the window starts at " << r.window_start << " s but the run ended at " << record.end_time << " s";
     r.not_evaluated = s.str();
   }
   return r;
@@ -139,11 +140,7 @@ double max_drift_from(const ExpectationRecord& record, double t0) {
 }
 
 double max_direction_from(const ExpectationRecord& record, double t0) {
-  double worst = kNotMeasured;
-  for (std::size_t i = 0; i < record.position_error.size() && i < record.direction_error.size(); ++i) {
-    if (record.position_error[i].first >= t0) worst = std::isnan(worst) ? record.direction_error[i] : std::max(worst, record.direction_error[i]);
-  }
-  return worst;
+  return max_of_samples_from(record, t0, [&](std::size_t i, std::size_t) { return record.direction_error[i]; });
 }
 
 std::string window_text(const ExpectClause& c, const Reference& ref) {
@@ -204,7 +201,7 @@ void evaluate_fault_clause(const ExpectClause& c, const RunSummary& s, std::ostr
 ExpectationResult evaluate_clause(const ExpectClause& c, const ExpectationRecord& record, RunSummary* out) {
   const Reference ref = reference_of(c, record, out->events);
   std::string not_evaluated = ref.not_evaluated;
-  const double t0 = measures_against_goal(c.kind) ? std::max(ref.t + c.after, record.goal_time) : ref.t + c.after;
+  const double t0 = ref.window_start;
   std::ostringstream text;
   ExpectationResult r;
   r.where = c.where;

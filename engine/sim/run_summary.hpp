@@ -101,7 +101,6 @@ struct RunSummary {
     double median = 0.0, p99 = 0.0, max = 0.0;
   };
   SolveStats solve_us;  ///< every iMPC solve (the IBVS law has none: see ibvs_us)
-  double solve_us_median = 0.0, solve_us_p99 = 0.0, solve_us_max = 0.0;  ///< of solve_us
   /// Avoid task: the iMPC solves split by the controller that flew (FlightComputerSettings::
   /// recovery): the avoidance iMPC (before the first ball and in dodges) and the hover recovery.
   SolveStats solve_us_avoidance, solve_us_recovery;

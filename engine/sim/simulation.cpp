@@ -180,9 +180,6 @@ RunSummary LiveRun::finish() {
   summary.render_ms_median = percentile(sim.render_ms(), 0.5);
   summary.perception_ms_median = percentile(sim.perception_ms(), 0.5);
   summary.solve_us = solve_stats(sim.solve_us());
-  summary.solve_us_median = summary.solve_us.median;
-  summary.solve_us_p99 = summary.solve_us.p99;
-  summary.solve_us_max = summary.solve_us.max;
   summary.solve_us_avoidance = solve_stats(sim.avoidance_solve_us());
   summary.solve_us_recovery = solve_stats(sim.recovery_solve_us());
   summary.ibvs_us = solve_stats(sim.ibvs_us());
