@@ -137,6 +137,25 @@ TEST(Verdict, WouldHitFailsForAThrowThatCouldNotHit) {
   EXPECT_FALSE(unknown.error.empty()) << "naming an event that never happened is a script error (exit 2)";
 }
 
+// The re-aimed lob of avoid_forward: the dodge leaves a few millimetres on the mesh, but Bullet's
+// fuller hulls touch the ball and bounce it off. That is a collision, not a near miss.
+TEST(Verdict, AContactInThePhysicsIsACollisionEvenWhereTheMeshCheckSawAGap) {
+  const RunSummary s = fly(R"(
+scenario{ name = "graze", duration = 6, seed = 7, perception = "oracle" }
+controller{ task = "avoid", safe_distance = 2.0, obstacle_weight = 600 }
+hover{ offset = {-0.5, 0, 0} }
+at(4.0, function()
+  local p = drone.position()
+  throw{ from = {p[1] + 2.5, p[2] + 0.5, p[3] - 1.0}, at = {p[1] - 0.12, p[2], p[3]}, speed = 7.4, name = "ball" }
+end)
+expect{ no_collision = true }
+)");
+  EXPECT_GT(s.min_clearance_m, 0.0) << "the mesh check alone saw no contact";
+  ASSERT_EQ(s.collisions.size(), 1u);
+  EXPECT_NE(s.collisions[0].object.find("a contact in the physics"), std::string::npos) << s.collisions[0].object;
+  EXPECT_FALSE(only(s).passed);
+}
+
 TEST(Verdict, SolveTimesCountOnlyTheIMpcFromTheGoalOn) {
   const RunSummary s = fly(std::string(kHover) + "expect{ max_solve_ms = 1000 }");
   EXPECT_TRUE(only(s).passed) << only(s).text;
