@@ -136,6 +136,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   m.obstacle_weight = f.number("obstacle_weight", m.obstacle_weight, Range::kNonNegative);
   const std::string terminal = f.choice("terminal", m.terminal == ImpcSettings::Terminal::kLqr ? "lqr" : "weights", {"lqr", "weights"});
   m.terminal = terminal == "lqr" ? ImpcSettings::Terminal::kLqr : ImpcSettings::Terminal::kWeights;
+  m.lqr_horizon = f.number_in("lqr_horizon", m.lqr_horizon, 0.02, 1000.0, "s");
   const std::string reference =
       f.choice("reference", m.reference == ImpcSettings::Reference::kRollout ? "rollout" : "hover-point", {"rollout", "hover-point"});
   m.reference = reference == "rollout" ? ImpcSettings::Reference::kRollout : ImpcSettings::Reference::kHoverPoint;
@@ -197,7 +198,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   }
 }
 
-const std::vector<std::string> kControllerKeys = {"task", "horizon", "iterations", "dt", "tolerance", "line_search", "safe_distance",
+const std::vector<std::string> kControllerKeys = {"task", "horizon", "iterations", "dt", "tolerance", "line_search", "safe_distance", "lqr_horizon",
                                                   "obstacle_weight", "terminal", "reference", "Q", "P_N", "R",
                                                   "u_min", "u_max", "goal_delay", "actuation_delay", "recovery", "law", "ibvs"};
 

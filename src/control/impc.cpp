@@ -15,6 +15,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "control/riccati.hpp"
+
 namespace rvs {
 
 const char* to_string(ImpcStatus status) {
@@ -86,6 +88,8 @@ std::string ImpcSettings::validate() const {
     err << "line_search_halvings = " << line_search_halvings << ": from 0 (full steps) to 30";
   else if (!weights_ok(Q)) err << "Q: state weights must be finite and non-negative";
   else if (!weights_ok(P_N)) err << "P_N: terminal weights must be finite and non-negative";
+  else if (!(lqr_horizon > 0.0 && lqr_horizon <= 1000.0))
+    err << "lqr_horizon: the LQR terminal cost's horizon must be in (0, 1000] s (got " << lqr_horizon << ")";
   else if (!R.allFinite() || (R.array() <= 0).any())
     err << "R = (" << R.transpose() << "): input weights must be positive (the QP needs R > 0)";
   else if (!u_min.allFinite() || !u_max.allFinite() || (u_min.array() > u_max.array()).any())
@@ -185,23 +189,37 @@ typename Impc<L>::MatX Impc<L>::stage_weights(const TaskWeights& w) const {
 
 template <class L>
 typename Impc<L>::MatX Impc<L>::lqr_cost_to_go() const {
-  // Value iteration on the discrete Riccati equation of the model linearised at (x_h, u_h):
-  // P ← Q + Aᵀ P A − Aᵀ P B (R + Bᵀ P B)⁻¹ Bᵀ P A. Done once, at construction.
+  // The LQR cost-to-go over lqr_horizon of the model linearised at (x_h, u_h) (control/riccati.hpp).
+  // The obstacle parts carry no weight and do not act on the drone's own states, so their rows and
+  // columns of P are zero: the recursion runs on the drone's states alone.
   MatX A;
   typename Model::MatIn F_in;
   Model::step_jacobians(goal_.x_h, body_input_from_command(goal_.u_h), settings_.dt, &A, &F_in);
   const MatU B = Model::command_jacobian(F_in);
-  const MatX& Q = q_;
-  const Eigen::Matrix4d R = settings_.R.asDiagonal();
-  MatX P = Q;
-  for (int i = 0; i < 5000; ++i) {
-    const Eigen::Matrix<double, kM, kN> BtPA = B.transpose() * P * A;
-    const Eigen::Matrix4d S = R + B.transpose() * P * B;
-    const MatX next = Q + A.transpose() * P * A - BtPA.transpose() * S.ldlt().solve(BtPA);
-    const double change = (next - P).norm();
-    P = 0.5 * (next + next.transpose());
-    if (change < 1e-10 * P.norm()) break;
+
+  constexpr int kObstacleDim = (L::has(Part::kPObs) ? 3 : 0) + (L::has(Part::kVObs) ? 3 : 0);
+  constexpr int kD = kN - kObstacleDim;
+  std::array<int, kD> drone{};
+  int n = 0;
+  for (Part p : L::kOrder) {
+    if (p == Part::kPObs || p == Part::kVObs) continue;
+    for (int i = 0; i < tangent_size(p); ++i) drone[n++] = L::tangent(p) + i;
   }
+  Eigen::Matrix<double, kD, kD> A_d, Q_d;
+  Eigen::Matrix<double, kD, kM> B_d;
+  for (int r = 0; r < kD; ++r) {
+    B_d.row(r) = B.row(drone[r]);
+    for (int c = 0; c < kD; ++c) {
+      A_d(r, c) = A(drone[r], drone[c]);
+      Q_d(r, c) = q_(drone[r], drone[c]);
+    }
+  }
+  const long steps = std::lround(settings_.lqr_horizon / settings_.dt);
+  const Eigen::Matrix<double, kD, kD> P_d =
+      finite_horizon_cost_to_go<kD, kM>(A_d, B_d, Q_d, Eigen::Matrix4d(settings_.R.asDiagonal()), steps);
+  MatX P = MatX::Zero();
+  for (int r = 0; r < kD; ++r)
+    for (int c = 0; c < kD; ++c) P(drone[r], drone[c]) = P_d(r, c);
   return P;
 }
 

@@ -46,6 +46,13 @@ struct ImpcSettings {
   /// sees too little of the future: the paper's weights then give a ~5 s time constant for the
   /// 0.5 m displacement (Σ-of-stages estimate v ≈ 0.2 e) instead of the reported 2.5 s.
   enum class Terminal { kWeights, kLqr } terminal = Terminal::kLqr;
+  /// Terminal::kLqr: the horizon of the LQR cost-to-go (s). Finite because the two-target model
+  /// has no infinite-horizon cost: the angle between gravity and the target pair is a mode no input
+  /// reaches (control/riccati.hpp), and its share of the cost-to-go grows in proportion to this
+  /// horizon. On the modes the inputs reach, 100 s is converged. The invariant's share matters in
+  /// flight: the charts of g and r are not exactly consistent at large tilts, so it penalises a
+  /// steep attitude at the end of the horizon (README, "Why the defaults are what they are").
+  double lqr_horizon = 100.0;
   Vec4 R = Vec4::Ones();     ///< input weights (ω_x, ω_y, ω_z, a_T)
   Vec4 u_min = Vec4::Zero(); ///< (rad/s, rad/s, rad/s, m/s²)
   Vec4 u_max = Vec4::Zero();

@@ -57,6 +57,22 @@ std::string FlightComputerSettings::validate() const {
   return {};
 }
 
+// The recovery iMPC: the hover task's controller (its weights, horizon, rate bounds, one iteration
+// linearised at the hover point) with two changes for the state a dodge leaves behind.
+//   Thrust 2-16 m/s² (the avoidance range): a dodge can leave the drone tilted 60 deg and sinking
+//     at 1-2 m/s, which 12 m/s² does not catch before the ground.
+//   Q_g = 160 instead of 10: with the paper's tilt weight the return from a 1-2 m error rolls the
+//     drone past 90 deg (the cheapest way down at minimum thrust is upside down).
+// It stays linearised at the hover point with one iteration: full Gauss-Newton steps far from
+// hover chatter between the rate bounds. Measurements: README, "Why the defaults are what they are".
+ImpcSettings recovery_mpc_settings(const FlightComputerSettings& s) {
+  ImpcSettings r = s.hover_mpc;
+  r.u_min[3] = s.avoid_mpc.u_min[3];
+  r.u_max[3] = s.avoid_mpc.u_max[3];
+  r.Q.g = r.P_N.g = Vec2(160.0, 160.0);
+  return r;
+}
+
 struct FlightComputer::Pipeline {
   virtual ~Pipeline() = default;
   virtual EkfStatus imu(const ImuSample& s) = 0;
@@ -201,24 +217,8 @@ class TaskPipeline final : public FlightComputer::Pipeline {
   // Avoid task: the hover iMPC that flies while no ball threatens (FlightComputerSettings::recovery).
   using RecoveryMpc = std::conditional_t<kHasRecovery, Impc<HoverTwoTargetsLayout>, NoRecovery>;
   static RecoveryMpc make_recovery(const FlightComputerSettings& s) {
-    if constexpr (kHasRecovery) return RecoveryMpc(recovery_settings(s), HoverGoal<HoverTwoTargetsLayout>{});
+    if constexpr (kHasRecovery) return RecoveryMpc(recovery_mpc_settings(s), HoverGoal<HoverTwoTargetsLayout>{});
     else return NoRecovery{};
-  }
-
-  // The recovery iMPC: the hover task's controller (its weights, horizon, rate bounds, one iteration
-  // linearised at the hover point) with two changes for the state a dodge leaves behind.
-  //   Thrust 2-16 m/s² (the avoidance range): a dodge can leave the drone tilted 60 deg and sinking
-  //     at 1-2 m/s, which 12 m/s² does not catch before the ground.
-  //   Q_g = 160 instead of 10: with the paper's tilt weight the return from a 1-2 m error rolls the
-  //     drone past 90 deg (the cheapest way down at minimum thrust is upside down).
-  // It stays linearised at the hover point with one iteration: full Gauss-Newton steps far from
-  // hover chatter between the rate bounds. Measurements: README, "Why the defaults are what they are".
-  static ImpcSettings recovery_settings(const FlightComputerSettings& s) {
-    ImpcSettings r = s.hover_mpc;
-    r.u_min[3] = s.avoid_mpc.u_min[3];
-    r.u_max[3] = s.avoid_mpc.u_max[3];
-    r.Q.g = r.P_N.g = Vec2(160.0, 160.0);
-    return r;
   }
 
   // The hover parts (p, v, g, r) of an avoidance state or goal.

@@ -111,6 +111,10 @@ struct FlightComputerSettings {
   ImpcSettings& task_mpc() { return task == Task::kAvoid ? avoid_mpc : hover_mpc; }
 };
 
+/// The avoid task's recovery iMPC (FlightComputerSettings::recovery = kHover): the hover task's
+/// controller with the avoidance thrust range and a stiffer tilt weight (flight_computer.cpp).
+ImpcSettings recovery_mpc_settings(const FlightComputerSettings& s);
+
 /// What the onboard side reports for telemetry (read-only).
 struct FlightComputerStatus {
   bool initialised = false;

@@ -18,12 +18,14 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "control/impc.hpp"
 #include "estimation/iterated_ekf.hpp"
+#include "flight_computer/flight_computer.hpp"
 #include "model_sim.hpp"
 
 namespace {
@@ -102,14 +104,15 @@ const ImpcCase<HoverTwoTargetsLayout>& hover_case() {
   return c;
 }
 
-// Avoidance, paper_avoid (N_iter = 3) with horizon N: every solve of the 7.4 m/s throw while the
-// ball is inside d; the solves before it prime the window.
-ImpcCase<AvoidLayout> make_avoid_case(int horizon) {
+// Avoidance with the given settings (empty: paper_avoid, N_iter = 3, with horizon N): every solve
+// of the 7.4 m/s throw while the ball is inside d; the solves before it prime the window.
+ImpcCase<AvoidLayout> make_avoid_case(int horizon, std::optional<rvs::ImpcSettings> settings = std::nullopt) {
   ImpcCase<AvoidLayout> c;
   rvs::tools::ModelSimSpec spec;
   spec.scenario = rvs::tools::ModelSimCase::kAvoidThrow;
   spec.duration = 1.0;
   spec.horizon = horizon;
+  spec.settings = settings;
   const auto run = rvs::tools::run_model_sim(spec);
   c.settings = run.settings;
   c.goal.x_h[Part::kP] = run.goal.x_h[Part::kP];  // as model-sim builds the avoidance goal
@@ -139,6 +142,37 @@ const ImpcCase<AvoidLayout>& avoid_case() {
 
 const ImpcCase<AvoidLayout>& avoid_long_case() {
   static const ImpcCase<AvoidLayout> c = make_avoid_case(25);
+  return c;
+}
+
+// The avoidance iMPC rvs flies by default (rvs_avoid_settings: N = 20, N_iter = 3, LQR terminal).
+const ImpcCase<AvoidLayout>& avoid_flown_case() {
+  static const ImpcCase<AvoidLayout> c = make_avoid_case(0, rvs::rvs_avoid_settings());
+  return c;
+}
+
+// The recovery iMPC that flies the return after a dodge (recovery_mpc_settings: N = 12, one
+// iteration at the hover point, avoidance thrust range): the first solves after a 30° roll, as the
+// hover case, where the rate bounds bind.
+const ImpcCase<HoverTwoTargetsLayout>& recovery_case() {
+  static const ImpcCase<HoverTwoTargetsLayout> c = [] {
+    ImpcCase<HoverTwoTargetsLayout> c;
+    rvs::tools::ModelSimSpec spec;
+    spec.scenario = rvs::tools::ModelSimCase::kHoverRoll;
+    spec.duration = 0.5;
+    spec.settings = rvs::recovery_mpc_settings(rvs::FlightComputerSettings{});
+    const auto run = rvs::tools::run_model_sim(spec);
+    c.settings = run.settings;
+    c.goal = run.goal;
+    const auto solves = solves_of(run);
+    c.primer.push_back(restrict_to<HoverTwoTargetsLayout>(solves[0].x));
+    for (std::size_t k = 1; k < solves.size() && command_at_bound(solves[k].u, c.settings); ++k) {
+      c.window.push_back(restrict_to<HoverTwoTargetsLayout>(solves[k].x));
+      c.commands.push_back(solves[k].u);
+    }
+    if (c.window.empty()) c.error = "recovery case: no warm-started solve with a saturated command";
+    return c;
+  }();
   return c;
 }
 
@@ -214,6 +248,13 @@ BENCHMARK(BM_ImpcAvoid);
 
 void BM_ImpcAvoidLongHorizon(benchmark::State& state) { run_impc(state, avoid_long_case(), 25, 3); }
 BENCHMARK(BM_ImpcAvoidLongHorizon);
+
+// What flies: the default avoidance iMPC through the dodge, and the recovery iMPC after it.
+void BM_ImpcAvoidFlown(benchmark::State& state) { run_impc(state, avoid_flown_case(), 20, 3); }
+BENCHMARK(BM_ImpcAvoidFlown);
+
+void BM_ImpcHoverRecovery(benchmark::State& state) { run_impc(state, recovery_case(), 12, 1); }
+BENCHMARK(BM_ImpcHoverRecovery);
 
 // ------------------------------------------------------------------------------------------------
 // EKF streams from the roll case: held rolled at rest for kRest s (the filter initialises and

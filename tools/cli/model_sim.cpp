@@ -74,7 +74,7 @@ ModelSimResult run_model_sim(const ModelSimSpec& spec) {
   }
   if (throw_ball) launch_ball(&x, spec);
 
-  ImpcSettings settings = avoid ? ImpcSettings::paper_avoid() : ImpcSettings::paper_hover();
+  ImpcSettings settings = spec.settings ? *spec.settings : avoid ? ImpcSettings::paper_avoid() : ImpcSettings::paper_hover();
   if (spec.horizon > 0) settings.horizon = spec.horizon;
   result.settings = settings;
   Impc<HoverTwoTargetsLayout> hover(settings, result.goal);

@@ -3,6 +3,7 @@
 // the continuous model stepped at 1 kHz with each command held for one MPC period.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,8 @@ struct ModelSimSpec {
   double ball_start = 3.0;    ///< m ahead of the drone at launch
   Vec3 ball_direction = Vec3(-1.0, 0.0, 0.0);  ///< body frame, direction of travel (from the front)
   int horizon = 0;            ///< 0: the paper's value for the controller
+  /// The controller's settings; empty: the paper's for the case (paper_avoid or paper_hover).
+  std::optional<ImpcSettings> settings;
 };
 
 struct ModelSimSample {
