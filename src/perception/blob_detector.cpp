@@ -2,7 +2,9 @@
 #include "perception/blob_detector.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <opencv2/imgproc.hpp>
 
 namespace rvs::perception {
@@ -51,7 +53,49 @@ double mask_radius(const cv::Mat& mask, const Eigen::Vector2d& c, double r) {
   return std::sqrt(count / M_PI);
 }
 
+// OpenCV's fixed-point 8-bit HSV (cv::COLOR_BGR2HSV, hue in [0, 180)): 12-bit reciprocal tables,
+// rounded to nearest, as its own conversion uses.
+constexpr int kHsvShift = 12;
+struct HsvTables {
+  std::array<int, 256> saturation{}, hue{};
+  HsvTables() {
+    for (int i = 1; i < 256; ++i) {
+      saturation[static_cast<std::size_t>(i)] = static_cast<int>(std::lround((255 << kHsvShift) / static_cast<double>(i)));
+      hue[static_cast<std::size_t>(i)] = static_cast<int>(std::lround((180 << kHsvShift) / (6.0 * i)));
+    }
+  }
+};
+
 }  // namespace
+
+void ball_colour_mask(const cv::Mat& bgr, const BlobDetectorSettings& s, cv::Mat* mask) {
+  static const HsvTables tables;
+  constexpr int kHalf = 1 << (kHsvShift - 1);
+  mask->create(bgr.rows, bgr.cols, CV_8U);
+  for (int v = 0; v < bgr.rows; ++v) {
+    const std::uint8_t* px = bgr.ptr<std::uint8_t>(v);
+    std::uint8_t* out = mask->ptr<std::uint8_t>(v);
+    for (int u = 0; u < bgr.cols; ++u, px += 3) {
+      const int b = px[0], g = px[1], r = px[2];
+      const int value = std::max(r, std::max(g, b));
+      const int diff = value - std::min(r, std::min(g, b));
+      // Most pixels (floor, backdrop, the targets' rims) fail on value or saturation: no hue for them.
+      if (value < s.value_min) {
+        out[u] = 0;
+        continue;
+      }
+      const int saturation = (diff * tables.saturation[static_cast<std::size_t>(value)] + kHalf) >> kHsvShift;
+      if (saturation < s.saturation_min) {
+        out[u] = 0;
+        continue;
+      }
+      int hue = value == r ? g - b : value == g ? b - r + 2 * diff : r - g + 4 * diff;
+      hue = (hue * tables.hue[static_cast<std::size_t>(diff)] + kHalf) >> kHsvShift;
+      if (hue < 0) hue += 180;
+      out[u] = hue >= s.hue_min && hue <= s.hue_max ? 255 : 0;
+    }
+  }
+}
 
 BlobDetector::BlobDetector(const BlobDetectorSettings& settings) : settings_(settings), detector_(make_detector(settings)) {
   keypoints_.reserve(16);
@@ -60,9 +104,7 @@ BlobDetector::BlobDetector(const BlobDetectorSettings& settings) : settings_(set
 
 void BlobDetector::detect(const RgbdFrame& frame, std::vector<Blob>* out) {
   out->clear();
-  cv::cvtColor(frame.bgr, hsv_, cv::COLOR_BGR2HSV);
-  cv::inRange(hsv_, cv::Scalar(settings_.hue_min, settings_.saturation_min, settings_.value_min),
-              cv::Scalar(settings_.hue_max, 255, 255), mask_);
+  ball_colour_mask(frame.bgr, settings_, &mask_);
   keypoints_.clear();
   detector_->detect(mask_, keypoints_);
   const CameraIntrinsics& K = frame.intrinsics;

@@ -43,6 +43,11 @@ struct BlobDetectorSettings {
   double max_depth_spread_radii = 1.5;
 };
 
+/// The ball-colour mask (CV_8U, 255 where hue ∈ [hue_min, hue_max], saturation ≥ saturation_min and
+/// value ≥ value_min), exactly as cv::cvtColor(…, COLOR_BGR2HSV) followed by cv::inRange gives it,
+/// in one pass with no HSV image: a pixel that fails on value or saturation needs no hue.
+void ball_colour_mask(const cv::Mat& bgr, const BlobDetectorSettings& settings, cv::Mat* mask);
+
 class BlobDetector {
  public:
   explicit BlobDetector(const BlobDetectorSettings& settings = {});
@@ -59,7 +64,7 @@ class BlobDetector {
 
   BlobDetectorSettings settings_;
   cv::Ptr<cv::SimpleBlobDetector> detector_;
-  cv::Mat hsv_, mask_;
+  cv::Mat mask_;
   std::vector<cv::KeyPoint> keypoints_;
   std::vector<float> depths_;
 };

@@ -3,7 +3,9 @@
 // no depth), and how identities survive motion, occlusion and a third ball.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstdio>
+#include <opencv2/imgproc.hpp>
 
 #include "perception/perception.hpp"
 #include "support/random_samples.hpp"
@@ -27,6 +29,28 @@ std::vector<Blob> detect(const RgbdFrame& f) {
 
 Eigen::Vector2d project(const Eigen::Vector3d& c) {
   return {kD455.fx * c.x() / c.z() + kD455.cx, kD455.fy * c.y() / c.z() + kD455.cy};
+}
+
+// The fused mask is OpenCV's HSV conversion and range check, bit for bit, for every 8-bit colour
+// (4096 × 4096 = all 2²⁴ BGR triples) and for the default and a shifted set of thresholds.
+TEST(BlobDetector, TheColourMaskIsOpenCvsHsvRangeForEveryColour) {
+  cv::Mat all(4096, 4096, CV_8UC3);
+  for (int i = 0; i < 1 << 24; ++i) {
+    auto& px = all.at<cv::Vec3b>(i >> 12, i & 4095);
+    px = cv::Vec3b(static_cast<std::uint8_t>(i & 255), static_cast<std::uint8_t>((i >> 8) & 255), static_cast<std::uint8_t>(i >> 16));
+  }
+  BlobDetectorSettings shifted;
+  shifted.hue_min = 0, shifted.hue_max = 179, shifted.saturation_min = 1, shifted.value_min = 1;
+  BlobDetectorSettings narrow;
+  narrow.hue_min = 170, narrow.hue_max = 175, narrow.saturation_min = 200, narrow.value_min = 250;
+  for (const BlobDetectorSettings& s : {BlobDetectorSettings{}, shifted, narrow}) {
+    cv::Mat hsv, expected, fused;
+    cv::cvtColor(all, hsv, cv::COLOR_BGR2HSV);
+    cv::inRange(hsv, cv::Scalar(s.hue_min, s.saturation_min, s.value_min), cv::Scalar(s.hue_max, 255, 255), expected);
+    ball_colour_mask(all, s, &fused);
+    EXPECT_EQ(cv::countNonZero(expected != fused), 0) << "hue " << s.hue_min << "-" << s.hue_max;
+    EXPECT_GT(cv::countNonZero(expected), 0);
+  }
 }
 
 TEST(BlobDetector, FindsOneBallAcrossTheImageAndRangeWithItsCentre) {
