@@ -12,6 +12,7 @@ add_library(rvs_onboard
   perception/blob_detector.cpp
   perception/target_tracker.cpp
   flight_computer/flight_computer.cpp
+  flight_computer/controller_presets.cpp
   flight_computer/imu_sanity.cpp
 )
 target_include_directories(rvs_onboard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

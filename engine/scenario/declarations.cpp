@@ -122,6 +122,11 @@ void apply_airframe(Impl& self, Fields& f) {
 
 void apply_controller(Impl& self, Fields& f, lua_State* L) {
   FlightComputerSettings& fc = self.spec.onboard;
+  // The preset first: every other key given with it overrides the preset's value.
+  if (f.has("preset")) {
+    const std::string preset = f.choice("preset", to_string(fc.preset), {"rvs", "paper"});
+    apply_controller_preset(preset == "paper" ? ControllerPreset::kPaper : ControllerPreset::kRvs, &fc);
+  }
   const char* current = fc.task == Task::kAvoid ? "avoid" : fc.task == Task::kHoverTwoTargets ? "hover" : "hover-one";
   const std::string task = f.choice("task", current, {"avoid", "hover", "hover-one"});
   fc.task = task == "avoid" ? Task::kAvoid : task == "hover" ? Task::kHoverTwoTargets : Task::kHoverOneTarget;
@@ -198,7 +203,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   }
 }
 
-const std::vector<std::string> kControllerKeys = {"task", "horizon", "iterations", "dt", "tolerance", "line_search", "safe_distance", "lqr_horizon",
+const std::vector<std::string> kControllerKeys = {"preset", "task", "horizon", "iterations", "dt", "tolerance", "line_search", "safe_distance", "lqr_horizon",
                                                   "obstacle_weight", "terminal", "reference", "Q", "P_N", "R",
                                                   "u_min", "u_max", "goal_delay", "actuation_delay", "recovery", "law", "ibvs"};
 

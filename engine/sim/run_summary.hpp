@@ -111,6 +111,10 @@ struct RunSummary {
   bool checks_nothing = false;  ///< the script has no expectation at all: the verdict means nothing
   std::string task;                          ///< the onboard task (to_string(Task))
   std::string controller;                    ///< "impc" or "ibvs" (to_string(ControlLaw))
+  /// The controller as flown: the preset it started from, the task's iMPC, and who flies the return
+  /// after a dodge (avoid task: the recovery iMPC's settings, when it is the hover iMPC).
+  std::string controller_preset, recovery;
+  ImpcSettings task_mpc, recovery_mpc;
   std::vector<Eigen::Vector3d> targets;      ///< target centres (m, W)
   Vec4 u_min = Vec4::Zero(), u_max = Vec4::Zero();  ///< the task's iMPC input bounds
   double safe_distance_m = 0.0;              ///< d of Eq. (23) (avoidance; 0 otherwise)

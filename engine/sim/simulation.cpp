@@ -77,6 +77,13 @@ LiveRun::LiveRun(const ScenarioSpec& spec, const RunOptions& options) {
   summary.seed = spec.seed;
   summary.task = to_string(spec.onboard.task);
   summary.controller = to_string(spec.onboard.control_law);
+  summary.controller_preset = to_string(spec.onboard.preset);
+  summary.task_mpc = spec.onboard.task_mpc();
+  if (spec.onboard.task == Task::kAvoid) {
+    const bool hover_recovers = spec.onboard.recovery == FlightComputerSettings::Recovery::kHover;
+    summary.recovery = hover_recovers ? "hover" : "avoid";
+    if (hover_recovers) summary.recovery_mpc = recovery_mpc_settings(spec.onboard);
+  }
   if (options.script) summary.parameters = options.script->parameters();
   for (const auto& t : spec.targets) summary.targets.push_back(t.world_p);
   const ImpcSettings& mpc = spec.onboard.task_mpc();

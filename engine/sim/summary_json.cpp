@@ -8,6 +8,35 @@
 namespace rvs::engine {
 namespace {
 
+nlohmann::ordered_json mpc_json(const ImpcSettings& m) {
+  auto weights = [](const TaskWeights& w) {
+    return nlohmann::ordered_json{{"p", {w.p.x(), w.p.y(), w.p.z()}}, {"v", {w.v.x(), w.v.y(), w.v.z()}},
+                                  {"g", {w.g.x(), w.g.y()}}, {"r_heading_tilt", {w.r.x(), w.r.y()}}};
+  };
+  auto vec4 = [](const Vec4& v) { return nlohmann::ordered_json{v[0], v[1], v[2], v[3]}; };
+  nlohmann::ordered_json j = {{"N", m.horizon}, {"N_iter", m.max_iterations}, {"dt_s", m.dt}};
+  j["terminal"] = m.terminal == ImpcSettings::Terminal::kLqr ? "lqr" : "weights";
+  if (m.terminal == ImpcSettings::Terminal::kLqr) j["lqr_horizon_s"] = m.lqr_horizon;
+  j["Q"] = weights(m.Q);
+  if (m.terminal == ImpcSettings::Terminal::kWeights) j["P_N"] = weights(m.P_N);
+  j["R"] = vec4(m.R);
+  j["u_min"] = vec4(m.u_min);
+  j["u_max"] = vec4(m.u_max);
+  j["safe_distance_m"] = m.safe_distance;
+  j["obstacle_weight"] = m.obstacle_weight;
+  j["reference"] = m.reference == ImpcSettings::Reference::kRollout ? "rollout" : "hover-point";
+  return j;
+}
+
+nlohmann::ordered_json controller_settings_json(const RunSummary& s) {
+  nlohmann::ordered_json j = {{"preset", s.controller_preset}, {"task_mpc", mpc_json(s.task_mpc)}};
+  if (!s.recovery.empty()) {
+    j["recovery"] = s.recovery;
+    if (s.recovery == "hover") j["recovery_mpc"] = mpc_json(s.recovery_mpc);
+  }
+  return j;
+}
+
 // summary.json "faults": what was injected, then how the onboard stack responded.
 nlohmann::ordered_json faults_json(const FaultReport& f) {
   nlohmann::ordered_json j;
@@ -97,6 +126,7 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
   j["deadline_misses"] = s.deadline_misses;
   j["task"] = s.task;
   j["controller"] = s.controller;
+  j["controller_settings"] = controller_settings_json(s);
   j["parameters"] = nlohmann::ordered_json::object();
   for (const auto& [name, value] : s.parameters) j["parameters"][name] = value;
   j["targets"] = nlohmann::json::array();

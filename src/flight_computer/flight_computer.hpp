@@ -12,6 +12,7 @@
 #include "control/impc.hpp"
 #include "estimation/filter_health.hpp"
 #include "estimation/iterated_ekf.hpp"
+#include "flight_computer/controller_presets.hpp"
 #include "flight_computer/imu_sanity.hpp"
 #include "flight_computer/onboard_faults.hpp"
 #include "interface/onboard_io.hpp"
@@ -53,6 +54,9 @@ inline ImpcSettings rvs_avoid_settings() {
 
 struct FlightComputerSettings {
   Task task = Task::kAvoid;
+  /// Which preset the controller settings below started from (controller_presets.hpp); the defaults
+  /// are rvs's. Keys set after a preset may change them.
+  ControllerPreset preset = ControllerPreset::kRvs;
   ImpcSettings hover_mpc = ImpcSettings::paper_hover();  ///< used by the hover tasks
   /// Used by kAvoid: the paper's avoidance weights and limits with N = 20 and the LQR terminal
   /// cost. With the paper's N = 4 (80 ms) the full simulation — 30 ms motor lag, a real rate loop —

@@ -1,6 +1,7 @@
 // S² charts. All formulas work on the unit direction; the radius only scales the point.
 #include "manifold/s2.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "manifold/so3.hpp"
@@ -62,10 +63,15 @@ Mat2 boxminus_jacobian(const Vec3& x, const Vec3& y) {
   const double s = a.norm();
   const double c = ny.dot(nx);
   const Mat3 Y = so3::hat(ny);
-  // (c/s - θ/s²)/s -> -2/3 as s -> 0 (c ≈ 1 - s²/2, θ ≈ s + s³/6); the closed form cancels there.
+  // Near x = y: (c/s - θ/s²)/s -> -2/3 as s -> 0 (c ≈ 1 - s²/2, θ ≈ s + s³/6); the closed form
+  // cancels there. Near the antipode (c < 0) nothing cancels, and the Jacobian really grows as θ/s:
+  // the closed form holds, with s kept off zero (exactly antipodal, the error's direction is a
+  // choice, boxminus's (π, 0)).
   const double theta = std::atan2(s, c);
-  const double theta_over_s = s > 0.0 ? theta / s : 1.0;
-  const double k = s < 1e-4 ? -2.0 / 3.0 : (c / s - theta / (s * s)) / s;
+  const bool near_y = c > 0.0 && s < 1e-4;
+  const double s_safe = std::max(s, kParallel);
+  const double theta_over_s = near_y ? (s > 0.0 ? theta / s : 1.0) : theta / s_safe;
+  const double k = near_y ? -2.0 / 3.0 : (c / s_safe - theta / (s_safe * s_safe)) / s_safe;
   const Mat3 dw_dn = theta_over_s * Y + a * (k * a.transpose() * Y - ny.transpose());
   return basis(y).transpose() * dw_dn * (-so3::hat(nx) * basis(x));
 }

@@ -116,6 +116,25 @@ TEST(S2, BoxminusJacobianMatchesCentralDifferences) {
   EXPECT_LT((s2::boxminus_jacobian(Vec3(0, 0, 1), Vec3(0, 0, 1)) - Mat2::Identity()).norm(), 1e-15);
 }
 
+// Near the antipode (θ → π) the error's Jacobian grows as θ/s; the small-s series of the c → +1
+// side (k = -2/3) does not hold there. Checked at 2e-5 to 1e-3 rad from the antipode.
+TEST(S2, BoxminusJacobianNearTheAntipodeMatchesCentralDifferences) {
+  const Vec3 y(0.0, 1.0, 0.0);
+  for (double gap : {1e-3, 2e-4, 5e-5, 2e-5}) {
+    for (const Vec3& axis : {Vec3(0, 0, 1), Vec3(1, 0, 0), Vec3(1, 0, 1).normalized()}) {
+      const Vec3 x = so3::Exp((M_PI - gap) * axis) * y;
+      Mat2 numeric;
+      const double h = 1e-3 * gap;
+      for (int k = 0; k < 2; ++k) {
+        const Vec2 e = h * Vec2::Unit(k);
+        numeric.col(k) = (s2::boxminus(s2::boxplus(x, e), y) - s2::boxminus(s2::boxplus(x, -e), y)) / (2 * h);
+      }
+      const Mat2 analytic = s2::boxminus_jacobian(x, y);
+      EXPECT_LT((analytic - numeric).norm(), 1e-3 * numeric.norm()) << "gap " << gap << "\n" << analytic << "\n" << numeric;
+    }
+  }
+}
+
 TEST(S2, ValueTypeAgreesWithFreeFunctions) {
   const S2 g(Vec3(0.1, 0.2, 1.0), 9.81);
   EXPECT_NEAR(g.radius(), 9.81, 1e-12);

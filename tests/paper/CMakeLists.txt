@@ -1,7 +1,8 @@
 # The paper's experiments (scripts/paper/*.lua, Sec. IV of the paper): each is a CTest test
 # script.paper.<name> (named like every other script; tests/engine/scenario/ leaves these to this
 # file) that runs `rvs run FILE` with the script's own perception (the camera) and seed; exit 0 =
-# the paper's bounds hold. Label `paper;scenario`. A script whose header carries an
+# the paper's bounds hold. Label `paper;scenario`. Each also runs as script.paper-preset.<name> with
+# the paper's controller as published (label `paper;paper-preset`). A script whose header carries an
 # `-- @known-failing:` line (rvs does not meet that paper bound: a finding, written in the header
 # with the measured value) is labelled `paper;paper-known-failing` instead, so that the `scenario`
 # label stays green; tools/test leaves that label out unless given -L/-LE of its own.
@@ -20,6 +21,13 @@ foreach(script ${rvs_paper_scripts})
     COMMAND rvs run ${script} --out ${CMAKE_BINARY_DIR}/scenario_runs/paper.${stem} --no-video
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(script.paper.${stem} PROPERTIES LABELS "${labels}" TIMEOUT 300)
+  # The same experiment flown by the paper's controller as published (controller{ preset = "paper" }):
+  # label `paper-preset`, which tools/test leaves out by default — where it fails, the failure is
+  # the finding (report.md shows both presets side by side).
+  add_test(NAME script.paper-preset.${stem}
+    COMMAND rvs run ${script} --set controller.preset=paper --out ${CMAKE_BINARY_DIR}/scenario_runs/paper-preset.${stem} --no-video
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(script.paper-preset.${stem} PROPERTIES LABELS "paper;paper-preset" TIMEOUT 300)
 endforeach()
 
 # The iMPC reaches the goal sooner than the IBVS baseline (both runs are fixtures).

@@ -307,6 +307,31 @@ class RunTest(unittest.TestCase):
             self.assertIn("--seed 3", md)
             self.assertIn("**1 of 2 experiments pass.**", md)
 
+    def test_every_script_is_also_flown_by_the_papers_controller(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            s = Suite(tmp)
+            prepared = os.path.join(tmp, "prepared")
+            calls = os.path.join(tmp, "calls")
+            os.makedirs(calls)
+            write_run(os.path.join(prepared, "push"), *push_run())
+            write_run(os.path.join(prepared, "throw"), *throw_run())
+            fake = os.path.join(tmp, "rvs")
+            with open(fake, "w") as f:
+                f.write(FAKE_RVS.format(python=sys.executable, calls=calls, prepared=prepared))
+            os.chmod(fake, os.stat(fake).st_mode | stat.S_IEXEC)
+            p = run_report("--rvs", fake, "--scripts", s.scripts, "--out", s.run, "--only", "throw,push")
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with open(os.path.join(calls, "push.paper-preset")) as f:
+                self.assertEqual(json.load(f)[5:], ["--set", "controller.preset=paper"])
+            with open(os.path.join(s.run, "report.md")) as f:
+                md = f.read()
+            self.assertIn("| rvs, paper's controller | verdict | rvs, its own controller | verdict |", md)
+            self.assertIn("**passes 1 of 2.**", md)
+            self.assertIn("- **The paper's controller: FAIL.**", md)
+            p = run_report("--rvs", fake, "--scripts", s.scripts, "--out", os.path.join(tmp, "again"), "--only", "push",
+                           "--no-paper-preset")
+            self.assertFalse(os.path.exists(os.path.join(tmp, "again", "push.paper-preset")))
+
     def test_seed_sweep(self):
         with tempfile.TemporaryDirectory() as tmp:
             s = Suite(tmp)
@@ -322,8 +347,9 @@ class RunTest(unittest.TestCase):
             p = run_report("--rvs", fake, "--scripts", s.scripts, "--out", s.run, "-j", "3", "--sweep", "2-3,5",
                            "--only", "throw,push")
             self.assertEqual(p.returncode, 0, p.stderr)
-            self.assertEqual(sorted(os.listdir(calls)), ["push", "push.seed2", "push.seed3", "push.seed5",
-                                                         "throw", "throw.seed2", "throw.seed3", "throw.seed5"])
+            self.assertEqual(sorted(os.listdir(calls)), ["push", "push.paper-preset", "push.seed2", "push.seed3", "push.seed5",
+                                                         "throw", "throw.paper-preset", "throw.seed2", "throw.seed3",
+                                                         "throw.seed5"])
             with open(os.path.join(calls, "throw.seed3")) as f:
                 self.assertEqual(json.load(f)[5:], ["--seed", "3"])
             with open(os.path.join(s.run, "report.md")) as f:

@@ -379,6 +379,14 @@ def verdict_of(run):
     return "FAIL" + (" (known)" if "known-failing" in run["header"] else "")
 
 
+def preset_verdict(run):
+    """The verdict of a run flown by the paper's preset: a measurement, so no known-failing marks."""
+    if run["summary"] is None:
+        return "ERROR (no summary.json)"
+    passed = run["exit"] == 0 if run["exit"] is not None else bool(run["summary"].get("passed"))
+    return "PASS" if passed else "FAIL"
+
+
 def solve_table(runs):
     """Per task: the medians, p99 and max over the task's runs (µs in summary.json, ms here)."""
     by_task = {}
@@ -509,12 +517,27 @@ def write_report(runs, out_dir, argv_note, sweep=None):
     known = [r["stem"] for r in runs if "known-failing" in r["header"]]
     if known:
         lines.append("Known failing (the paper's bound is not met; CTest label paper-known-failing): %s." % ", ".join(known))
-    lines += ["", "## Experiments", "", "| experiment | paper | rvs | verdict |", "|---|---|---|---|"]
+    with_preset = [r for r in runs if r.get("paper_preset")]
+    if with_preset:
+        n_preset = sum(1 for r in with_preset if preset_verdict(r["paper_preset"]) == "PASS")
+        lines.append("**The paper's controller as published** (`--set controller.preset=paper`: N = 4 for the "
+                     "dodge and the return, N = 12 for hover, P_N = Q; src/flight_computer/controller_presets.cpp) "
+                     "**passes %d of %d.** Its failures are measurements, not hidden: the same scripts, bounds and "
+                     "seeds, flown by the published numbers (CTest label paper-preset)." % (n_preset, len(with_preset)))
+    lines += ["", "## Experiments", ""]
+    if with_preset:
+        lines += ["| experiment | paper | rvs, paper's controller | verdict | rvs, its own controller | verdict |",
+                  "|---|---|---|---|---|---|"]
+    else:
+        lines += ["| experiment | paper | rvs | verdict |", "|---|---|---|---|"]
     for r in runs:
         h = r["header"]
-        lines.append("| %s (`%s`) | %s | %s | %s |" % (md_escape(h.get("title", r["stem"])), r["stem"], md_escape(h.get("figure", h.get("paper", "-"))),
-                                                md_escape(rvs_figure(r["measures"], r.get("summary") or {})),
-                                                md_escape(verdict_of(r))))
+        row = [md_escape(h.get("title", r["stem"])) + " (`%s`)" % r["stem"], md_escape(h.get("figure", h.get("paper", "-")))]
+        if with_preset:
+            p = r.get("paper_preset")
+            row += [md_escape(rvs_figure(p["measures"], p.get("summary") or {})), preset_verdict(p)] if p else ["-", "-"]
+        row += [md_escape(rvs_figure(r["measures"], r.get("summary") or {})), md_escape(verdict_of(r))]
+        lines.append("| " + " | ".join(row) + " |")
     lines.append("")
     for r in runs:
         h = r["header"]
@@ -527,6 +550,11 @@ def write_report(runs, out_dir, argv_note, sweep=None):
         lines.append("- **Verdict: %s**%s" % (verdict_of(r), (" — %s" % h["known-failing"]) if h.get("known-failing") else ""))
         for e in expectation_lines(s):
             lines.append("    - %s" % e)
+        p = r.get("paper_preset")
+        if p:
+            lines.append("- **The paper's controller: %s.** %s" % (preset_verdict(p), rvs_figure(p["measures"], p.get("summary") or {})))
+            for e in expectation_lines(p.get("summary") or {}):
+                lines.append("    - %s" % e)
         for png in r.get("plots", []):
             lines.append("")
             lines.append("![%s](%s)" % (os.path.splitext(os.path.basename(png))[0], os.path.relpath(png, out_dir)))
@@ -636,6 +664,8 @@ def main(argv=None):
     ap.add_argument("--sweep", help="also run every script with these seeds: 1-6 or 1,4,9")
     ap.add_argument("--plots", action="store_true", help="draw each run's figures (rvs plot) into report.md")
     ap.add_argument("--no-run", action="store_true", help="write the report from the run folder as it is")
+    ap.add_argument("--no-paper-preset", action="store_true",
+                    help="do not also fly every script with the paper's controller (--set controller.preset=paper)")
     args = ap.parse_args(argv)
     if args.jobs < 1:
         ap.error("-j must be at least 1")
@@ -689,6 +719,8 @@ def main(argv=None):
                 f.write(state + "\n")
         t0 = time.monotonic()
         jobs = [(s, stem, extra) for s, stem in zip(scripts, stems)]
+        if not args.no_paper_preset:
+            jobs += [(s, stem + ".paper-preset", extra + ["--set", "controller.preset=paper"]) for s, stem in zip(scripts, stems)]
         no_seed = ["--perception", args.perception] if args.perception else []
         jobs += [(s, "%s.seed%d" % (stem, k), no_seed + ["--seed", str(k)])
                  for k in sweep_seeds for s, stem in zip(scripts, stems)]
@@ -701,6 +733,10 @@ def main(argv=None):
                 print("%-28s exit %d  %5.1f s" % (folder, rc, wall), file=sys.stderr)
         print("suite: %d runs in %.1f s (-j %d)" % (len(jobs), time.monotonic() - t0, args.jobs), file=sys.stderr)
     runs = [load_run(s, os.path.join(out, stem), *results.get(stem, (None, None))) for s, stem in zip(scripts, stems)]
+    for r, s, stem in zip(runs, scripts, stems):
+        folder = stem + ".paper-preset"
+        if not args.no_paper_preset and os.path.exists(os.path.join(out, folder, "summary.json")):
+            r["paper_preset"] = load_run(s, os.path.join(out, folder), *results.get(folder, (None, None)))
     if args.plots:
         for r, stem in zip(runs, stems):
             r["plots"] = draw_plots(r, os.path.join(out, stem))

@@ -134,6 +134,32 @@ TEST(ScenarioDsl, ControllerParametersGoToTheTasksOwnSettings) {
   EXPECT_EQ(s.onboard.avoid_mpc.horizon, ScenarioSpec{}.onboard.avoid_mpc.horizon);
 }
 
+TEST(ScenarioDsl, ThePaperPresetIsSectionFoursControllerAndKeysGivenWithItOverrideIt) {
+  const auto paper = load(R"(controller{ preset = "paper" })")->spec().onboard;
+  EXPECT_EQ(paper.preset, ControllerPreset::kPaper);
+  EXPECT_EQ(paper.avoid_mpc.horizon, 4);
+  EXPECT_EQ(paper.avoid_mpc.max_iterations, 3);
+  EXPECT_EQ(paper.avoid_mpc.terminal, ImpcSettings::Terminal::kWeights);
+  EXPECT_TRUE(paper.avoid_mpc.Q.g.isApprox(Vec2(10, 10)));
+  EXPECT_TRUE(paper.avoid_mpc.Q.r.isApprox(Vec2(40, 15))) << "one reading of the direction weights: (heading, tilt)";
+  EXPECT_EQ(paper.hover_mpc.horizon, 12);
+  EXPECT_EQ(paper.hover_mpc.terminal, ImpcSettings::Terminal::kWeights);
+  EXPECT_TRUE(paper.hover_mpc.Q.r.isApprox(Vec2(180, 10)));
+  EXPECT_EQ(paper.recovery, FlightComputerSettings::Recovery::kAvoid);
+
+  const auto tuned = load(R"(controller{ preset = "paper", horizon = 9, recovery = "hover" })")->spec().onboard;
+  EXPECT_EQ(tuned.avoid_mpc.horizon, 9);
+  EXPECT_EQ(tuned.recovery, FlightComputerSettings::Recovery::kHover);
+  EXPECT_EQ(tuned.avoid_mpc.terminal, ImpcSettings::Terminal::kWeights);
+
+  const auto rvs = load(R"(controller{ preset = "rvs" })")->spec().onboard;
+  const FlightComputerSettings defaults;
+  EXPECT_EQ(rvs.preset, ControllerPreset::kRvs);
+  EXPECT_EQ(rvs.avoid_mpc.horizon, defaults.avoid_mpc.horizon);
+  EXPECT_EQ(rvs.hover_mpc.terminal, ImpcSettings::Terminal::kLqr);
+  EXPECT_NE(load_error(R"(controller{ preset = "published" })").find("preset"), std::string::npos);
+}
+
 TEST(ScenarioDsl, ExpectClausesKeepTheirLineAndBounds) {
   const auto s = load("expect{ no_collision = true }\n"
                       "expect{ recovered = {position_error = 0.3, orientation_error = 0.05, within = 5, after_event = 1} }\n"
