@@ -102,6 +102,16 @@ void IteratedEkf<TL>::propagate_to(double t) {
   q.accel_noise_density *= held_noise_scale_;
   const int tg = Layout::tangent(Part::kBg);
   const int ta = Layout::tangent(Part::kBa);
+  // An untracked obstacle is not estimated: it keeps its state and covariance (no ballistic drift
+  // under gravity, no variance growing as (100 t)²) until a measurement initialises it.
+  [[maybe_unused]] Eigen::Matrix<double, 6, 1> frozen_obstacle;
+  [[maybe_unused]] Eigen::Matrix<double, 6, 6> frozen_obstacle_cov;
+  [[maybe_unused]] const bool freeze = kHasObstacle && !obstacle_tracked_;
+  if constexpr (kHasObstacle) {
+    static_assert(Layout::tangent(Part::kVObs) == Layout::tangent(Part::kPObs) + 3);
+    frozen_obstacle << state_[Part::kPObs], state_[Part::kVObs];
+    frozen_obstacle_cov = cov_.template block<6, 6>(Layout::tangent(Part::kPObs), Layout::tangent(Part::kPObs));
+  }
   double remaining = t - time_;
   while (remaining > 1e-12) {
     const double dt = std::min(remaining, kMaxPropagationStep);
@@ -127,6 +137,16 @@ void IteratedEkf<TL>::propagate_to(double t) {
     next.template block<3, 3>(tg, tg).diagonal().array() += q.gyro_random_walk * q.gyro_random_walk * dt;
     next.template block<3, 3>(ta, ta).diagonal().array() += q.accel_random_walk * q.accel_random_walk * dt;
     cov_ = 0.5 * (next + next.transpose());
+    if constexpr (kHasObstacle) {
+      if (freeze) {
+        constexpr int to = Layout::tangent(Part::kPObs);
+        state_[Part::kPObs] = frozen_obstacle.head<3>();
+        state_[Part::kVObs] = frozen_obstacle.tail<3>();
+        cov_.template middleRows<6>(to).setZero();
+        cov_.template middleCols<6>(to).setZero();
+        cov_.template block<6, 6>(to, to) = frozen_obstacle_cov;
+      }
+    }
     time_ += dt;
     remaining -= dt;
   }

@@ -249,6 +249,41 @@ TEST(IteratedEkf, TracksAThrownBall) {
   EXPECT_LT((filter.state()[Part::kVObs] - truth[Part::kVObs]).norm(), 0.5);
 }
 
+// Without an obstacle measurement the obstacle parts are not estimated: they stay as initialised
+// (no ballistic drift of v_obs under gravity, no covariance growing as (100 t)²), and the drone's
+// own estimate is the same as without them.
+TEST(IteratedEkf, AnUntrackedObstacleStaysFrozen) {
+  testing::SyntheticFlightSpec spec;
+  spec.duration = 5.0;
+  spec.excitation = 0.3;
+  const auto flight = testing::synthetic_flight(spec, 601);
+  IteratedEkf<AvoidLayout> avoid(settings_for(spec));
+  IteratedEkf<HoverTwoTargetsLayout> hover(settings_for(spec));
+  Eigen::Matrix<double, 6, 6> obstacle_cov_at_start = Eigen::Matrix<double, 6, 6>::Zero();
+  Vec3 p_obs_at_start = Vec3::Zero();
+  constexpr int t_obs = AvoidLayout::tangent(Part::kPObs);
+  for (std::size_t k = 0; k < flight.size(); ++k) {
+    avoid.add_imu(flight[k].imu);
+    hover.add_imu(flight[k].imu);
+    if (flight[k].has_measurement) {
+      avoid.add_measurement(flight[k].measurement);
+      hover.add_measurement(flight[k].measurement);
+    }
+    if (avoid.initialised() && obstacle_cov_at_start.isZero()) {
+      obstacle_cov_at_start = avoid.covariance().block<6, 6>(t_obs, t_obs);
+      p_obs_at_start = avoid.state()[Part::kPObs];
+    }
+  }
+  ASSERT_TRUE(avoid.initialised());
+  ASSERT_FALSE(avoid.obstacle_tracked());
+  EXPECT_EQ(Vec3(avoid.state()[Part::kVObs]), Vec3::Zero());
+  EXPECT_EQ(Vec3(avoid.state()[Part::kPObs]), p_obs_at_start);
+  const Eigen::Matrix<double, 6, 6> obstacle_cov = avoid.covariance().block<6, 6>(t_obs, t_obs);
+  EXPECT_TRUE(obstacle_cov.isApprox(obstacle_cov_at_start)) << obstacle_cov.diagonal().transpose();
+  EXPECT_LT((Vec3(avoid.state()[Part::kP]) - Vec3(hover.state()[Part::kP])).norm(), 1e-9);
+  EXPECT_LT((Vec3(avoid.state()[Part::kV]) - Vec3(hover.state()[Part::kV])).norm(), 1e-9);
+}
+
 TEST(IteratedEkf, InitialisesOnlyNearRestFromTheFirstMeasurement) {
   Filter filter;
   ImuSample imu;
