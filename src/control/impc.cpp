@@ -110,8 +110,10 @@ HoverGoal<L> make_hover_goal(const Vec3& p_h, const Vec3& g0, const Vec3& r0, do
   if constexpr (L::has(Part::kR)) {
     const double c_over_g = std::clamp(g0.normalized().dot(r0.normalized()), -1.0, 1.0);  // (3)
     const double s = std::sqrt(std::max(0.0, 1.0 - c_over_g * c_over_g));
-    // Vertically stacked targets (s → 0): (21) has no heading to hold; keep the observed r0.
-    goal.x_h[Part::kR] = s < 1e-6 ? Vec3(r0.normalized())
+    // Vertically stacked targets (s → 0): (21) has no heading to hold, and r_h is the vertical of
+    // the level goal attitude. (The observed r0 would not do: taken while the drone is tilted, it is
+    // not vertical in the body, and a goal that is level with a tilted r_h breaks constraint (3).)
+    goal.x_h[Part::kR] = s < 1e-6 ? Vec3(0.0, 0.0, c_over_g < 0.0 ? -1.0 : 1.0)
                                   : Vec3(s * std::sin(heading), s * std::cos(heading), c_over_g);
   }
   goal.u_h = Vec4(0.0, 0.0, 0.0, gravity);

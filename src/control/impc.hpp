@@ -91,7 +91,7 @@ struct HoverGoal {
 };
 
 /// x_h = (p_h, 0, g e3, r_h) with r_h from Eq. (21): c = g0ᵀ r0, heading angle θ (0 in the paper).
-/// Targets stacked vertically (|c| → g) leave the heading free; r_h then keeps r0's value.
+/// Targets stacked vertically (|c| → g) leave the heading free; r_h is then (0, 0, sign c).
 template <class L>
 HoverGoal<L> make_hover_goal(const Vec3& p_h, const Vec3& g0, const Vec3& r0, double gravity = 9.81,
                              double heading = 0.0);

@@ -80,6 +80,32 @@ TEST(DirectionWeight, AVerticalPairHasOnlyTilt) {
   EXPECT_TRUE(W.isApprox(10.0 * Mat2::Identity(), 1e-12)) << W;
 }
 
+// Two targets stacked vertically (r = ±g/|g| in any attitude), the goal taken while the drone is
+// rolled 10°: the goal's direction must be vertical in the level goal attitude, r_h = (0, 0, ±1), or
+// the goal asks for an attitude that is level and rolled at once (constraint (3)) and the hover
+// settles off its goal. Closed loop on the model: within 0.1 m of the goal 6 s after it is set.
+TEST(Impc, AVerticalPairsGoalIsVerticalAndTheHoverReachesIt) {
+  using L = HoverTwoTargetsLayout;
+  const Mat3 roll = so3::Exp(Vec3(-10.0 * M_PI / 180.0, 0.0, 0.0));  // body vectors of a 10° roll
+  ManifoldState<L> x;
+  x[Part::kP] = roll * Vec3(2.5, 0.0, 0.3);
+  x[Part::kV].setZero();
+  x[Part::kG] = roll * Vec3(0, 0, 9.81);
+  x[Part::kR] = roll * Vec3(0, 0, -1);  // target j straight above target i
+  const auto goal = make_hover_goal<L>(Vec3(x[Part::kP] - 0.5 * Vec3::UnitX()), x[Part::kG], x[Part::kR]);
+  EXPECT_LT((Vec3(goal.x_h[Part::kR]) - Vec3(0, 0, -1)).norm(), 1e-12) << goal.x_h[Part::kR].transpose();
+
+  {
+    Impc<L> impc(ImpcSettings::paper_hover(), goal);
+    ManifoldState<L> y = x;
+    for (int k = 0; k < 300; ++k) {  // 6 s at 50 Hz, the model integrated at 1 kHz
+      const Vec4 u = impc.solve(y).command;
+      for (int i = 0; i < 20; ++i) y = RobocentricModel<L>::step(y, body_input_from_command(u), 0.001);
+    }
+    EXPECT_LT((Vec3(y[Part::kP]) - Vec3(goal.x_h[Part::kP])).norm(), 0.1) << y[Part::kP].transpose();
+  }
+}
+
 TEST(Impc, StageWeightIsThePartsWeightsInTheChart) {
   const ImpcSettings s = ImpcSettings::paper_hover();
   const auto goal = make_hover_goal<HoverTwoTargetsLayout>(Vec3(2, -0.25, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
