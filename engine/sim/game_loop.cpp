@@ -108,6 +108,7 @@ void GameLoop::step() {
 
 void GameLoop::observe() {
   track_errors();
+  track_sightings();
   track_fault_response();
   if (video_ && video_->due(time())) write_video_frame();
 }

@@ -192,6 +192,7 @@ class GameLoop final : public SimulationControl {
 
   // ---- observers --------------------------------------------------------------------------------
   void track_errors();                 ///< observers/expectation_recorder.cpp
+  void track_sightings();              ///< observers/expectation_recorder.cpp
   void measure_dodge(const ThrowInstant& th, ThrowRecord* r) const;
   void track_estimate_error();         ///< observers/fault_monitor.cpp
   void track_fault_response();

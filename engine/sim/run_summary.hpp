@@ -43,6 +43,10 @@ struct ThrowRecord {
   Eigen::Vector3d dodge_world_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d dodge_body_m = Eigen::Vector3d::Zero();
   std::string dodge_direction;  ///< the largest body component: forward, backward, right, left, down, up
+  /// Perception of the ball (ThrowInstant): first seen / first tracked by the onboard filter, s and
+  /// centre distance from the drone (m); -1: never.
+  double first_seen_t = -1.0, first_seen_distance_m = -1.0;
+  double tracked_t = -1.0, tracked_distance_m = -1.0;
   static constexpr double kDodgeWindow = 1.5;  ///< s
 };
 

@@ -112,6 +112,10 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
   for (const auto& t : s.throws) {
     j["throws"].push_back({{"event", t.event}, {"name", t.name}, {"time_s", t.t}, {"speed_mps", t.speed_mps},
                            {"undisturbed_miss_m", t.undisturbed_miss_m},
+                           {"seen", t.first_seen_t < 0.0 ? nlohmann::json(nullptr)
+                                                        : nlohmann::json{{"t", t.first_seen_t}, {"distance_m", t.first_seen_distance_m}}},
+                           {"tracked", t.tracked_t < 0.0 ? nlohmann::json(nullptr)
+                                                        : nlohmann::json{{"t", t.tracked_t}, {"distance_m", t.tracked_distance_m}}},
                            {"dodge", {{"peak_m", t.dodge_world_m.norm()}, {"direction", t.dodge_direction},
                                       {"world_m", {t.dodge_world_m.x(), t.dodge_world_m.y(), t.dodge_world_m.z()}},
                                       {"body_m", {t.dodge_body_m.x(), t.dodge_body_m.y(), t.dodge_body_m.z()}},

@@ -22,6 +22,11 @@ struct ThrowInstant {
   BallSpec ball;                    ///< launch point and velocity included
   Eigen::Isometry3d world_T_drone = Eigen::Isometry3d::Identity();
   int ball_id = -1;                 ///< the ball it made in the physics world
+  /// When the onboard side first saw the ball (a frame with an obstacle measurement) and when its
+  /// filter first tracked it, after this throw and before the next; the centre distance from the
+  /// drone's CoM then (m). -1: never.
+  double first_seen_t = -1.0, first_seen_distance_m = -1.0;
+  double tracked_t = -1.0, tracked_distance_m = -1.0;
 };
 
 /// m, the smallest distance between the drone's mesh (held at throw.world_T_drone) and the ball's

@@ -159,6 +159,13 @@ void print_summary(const ScenarioScriptLua& script, const rvs::engine::RunSummar
     std::printf("throw      event %d%s at %.3f s, %.1f m/s: undisturbed miss %.3f m (%s)\n", t.event,
                 t.name.empty() ? "" : (" '" + t.name + "'").c_str(), t.t, t.speed_mps, t.undisturbed_miss_m,
                 t.undisturbed_miss_m <= 0.0 ? "a drone that stayed put would have been hit" : "it would have missed a drone that stayed put");
+    if (t.first_seen_t < 0.0) {
+      std::printf("seen       never: no frame measured the ball, so there was nothing to dodge (out of the camera's view or range?)\n");
+    } else {
+      std::printf("seen       at %.3f s (%.2f s after the throw), %.2f m away; ", t.first_seen_t, t.first_seen_t - t.t, t.first_seen_distance_m);
+      if (t.tracked_t < 0.0) std::printf("never tracked as the obstacle\n");
+      else std::printf("tracked as the obstacle at %.3f s, %.2f m away\n", t.tracked_t, t.tracked_distance_m);
+    }
     std::printf("dodge      %.2f m %s at most within %.1f s (body: %+.2f forward, %+.2f right, %+.2f down m)\n", t.dodge_world_m.norm(),
                 t.dodge_direction.c_str(), rvs::engine::ThrowRecord::kDodgeWindow, t.dodge_body_m.x(), t.dodge_body_m.y(), t.dodge_body_m.z());
   }

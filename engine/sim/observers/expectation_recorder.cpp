@@ -18,6 +18,10 @@ std::vector<ThrowRecord> GameLoop::throw_records() const {
     r.speed_mps = th.ball.world_v.norm();
     r.undisturbed_miss_m = undisturbed_miss(th, asset_.model, spec_.targets, horizon);
     measure_dodge(th, &r);
+    r.first_seen_t = th.first_seen_t;
+    r.first_seen_distance_m = th.first_seen_distance_m;
+    r.tracked_t = th.tracked_t;
+    r.tracked_distance_m = th.tracked_distance_m;
     out.push_back(r);
   }
   return out;
@@ -37,6 +41,23 @@ void GameLoop::measure_dodge(const ThrowInstant& th, ThrowRecord* r) const {
   Eigen::Index axis = 0;
   r->dodge_body_m.cwiseAbs().maxCoeff(&axis);
   r->dodge_direction = r->dodge_world_m.norm() > 0.0 ? kDirections[axis][r->dodge_body_m[axis] < 0.0] : "none";
+}
+
+// Per tick: when the onboard side first saw and first tracked the latest throw's ball.
+void GameLoop::track_sightings() {
+  if (throws_.empty()) return;
+  ThrowInstant& th = throws_.back();
+  if (th.first_seen_t >= 0.0 && th.tracked_t >= 0.0) return;
+  const FlightComputerStatus& st = onboard_.status();
+  bool seen = false;
+  for (int i = 0; i < st.last_observations.count; ++i) seen = seen || st.last_observations.observations[i].id == kObstacleId;
+  const bool tracked = st.obstacle_tracked;
+  if (!seen && !tracked) return;
+  BallState b;
+  if (!world_.ball_state(th.ball_id, &b)) return;
+  const double distance = (b.world_T_ball.translation() - world_.quadrotor_state().world_T_body.translation()).norm();
+  if (seen && th.first_seen_t < 0.0) th.first_seen_t = time(), th.first_seen_distance_m = distance;
+  if (tracked && th.tracked_t < 0.0) th.tracked_t = time(), th.tracked_distance_m = distance;
 }
 
 // Per tick: the altitude and the goal instant; at the telemetry rate, the errors from the goal on.

@@ -123,6 +123,35 @@ TEST(Verdict, TheCounterfactualTellsAThrowThatWouldHitFromOneThatMisses) {
   EXPECT_EQ(s.collisions[0].object.rfind("ball 'aimed' (event 1)", 0), 0u) << "named by its throw: " << s.collisions[0].object;
 }
 
+// Why a dodge failed starts with whether the ball was seen: each throw records when a frame first
+// measured it and when the filter first tracked it, with the distance then; a ball thrown from
+// behind the camera is never seen, and the record says so.
+const char* kSighting = R"(
+scenario{ name = "sighting", duration = 3, perception = "oracle" }
+controller{ task = "avoid" }
+)";
+
+TEST(Verdict, EachThrowSaysWhenAndHowFarAwayItsBallWasFirstSeenOrThatItNeverWas) {
+  const RunSummary front = fly(std::string(kSighting) +
+                               "at(1.5, function() local p = drone.position(); throw{ from = {p[1] + 4, p[2], p[3]}, at = \"drone\", speed = 8 } end)\n"
+                               "expect{ no_collision = true }");
+  ASSERT_EQ(front.throws.size(), 1u);
+  const ThrowRecord& f = front.throws[0];
+  EXPECT_GE(f.first_seen_t, 1.5);
+  EXPECT_LT(f.first_seen_t, 1.6);
+  EXPECT_GT(f.first_seen_distance_m, 3.0);
+  EXPECT_LT(f.first_seen_distance_m, 4.1);
+  EXPECT_GE(f.tracked_t, f.first_seen_t);
+  EXPECT_LE(f.tracked_distance_m, f.first_seen_distance_m);
+
+  const RunSummary behind = fly(std::string(kSighting) +
+                                "at(1.5, function() local p = drone.position(); throw{ from = {p[1] - 4, p[2], p[3]}, at = \"drone\", speed = 8 } end)\n"
+                                "expect{ no_collision = true }");
+  ASSERT_EQ(behind.throws.size(), 1u);
+  EXPECT_LT(behind.throws[0].first_seen_t, 0.0) << "thrown from behind the camera: never seen";
+  EXPECT_LT(behind.throws[0].tracked_t, 0.0);
+}
+
 TEST(Verdict, WouldHitFailsForAThrowThatCouldNotHit) {
   const RunSummary all = fly(std::string(kTwoThrows) + "expect{ would_hit = true }");
   EXPECT_FALSE(only(all).passed) << "one of the two throws misses a drone that stays put";
