@@ -279,19 +279,26 @@ for name in only:
 """
 
 
+def suite_with_fake_rvs(tmp):
+    """A suite of the push and throw scripts, and a stand-in rvs that copies their prepared runs and
+    records each call's arguments in calls/<folder>."""
+    s = Suite(tmp)
+    prepared = os.path.join(tmp, "prepared")
+    calls = os.path.join(tmp, "calls")
+    os.makedirs(calls)
+    write_run(os.path.join(prepared, "push"), *push_run())
+    write_run(os.path.join(prepared, "throw"), *throw_run())
+    fake = os.path.join(tmp, "rvs")
+    with open(fake, "w") as f:
+        f.write(FAKE_RVS.format(python=sys.executable, calls=calls, prepared=prepared))
+    os.chmod(fake, os.stat(fake).st_mode | stat.S_IEXEC)
+    return s, calls, fake
+
+
 class RunTest(unittest.TestCase):
     def test_runs_each_script_in_parallel(self):
         with tempfile.TemporaryDirectory() as tmp:
-            s = Suite(tmp)
-            prepared = os.path.join(tmp, "prepared")
-            calls = os.path.join(tmp, "calls")
-            os.makedirs(calls)
-            write_run(os.path.join(prepared, "push"), *push_run())
-            write_run(os.path.join(prepared, "throw"), *throw_run())
-            fake = os.path.join(tmp, "rvs")
-            with open(fake, "w") as f:
-                f.write(FAKE_RVS.format(python=sys.executable, calls=calls, prepared=prepared))
-            os.chmod(fake, os.stat(fake).st_mode | stat.S_IEXEC)
+            s, calls, fake = suite_with_fake_rvs(tmp)
             p = run_report("--rvs", fake, "--scripts", s.scripts, "--out", s.run, "-j", "2", "--seed", "3")
             self.assertEqual(p.returncode, 0, p.stderr)
             for stem in ("push", "throw"):
@@ -309,16 +316,7 @@ class RunTest(unittest.TestCase):
 
     def test_every_script_is_also_flown_by_the_papers_controller(self):
         with tempfile.TemporaryDirectory() as tmp:
-            s = Suite(tmp)
-            prepared = os.path.join(tmp, "prepared")
-            calls = os.path.join(tmp, "calls")
-            os.makedirs(calls)
-            write_run(os.path.join(prepared, "push"), *push_run())
-            write_run(os.path.join(prepared, "throw"), *throw_run())
-            fake = os.path.join(tmp, "rvs")
-            with open(fake, "w") as f:
-                f.write(FAKE_RVS.format(python=sys.executable, calls=calls, prepared=prepared))
-            os.chmod(fake, os.stat(fake).st_mode | stat.S_IEXEC)
+            s, calls, fake = suite_with_fake_rvs(tmp)
             p = run_report("--rvs", fake, "--scripts", s.scripts, "--out", s.run, "--only", "throw,push")
             self.assertEqual(p.returncode, 0, p.stderr)
             with open(os.path.join(calls, "push.paper-preset")) as f:
@@ -334,16 +332,7 @@ class RunTest(unittest.TestCase):
 
     def test_seed_sweep(self):
         with tempfile.TemporaryDirectory() as tmp:
-            s = Suite(tmp)
-            prepared = os.path.join(tmp, "prepared")
-            calls = os.path.join(tmp, "calls")
-            os.makedirs(calls)
-            write_run(os.path.join(prepared, "push"), *push_run())
-            write_run(os.path.join(prepared, "throw"), *throw_run())
-            fake = os.path.join(tmp, "rvs")
-            with open(fake, "w") as f:
-                f.write(FAKE_RVS.format(python=sys.executable, calls=calls, prepared=prepared))
-            os.chmod(fake, os.stat(fake).st_mode | stat.S_IEXEC)
+            s, calls, fake = suite_with_fake_rvs(tmp)
             p = run_report("--rvs", fake, "--scripts", s.scripts, "--out", s.run, "-j", "3", "--sweep", "2-3,5",
                            "--only", "throw,push")
             self.assertEqual(p.returncode, 0, p.stderr)

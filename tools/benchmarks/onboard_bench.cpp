@@ -81,26 +81,30 @@ std::vector<Solve> solves_of(const rvs::tools::ModelSimResult& run) {
   return out;
 }
 
-// Hover, two targets, paper_hover (N = 12, N_iter = 1): the roll case's warm-started solves while
-// the first command is still saturated (solve 0, the cold start, primes the window).
+// Hover, two targets, with the given settings (empty: paper_hover, N = 12, N_iter = 1): the roll
+// case's warm-started solves while the first command is still saturated (solve 0, the cold start,
+// primes the window).
+ImpcCase<HoverTwoTargetsLayout> make_roll_case(std::optional<rvs::ImpcSettings> settings = std::nullopt) {
+  ImpcCase<HoverTwoTargetsLayout> c;
+  rvs::tools::ModelSimSpec spec;
+  spec.scenario = rvs::tools::ModelSimCase::kHoverRoll;
+  spec.duration = 0.5;
+  spec.settings = settings;
+  const auto run = rvs::tools::run_model_sim(spec);
+  c.settings = run.settings;
+  c.goal = run.goal;
+  const auto solves = solves_of(run);
+  c.primer.push_back(restrict_to<HoverTwoTargetsLayout>(solves[0].x));
+  for (std::size_t k = 1; k < solves.size() && command_at_bound(solves[k].u, c.settings); ++k) {
+    c.window.push_back(restrict_to<HoverTwoTargetsLayout>(solves[k].x));
+    c.commands.push_back(solves[k].u);
+  }
+  if (c.window.empty()) c.error = "roll case: no warm-started solve with a saturated command";
+  return c;
+}
+
 const ImpcCase<HoverTwoTargetsLayout>& hover_case() {
-  static const ImpcCase<HoverTwoTargetsLayout> c = [] {
-    ImpcCase<HoverTwoTargetsLayout> c;
-    rvs::tools::ModelSimSpec spec;
-    spec.scenario = rvs::tools::ModelSimCase::kHoverRoll;
-    spec.duration = 0.5;
-    const auto run = rvs::tools::run_model_sim(spec);
-    c.settings = run.settings;
-    c.goal = run.goal;
-    const auto solves = solves_of(run);
-    c.primer.push_back(restrict_to<HoverTwoTargetsLayout>(solves[0].x));
-    for (std::size_t k = 1; k < solves.size() && command_at_bound(solves[k].u, c.settings); ++k) {
-      c.window.push_back(restrict_to<HoverTwoTargetsLayout>(solves[k].x));
-      c.commands.push_back(solves[k].u);
-    }
-    if (c.window.empty()) c.error = "roll case: no warm-started solve with a saturated command";
-    return c;
-  }();
+  static const ImpcCase<HoverTwoTargetsLayout> c = make_roll_case();
   return c;
 }
 
@@ -152,27 +156,9 @@ const ImpcCase<AvoidLayout>& avoid_flown_case() {
 }
 
 // The recovery iMPC that flies the return after a dodge (recovery_mpc_settings: N = 12, one
-// iteration at the hover point, avoidance thrust range): the first solves after a 30° roll, as the
-// hover case, where the rate bounds bind.
+// iteration at the hover point, avoidance thrust range): the roll case, where the rate bounds bind.
 const ImpcCase<HoverTwoTargetsLayout>& recovery_case() {
-  static const ImpcCase<HoverTwoTargetsLayout> c = [] {
-    ImpcCase<HoverTwoTargetsLayout> c;
-    rvs::tools::ModelSimSpec spec;
-    spec.scenario = rvs::tools::ModelSimCase::kHoverRoll;
-    spec.duration = 0.5;
-    spec.settings = rvs::recovery_mpc_settings(rvs::FlightComputerSettings{});
-    const auto run = rvs::tools::run_model_sim(spec);
-    c.settings = run.settings;
-    c.goal = run.goal;
-    const auto solves = solves_of(run);
-    c.primer.push_back(restrict_to<HoverTwoTargetsLayout>(solves[0].x));
-    for (std::size_t k = 1; k < solves.size() && command_at_bound(solves[k].u, c.settings); ++k) {
-      c.window.push_back(restrict_to<HoverTwoTargetsLayout>(solves[k].x));
-      c.commands.push_back(solves[k].u);
-    }
-    if (c.window.empty()) c.error = "recovery case: no warm-started solve with a saturated command";
-    return c;
-  }();
+  static const ImpcCase<HoverTwoTargetsLayout> c = make_roll_case(rvs::recovery_mpc_settings(rvs::FlightComputerSettings{}));
   return c;
 }
 
