@@ -41,10 +41,10 @@ struct ImpcSettings {
   double tolerance = 1e-3;   ///< stop when max_k ‖δu_k‖ is below this
   TaskWeights Q;             ///< stage weights
   TaskWeights P_N;           ///< terminal weights when terminal = kWeights (the paper: P_N = Q)
-  /// Terminal cost: the paper's diagonal P_N, or the infinite-horizon LQR cost-to-go of the model
-  /// linearised at hover (the discrete Riccati solution for Q, R). With P_N = Q a 0.24 s horizon
-  /// sees too little of the future: the paper's weights then give a ~5 s time constant for the
-  /// 0.5 m displacement (Σ-of-stages estimate v ≈ 0.2 e) instead of the reported 2.5 s.
+  /// Terminal cost: the paper's diagonal P_N, or the LQR cost-to-go over lqr_horizon of the model
+  /// linearised at hover (the Riccati recursion for Q, R). With P_N = Q the paper's 0.24 s hover
+  /// horizon sees too little of the future: on the model itself the paper's hover weights then do
+  /// not return from the 0.5 m displacement (README, "The paper's controller as published").
   enum class Terminal { kWeights, kLqr } terminal = Terminal::kLqr;
   /// Terminal::kLqr: the horizon of the LQR cost-to-go (s). Finite because the two-target model
   /// has no infinite-horizon cost: the angle between gravity and the target pair is a mode no input
