@@ -19,23 +19,12 @@ const char* to_string(EkfStatus status) {
     case EkfStatus::kRejectedTooOld: return "rejected: older than the replay history";
     case EkfStatus::kRejectedByGate: return "rejected: innovation gate";
     case EkfStatus::kNoMeasurement: return "no usable measurement";
+    case EkfStatus::kRejectedSingularChart: return "rejected: singular chart change";
   }
   return "?";
 }
 
 namespace {
-
-// Inverse of a chart-change Jacobian: identity on vectors, 2×2 inverses on sphere blocks.
-template <class L, class Mat>
-Mat block_inverse(const Mat& J) {
-  Mat inv = Mat::Identity();
-  for (Part p : L::kOrder) {
-    if (geometry_of(p) != Geometry::kSphere) continue;
-    const int t = L::tangent(p);
-    inv.template block<2, 2>(t, t) = J.template block<2, 2>(t, t).inverse();
-  }
-  return inv;
-}
 
 // Longest propagation step: Euler on p and v stays accurate well beyond the IMU period, but a gap
 // in the IMU stream must not become one long step.
@@ -305,7 +294,7 @@ EkfStatus IteratedEkf<TL>::update(const TaskMeasurement& z) {
   int iteration = 0;
   for (; iteration < std::max(1, settings_.max_iterations); ++iteration) {
     const Tangent e = x.boxminus(prior);
-    Jinv = block_inverse<Layout>(x.boxminus_jacobian(prior));
+    if (!invert_chart_change<Layout>(x.boxminus_jacobian(prior), &Jinv)) return EkfStatus::kRejectedSingularChart;
     H.setZero();
     int row = 0;
     if (use_target) {
@@ -357,7 +346,7 @@ EkfStatus IteratedEkf<TL>::update(const TaskMeasurement& z) {
   IKH.noalias() -= K * Hp;
   Covariance post = IKH * cov_ * IKH.transpose();
   post.noalias() += K * R * K.transpose();
-  Jinv = block_inverse<Layout>(x.boxminus_jacobian(prior));
+  if (!invert_chart_change<Layout>(x.boxminus_jacobian(prior), &Jinv)) return EkfStatus::kRejectedSingularChart;
   cov_ = Jinv * post * Jinv.transpose();
   cov_ = 0.5 * (cov_ + cov_.transpose());
   state_ = x;

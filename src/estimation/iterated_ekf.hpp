@@ -7,6 +7,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "interface/onboard_io.hpp"
@@ -68,7 +71,27 @@ enum class EkfStatus {
   kRejectedTooOld,       ///< measurement older than the replay history
   kRejectedByGate,       ///< innovation test failed (outlier or diverged filter)
   kNoMeasurement,        ///< the measurement held nothing this filter uses
+  kRejectedSingularChart,  ///< an iterate's chart change had a singular or non-finite sphere block
+                           ///< (an iterate at the antipode of the prior); the filter is unchanged
 };
+
+/// The inverse of a chart-change Jacobian J = ∂(x ⊞ δ ⊟ x_prior)/∂δ: identity on the vector parts,
+/// the 2 × 2 inverse on each sphere part. False, with *inverse unspecified, when a sphere block is
+/// not finite or is singular (|det| ≤ 1e-12 ‖block‖²): its inverse would be garbage, not a number
+/// the update could use.
+template <class L, class Mat>
+bool invert_chart_change(const Mat& J, Mat* inverse) {
+  *inverse = Mat::Identity();
+  for (Part p : L::kOrder) {
+    if (geometry_of(p) != Geometry::kSphere) continue;
+    const int t = L::tangent(p);
+    const Eigen::Matrix2d block = J.template block<2, 2>(t, t);
+    const double det = block.determinant();
+    if (!block.allFinite() || !(std::abs(det) > 1e-12 * std::max(block.squaredNorm(), 1e-300))) return false;
+    inverse->template block<2, 2>(t, t) = block.inverse();
+  }
+  return true;
+}
 const char* to_string(EkfStatus status);
 
 template <class TaskLayout>

@@ -284,6 +284,29 @@ TEST(IteratedEkf, AnUntrackedObstacleStaysFrozen) {
   EXPECT_LT((Vec3(avoid.state()[Part::kV]) - Vec3(hover.state()[Part::kV])).norm(), 1e-9);
 }
 
+// The iterated update changes charts with the inverse of each sphere part's 2 × 2 Jacobian; a
+// singular or non-finite block must be refused, not inverted into Inf and NaN.
+TEST(IteratedEkf, ASingularOrNonFiniteChartChangeIsRefusedNotInverted) {
+  using L = HoverTwoTargetsLayout;
+  using Mat = Eigen::Matrix<double, L::kTangentDim, L::kTangentDim>;
+  const int tg = L::tangent(Part::kG), tr = L::tangent(Part::kR);
+  Mat J = Mat::Identity(), inverse;
+  J.block<2, 2>(tr, tr) << 1.3, -0.4, 0.2, 0.9;
+  ASSERT_TRUE(invert_chart_change<L>(J, &inverse));
+  EXPECT_TRUE((inverse * J).isApprox(Mat::Identity(), 1e-12));
+
+  Mat singular = Mat::Identity();
+  singular.block<2, 2>(tr, tr) << 1.0, 2.0, 2.0, 4.0;
+  EXPECT_FALSE(invert_chart_change<L>(singular, &inverse));
+  Mat nan = Mat::Identity();
+  nan(tg, tg + 1) = std::nan("");
+  EXPECT_FALSE(invert_chart_change<L>(nan, &inverse));
+  Mat tiny = Mat::Identity();
+  tiny.block<2, 2>(tg, tg) << 1.0, 1.0, 1.0, 1.0 + 1e-14;
+  EXPECT_FALSE(invert_chart_change<L>(tiny, &inverse)) << "numerically singular";
+  EXPECT_STREQ(to_string(EkfStatus::kRejectedSingularChart), "rejected: singular chart change");
+}
+
 TEST(IteratedEkf, InitialisesOnlyNearRestFromTheFirstMeasurement) {
   Filter filter;
   ImuSample imu;
