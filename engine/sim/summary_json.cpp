@@ -8,20 +8,21 @@
 namespace rvs::engine {
 namespace {
 
+nlohmann::ordered_json vec4_json(const Vec4& v) { return nlohmann::ordered_json{v[0], v[1], v[2], v[3]}; }
+
 nlohmann::ordered_json mpc_json(const ImpcSettings& m) {
   auto weights = [](const TaskWeights& w) {
     return nlohmann::ordered_json{{"p", {w.p.x(), w.p.y(), w.p.z()}}, {"v", {w.v.x(), w.v.y(), w.v.z()}},
                                   {"g", {w.g.x(), w.g.y()}}, {"r_heading_tilt", {w.r.x(), w.r.y()}}};
   };
-  auto vec4 = [](const Vec4& v) { return nlohmann::ordered_json{v[0], v[1], v[2], v[3]}; };
   nlohmann::ordered_json j = {{"N", m.horizon}, {"N_iter", m.max_iterations}, {"dt_s", m.dt}};
   j["terminal"] = m.terminal == ImpcSettings::Terminal::kLqr ? "lqr" : "weights";
   if (m.terminal == ImpcSettings::Terminal::kLqr) j["lqr_horizon_s"] = m.lqr_horizon;
   j["Q"] = weights(m.Q);
   if (m.terminal == ImpcSettings::Terminal::kWeights) j["P_N"] = weights(m.P_N);
-  j["R"] = vec4(m.R);
-  j["u_min"] = vec4(m.u_min);
-  j["u_max"] = vec4(m.u_max);
+  j["R"] = vec4_json(m.R);
+  j["u_min"] = vec4_json(m.u_min);
+  j["u_max"] = vec4_json(m.u_max);
   j["safe_distance_m"] = m.safe_distance;
   j["obstacle_weight"] = m.obstacle_weight;
   j["reference"] = m.reference == ImpcSettings::Reference::kRollout ? "rollout" : "hover-point";
@@ -135,8 +136,7 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
   for (const auto& [name, value] : s.parameters) j["parameters"][name] = value;
   j["targets"] = nlohmann::json::array();
   for (const auto& p : s.targets) j["targets"].push_back({p.x(), p.y(), p.z()});
-  auto vec4 = [](const Vec4& v) { return nlohmann::json{v[0], v[1], v[2], v[3]}; };
-  j["limits"] = {{"u_min", vec4(s.u_min)}, {"u_max", vec4(s.u_max)}};
+  j["limits"] = {{"u_min", vec4_json(s.u_min)}, {"u_max", vec4_json(s.u_max)}};
   if (s.safe_distance_m > 0.0) j["limits"]["safe_distance_m"] = s.safe_distance_m;
   j["perception"] = s.perception;
   j["faults"] = faults_json(s.faults);
