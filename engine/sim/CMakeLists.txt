@@ -4,6 +4,7 @@ target_sources(rvs_engine PRIVATE
   oracle_camera.cpp
   expectations.cpp
   game_loop.cpp
+  script_control.cpp
   simulation.cpp
   stages/events.cpp
   stages/sense.cpp

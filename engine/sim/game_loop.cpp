@@ -85,6 +85,8 @@ GameLoop::GameLoop(const ScenarioSpec& spec)
   record_.speed.reserve(rows);
   record_.estimate_error.reserve(solves);
   throws_.reserve(16);
+  pending_.reserve(32);
+  hidden_until_.assign(spec_.targets.size(), 0.0);
   thrown_touching_.reserve(16);
   physics_contacts_.reserve(64);
   objects_.reserve(spec_.targets.size() + 4);

@@ -29,7 +29,9 @@
 #include "engine/sensors/imu_model.hpp"
 #include "engine/sensors/rgbd_camera.hpp"
 #include "engine/sim/expectations.hpp"
+#include "engine/sim/commands.hpp"
 #include "engine/sim/oracle_camera.hpp"
+#include "engine/sim/script_control.hpp"
 #include "engine/sim/simulation.hpp"
 #include "engine/sim/throw_threat.hpp"
 #include "engine/vehicle/quadrotor_plant.hpp"
@@ -67,7 +69,7 @@ struct TickView {
   bool imu_frozen = false, depth_holes = false;         ///< faults in force
 };
 
-class GameLoop final : public SimulationControl {
+class GameLoop {
  public:
   /// World assembly (game_loop.cpp): everything a run needs, reserved so that a tick allocates
   /// nothing.
@@ -82,19 +84,16 @@ class GameLoop final : public SimulationControl {
   int telemetry_every() const { return telemetry_every_; }
   double control_period_ms() const { return control_every_ * kPhysicsDt * 1e3; }
 
-  // ---- SimulationControl: what the script sees (queries here, actions in stages/events.cpp) ----
-  double time() const override { return tick_ * kPhysicsDt; }
-  Eigen::Vector3d drone_position() const override { return world_.quadrotor_state().world_T_body.translation(); }
-  Eigen::Vector3d drone_velocity() const override { return world_.quadrotor_state().world_v; }
-  double clearance() const override;
-  int throw_ball(const ThrowSpec& th, const std::string& name) override;
-  int push(const ForceDisturbance& force, const std::string& name) override;
-  int spin(const Eigen::Vector3d& body_delta_omega, const std::string& name) override;
-  int torque(const TorqueDisturbance& torque, const std::string& name) override;
-  int dropout(int index, double duration, const std::string& name) override;
-  int wind(const Eigen::Vector3d& world_force, double duration, const std::string& name) override;
-  int imu_freeze(double duration, const std::string& name) override;
-  int depth_holes(const DepthHoles& holes, double duration, const std::string& name) override;
+  // ---- what the script sees (script_control.hpp) ------------------------------------------------
+  SimulationControl& control() { return control_; }
+  double time() const { return tick_ * kPhysicsDt; }
+  double duration() const { return spec_.duration; }
+  Eigen::Vector3d drone_position() const { return world_.quadrotor_state().world_T_body.translation(); }
+  Eigen::Vector3d drone_velocity() const { return world_.quadrotor_state().world_v; }
+  double clearance() const;
+  /// Numbers an event now and queues its command for the events stage (stages/events.cpp). Throws
+  /// std::invalid_argument when it cannot be applied (no free disturbance slot).
+  int schedule(const char* kind, const std::string& name, double t_end, Command command);
 
   // ---- what the run produced (read by LiveRun::finish) ----------------------------------------
   const std::vector<EventRecord>& events() const { return events_; }
@@ -170,7 +169,14 @@ class GameLoop final : public SimulationControl {
   double true_direction_error() const;
 
   // ---- events (stages/events.cpp) ---------------------------------------------------------------
-  int record_event(const char* kind, const std::string& name, double t_end);
+  void apply_commands();
+  void apply(const QueuedCommand& q, const ThrowCommand& c);
+  void apply(const QueuedCommand& q, const ForceCommand& c);
+  void apply(const QueuedCommand& q, const TorqueCommand& c);
+  void apply(const QueuedCommand& q, const SpinCommand& c);
+  void apply(const QueuedCommand& q, const DropoutCommand& c);
+  void apply(const QueuedCommand& q, const ImuFreezeCommand& c);
+  void apply(const QueuedCommand& q, const DepthHolesCommand& c);
   static std::string too_many_disturbances();
 
   // ---- sense (stages/sense.cpp) -----------------------------------------------------------------
@@ -212,6 +218,7 @@ class GameLoop final : public SimulationControl {
   CollisionChecker collision_;
   FlightComputer onboard_;
   ScenarioScript* script_ = nullptr;
+  ScriptControl control_{*this};
   std::int64_t tick_ = 0;
   int camera_every_ = 25, control_every_ = 20, telemetry_every_ = 10;
   RateThrustCommand pending_command_;  // the onboard stage's command for the actuate stage
@@ -219,6 +226,8 @@ class GameLoop final : public SimulationControl {
 
   // Events and disturbances.
   std::vector<EventRecord> events_;
+  std::vector<QueuedCommand> pending_;  // asked for this tick, applied at the end of the events stage
+  int pending_forces_ = 0, pending_torques_ = 0;
   std::vector<int> thrown_;
   std::map<int, double> ball_radius_;  // thrown ball id → radius (m)
   std::vector<ThrowInstant> throws_;   // every throw as it left the hand, for its counterfactual

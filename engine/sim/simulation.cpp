@@ -155,7 +155,7 @@ int LiveRun::control_period_ticks() const { return s_->sim.control_every(); }
 double LiveRun::time() const { return s_->sim.time(); }
 const ScenarioSpec& LiveRun::spec() const { return s_->spec; }
 const std::string& LiveRun::error() const { return s_->summary.error; }
-SimulationControl& LiveRun::control() { return s_->sim; }
+SimulationControl& LiveRun::control() { return s_->sim.control(); }
 VideoState LiveRun::view_state() const { return s_->sim.view_state(); }
 void LiveRun::keep_onboard_frames() { s_->sim.keep_onboard_frames(); }
 const cv::Mat& LiveRun::onboard_image() const { return s_->sim.onboard_image(); }

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -163,6 +164,10 @@ class PhysicsWorld {
   bool apply_force(const ForceDisturbance& disturbance);
   /// Starts a torque disturbance on the quadrotor; false if kMaxDisturbances are already active.
   bool apply_torque(const TorqueDisturbance& disturbance);
+  /// Force and torque disturbances in force now; one lasting `duration` s would take a slot.
+  int active_forces() const { return force_count_; }
+  int active_torques() const { return torque_count_; }
+  bool takes_a_slot(double duration) const { return std::llround(duration / spec_.dt) > 0; }
   /// The paper's "sudden rotation": adds Δω (rad/s, B) to the quadrotor's angular velocity now.
   void apply_rate_impulse(const Eigen::Vector3d& body_delta_omega);
 

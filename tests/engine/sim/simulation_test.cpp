@@ -65,6 +65,35 @@ TEST(Simulation, LiveRunSteppedInUnevenChunksWritesTheSameTelemetryAsRunScenario
   EXPECT_EQ(read_file(a.out_dir + "/telemetry.csv"), read_file(b.out_dir + "/telemetry.csv"));
 }
 
+// What a script asks for is a command: numbered and checked at once (an impossible one fails at
+// the script's line), applied to the world by the next events stage, never by the script itself.
+TEST(Simulation, ScriptActionsAreQueuedAndTheEventsStageAppliesThem) {
+  RunOptions o;
+  o.write_files = false;
+  ScenarioSpec spec = short_avoid();
+  spec.throws.clear();
+  LiveRun live(spec, o);
+  live.step_ticks(100);
+  SimulationControl& sim = live.control();
+  ThrowSpec th;
+  EXPECT_EQ(sim.throw_ball(th, "queued"), 1);
+  EXPECT_TRUE(live.view_state().balls.empty()) << "the action itself must not touch the world";
+  live.step_ticks(1);
+  EXPECT_EQ(live.view_state().balls.size(), 1u) << "the events stage applies it";
+
+  ForceDisturbance f;
+  f.force = Eigen::Vector3d(0.1, 0.0, 0.0);
+  f.duration = 0.5;
+  for (int i = 0; i < 16; ++i) EXPECT_EQ(sim.push(f, ""), 2 + i);
+  // None of the 16 is in force yet, but each holds a slot: the 17th cannot be applied.
+  EXPECT_THROW(sim.push(f, ""), std::invalid_argument);
+  live.step_ticks(1);
+  EXPECT_THROW(sim.push(f, ""), std::invalid_argument) << "all 16 are in force now";
+  th.speed = 0.5;  // cannot reach the drone from 5 m: refused when asked, with the minimum speed
+  EXPECT_THROW(sim.throw_ball(th, ""), std::invalid_argument);
+  EXPECT_EQ(live.finish().events.size(), 17u);
+}
+
 TEST(Simulation, LiveRunStoppedEarlyIsIncomplete) {
   RunOptions o;
   o.out_dir = temp_dir("live_stop");
