@@ -33,3 +33,8 @@ add_test(NAME golden.telemetry_hashes
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_telemetry.py $<TARGET_FILE:rvs>
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(golden.telemetry_hashes PROPERTIES LABELS scenario TIMEOUT 300)
+
+# The layers (src/ never sees engine/; engine/ sees src/ only through src/interface/; files at
+# most 600 lines): checked on the sources, with a self-test that each rule can fail.
+add_test(NAME architecture.layers COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(architecture.layers PROPERTIES LABELS unit TIMEOUT 60)

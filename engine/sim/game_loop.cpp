@@ -6,8 +6,6 @@
 #include <stdexcept>
 
 #include "engine/core/units.hpp"
-#include "manifold/s2.hpp"
-#include "manifold/so3.hpp"
 
 namespace rvs::engine {
 
@@ -21,7 +19,7 @@ FlightComputerSettings onboard_settings(const ScenarioSpec& s) {
   fc.imu_sanity.gyro_range = s.imu.gyro_range;
   fc.imu_sanity.accel_range = s.imu.accel_range;
   if (s.has_world_goal) {
-    const Eigen::Matrix3d world_R_goal = so3::Exp(Eigen::Vector3d(0.0, 0.0, deg_to_rad(s.goal_yaw_deg)));
+    const Eigen::Matrix3d world_R_goal = Eigen::AngleAxisd(deg_to_rad(s.goal_yaw_deg), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     fc.goal_view_count = std::min(fc.targets, kMaxTargets);
     for (int k = 0; k < fc.goal_view_count; ++k) fc.goal_view[k] = world_R_goal.transpose() * (s.targets[k].world_p - s.goal_world_p);
   }
@@ -56,7 +54,7 @@ GameLoop::GameLoop(const ScenarioSpec& spec)
     : spec_(spec), rng_(spec.seed), asset_(load_asset(resolve(spec.quadrotor_manifest))),
       params_(airframe(spec.airframe, asset_)), world_(WorldSpec{}), plant_(params_, rng_.fork()),
       imu_(spec.imu, rng_.fork()), oracle_(spec.camera, body_T_camera(spec.onboard), rng_.fork()),
-      collision_(asset_.model), onboard_(onboard_settings(spec)) {
+      collision_(asset_.model), onboard_(make_onboard_computer(onboard_settings(spec))) {
   const Eigen::Isometry3d start = start_pose();
   QuadrotorBodySpec body = quadrotor_body_spec(params_, hull_points_from_model(asset_.model), start);
   body.hull_parts = hull_parts_from_model(asset_.model);  // contacts follow the mesh, as FCL's do
@@ -135,7 +133,7 @@ Eigen::Isometry3d GameLoop::body_T_camera(const FlightComputerSettings& s) {
 
 Eigen::Isometry3d GameLoop::start_pose() const {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = so3::Exp(Eigen::Vector3d(0.0, 0.0, deg_to_rad(spec_.drone_yaw_deg)));
+  T.linear() = Eigen::AngleAxisd(deg_to_rad(spec_.drone_yaw_deg), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   T.translation() = spec_.drone_world_p;
   return T;
 }
@@ -150,36 +148,37 @@ ImuTruth GameLoop::imu_truth() const {
   return truth;
 }
 
-ManifoldState<AvoidLayout> GameLoop::true_state() const {
+RobocentricState GameLoop::true_state() const {
   const QuadrotorState q = world_.quadrotor_state();
   const Eigen::Matrix3d Rt = q.world_T_body.linear().transpose();
   const Eigen::Vector3d x = q.world_T_body.translation();
-  ManifoldState<AvoidLayout> s;
-  s[Part::kP] = Rt * (spec_.targets[0].world_p - x);
-  s[Part::kV] = Rt * q.world_v;
-  s[Part::kG] = Rt * spec_.imu.world_gravity;
-  s[Part::kR] = spec_.targets.size() >= 2 ? Eigen::Vector3d(Rt * (spec_.targets[1].world_p - spec_.targets[0].world_p).normalized())
-                                          : Eigen::Vector3d::UnitY();
-  s[Part::kPObs] = kParkedObstacle;
+  RobocentricState s;
+  s.p = Rt * (spec_.targets[0].world_p - x);
+  s.v = Rt * q.world_v;
+  s.g = Rt * spec_.imu.world_gravity;
+  if (spec_.targets.size() >= 2) s.r = Rt * (spec_.targets[1].world_p - spec_.targets[0].world_p).normalized();
   if (!thrown_.empty()) {
     BallState b;
     if (world_.ball_state(thrown_.back(), &b)) {
-      s[Part::kPObs] = Rt * (b.world_T_ball.translation() - x);
-      s[Part::kVObs] = Rt * (b.world_v - q.world_v);
+      s.p_obs = Rt * (b.world_T_ball.translation() - x);
+      s.v_obs = Rt * (b.world_v - q.world_v);
     }
   }
   return s;
 }
 
 double GameLoop::true_position_error() const {
-  const auto& st = onboard_.status();
+  const OnboardView& st = onboard_->view();
   if (spec_.has_world_goal) return (world_.quadrotor_state().world_T_body.translation() - spec_.goal_world_p).norm();
-  return st.goal_set ? (true_state()[Part::kP] - st.p_h).norm() : 0.0;
+  return st.goal_set ? (true_state().p - st.p_h).norm() : 0.0;
 }
 
+// The angle between the true and the goal target direction (rad): ‖r ⊟ r_h‖ on S².
 double GameLoop::true_direction_error() const {
-  const auto& st = onboard_.status();
-  return st.goal_set && spec_.targets.size() >= 2 ? s2::boxminus(true_state()[Part::kR], st.r_h).norm() : 0.0;
+  const OnboardView& st = onboard_->view();
+  if (!st.goal_set || spec_.targets.size() < 2) return 0.0;
+  const Eigen::Vector3d r = true_state().r.normalized(), r_h = st.r_h.normalized();
+  return std::atan2(r_h.cross(r).norm(), r_h.dot(r));
 }
 
 double GameLoop::clearance() const {

@@ -36,6 +36,7 @@
 #include "engine/sim/throw_threat.hpp"
 #include "engine/vehicle/quadrotor_plant.hpp"
 #include "engine/world/physics_world.hpp"
+#include "interface/onboard_computer.hpp"
 
 namespace rvs::engine {
 
@@ -60,8 +61,8 @@ struct PhysicsContact {
 struct TickView {
   double t = 0.0;  ///< s
   QuadrotorState quadrotor;
-  ManifoldState<AvoidLayout> truth;  ///< the robocentric state of the truth
-  const FlightComputerStatus* onboard = nullptr;
+  RobocentricState truth;             ///< the robocentric state of the truth
+  const OnboardView* onboard = nullptr;
   RateThrustCommand command;          ///< what the flight controller is tracking
   std::array<double, 4> motors{};     ///< N
   double position_error = 0.0, direction_error = 0.0;  ///< m, rad (0 before the goal)
@@ -102,7 +103,6 @@ class GameLoop {
   /// What a collision id is called in the summary: "target 1", or the throw that made the ball
   /// ("ball 'name' (event 2)", "ball of event 3").
   std::string object_name(int collision_id) const;
-  const FlightComputer& onboard() const { return onboard_; }
   /// What the expectations are evaluated on (errors from the goal on, the last event, altitude).
   const ExpectationRecord& record() const { return record_; }
   /// m, the largest true position error over the run (0 before the goal is set).
@@ -163,8 +163,8 @@ class GameLoop {
 
   // ---- ground truth (game_loop.cpp) -------------------------------------------------------------
   ImuTruth imu_truth() const;
-  /// The robocentric state of the truth (the filter's layout, for the estimate's columns).
-  ManifoldState<AvoidLayout> true_state() const;
+  /// The robocentric state of the truth (beside the estimate's columns).
+  RobocentricState true_state() const;
   double true_position_error() const;
   double true_direction_error() const;
 
@@ -216,7 +216,7 @@ class GameLoop {
   OracleCamera oracle_;
   std::unique_ptr<RgbdCamera> camera_;  // null with oracle perception
   CollisionChecker collision_;
-  FlightComputer onboard_;
+  std::unique_ptr<OnboardComputer> onboard_;  // behind the door: only its view is read
   ScenarioScript* script_ = nullptr;
   ScriptControl control_{*this};
   std::int64_t tick_ = 0;

@@ -8,7 +8,8 @@
 #include <utility>
 #include <vector>
 
-#include "flight_computer/flight_computer.hpp"
+#include "interface/onboard_computer.hpp"
+#include "interface/onboard_settings.hpp"
 
 namespace rvs::engine {
 

@@ -11,7 +11,7 @@
 #include "engine/sensors/imu_model.hpp"
 #include "engine/vehicle/quadrotor_params.hpp"
 #include "engine/world/physics_world.hpp"
-#include "flight_computer/flight_computer.hpp"
+#include "interface/onboard_settings.hpp"
 #include "interface/rgbd_frame.hpp"
 
 namespace rvs::engine {

@@ -5,14 +5,9 @@
 
 #include <Eigen/Core>
 
-namespace rvs {
+#include "interface/onboard_settings.hpp"
 
-struct BoxQpSettings {
-  int max_iterations = 100;
-  /// Converged when the projected gradient's infinity norm is below this times the gradient's scale
-  /// max(|h|∞, max|H_ij|·|x|∞) (relative, so that rounding cannot stall it and scaling H, h is moot).
-  double tolerance = 1e-10;
-};
+namespace rvs {
 
 enum class BoxQpStatus {
   kConverged,

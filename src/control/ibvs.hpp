@@ -21,26 +21,10 @@
 #include <string>
 
 #include "interface/onboard_io.hpp"
-#include "manifold/types.hpp"
+#include "interface/onboard_settings.hpp"
+#include "interface/eigen_types.hpp"
 
 namespace rvs {
-
-struct IbvsSettings {
-  /// Outer (visual) loop: a_d = k_position (s − s*) − k_velocity v, per axis of the virtual frame.
-  /// Critically damped at ω_n = 2 rad/s, four times slower than the attitude loop, the usual
-  /// separation a cascade needs to stay stable; the fastest of the gains tried (the sweep is in
-  /// scripts/paper/compare_ibvs.lua's header).
-  double k_position = 4.0;   ///< 1/s²
-  double k_velocity = 4.0;   ///< 1/s
-  double k_yaw = 1.5;        ///< 1/s, ψ̇_d = k_yaw (α − α*)
-  double k_attitude = 8.0;   ///< 1/s, ω = k_attitude (b3 × b3_d): the inner loop's bandwidth
-  double max_tilt = 0.6;     ///< rad, limit on the demanded thrust direction from the vertical
-  /// At least this many target points for the moments (fewer: the centroid and area lose meaning).
-  int min_points = 4;
-  Vec4 u_min = Vec4(-3.0, -3.0, -3.0, 0.0);  ///< set to the iMPC's bounds by the flight computer
-  Vec4 u_max = Vec4(3.0, 3.0, 3.0, 20.0);
-  std::string validate() const;
-};
 
 /// The moment features of one view on the virtual image plane.
 struct ImageMoments {

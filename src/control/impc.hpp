@@ -9,74 +9,11 @@
 #include <vector>
 
 #include "control/box_qp.hpp"
+#include "interface/onboard_settings.hpp"
 #include "manifold/state.hpp"
 #include "model/robocentric_model.hpp"
 
 namespace rvs {
-
-/// State weights by part (m, m/s, rad). Obstacle parts carry no weight (Sec. III-E): only the
-/// obstacle cost (23) looks at them.
-///
-/// The spheres are weighted by what their error rotation means, not by chart coordinates: an S²
-/// error x ⊟ x_h is a rotation axis in the tangent plane at x_h, and which chart column is the
-/// heading depends on where x_h points (for r_h along body y, IKFoM's e3 chart has the heading
-/// second; for r_h along body −x, first). Weights on chart coordinates would mean "heading" for one
-/// target layout and "roll" for another.
-///   g = (roll, pitch): g_h = g e3, the chart at e3 is (rotation about e1, about e2).
-///   r = (heading, tilt): heading is the rotation of the target direction about the hover gravity
-///       direction (a yaw of the drone relative to the pair), tilt the rotation about the axis
-///       perpendicular to it and r_h (a roll of the drone about the pair's normal). A vertical pair
-///       has no heading; both components are then tilt.
-struct TaskWeights {
-  Vec3 p = Vec3::Zero();
-  Vec3 v = Vec3::Zero();
-  Vec2 g = Vec2::Zero();
-  Vec2 r = Vec2::Zero();  ///< (heading, tilt)
-};
-
-struct ImpcSettings {
-  double dt = 0.02;          ///< s, sampling interval of the model (50 Hz)
-  int horizon = 12;          ///< N
-  int max_iterations = 1;    ///< N_iter
-  double tolerance = 1e-3;   ///< stop when max_k ‖δu_k‖ is below this
-  TaskWeights Q;             ///< stage weights
-  TaskWeights P_N;           ///< terminal weights when terminal = kWeights (the paper: P_N = Q)
-  /// Terminal cost: the paper's diagonal P_N, or the LQR cost-to-go over lqr_horizon of the model
-  /// linearised at hover (the Riccati recursion for Q, R). With P_N = Q the paper's 0.24 s hover
-  /// horizon sees too little of the future: on the model itself the paper's hover weights then do
-  /// not return from the 0.5 m displacement (README, "The paper's controller as published").
-  enum class Terminal { kWeights, kLqr } terminal = Terminal::kLqr;
-  /// Terminal::kLqr: the horizon of the LQR cost-to-go (s). Finite because the two-target model
-  /// has no infinite-horizon cost: the angle between gravity and the target pair is a mode no input
-  /// reaches (control/riccati.hpp), and its share of the cost-to-go grows in proportion to this
-  /// horizon. On the modes the inputs reach, 100 s is converged. The invariant's share matters in
-  /// flight: the charts of g and r are not exactly consistent at large tilts, so it penalises a
-  /// steep attitude at the end of the horizon (README, "Why the defaults are what they are").
-  double lqr_horizon = 100.0;
-  Vec4 R = Vec4::Ones();     ///< input weights (ω_x, ω_y, ω_z, a_T)
-  Vec4 u_min = Vec4::Zero(); ///< (rad/s, rad/s, rad/s, m/s²)
-  Vec4 u_max = Vec4::Zero();
-  double safe_distance = 2.0;     ///< d (m), Eq. (23)
-  double obstacle_weight = 600.0; ///< Q_obs, Eq. (23)
-  /// The first linearisation: around the hover point (x_h, u_h), as the paper does for hover
-  /// (Sec. III-D), or around the roll-out of the warm start from the current state.
-  enum class Reference { kHoverPoint, kRollout } reference = Reference::kRollout;
-  BoxQpSettings qp;
-  /// Backtracking on the nonlinear cost: a step that does not lower it is halved up to this many
-  /// times (0: every Gauss–Newton step taken whole, as the paper's iMPC does). See Impc::take_step.
-  /// Off by default: it helps the recovery after a dodge but weakens the dodge itself, since halved
-  /// steps are tamer than the full ones the lagging plant needs (README, "Why the defaults are
-  /// what they are").
-  int line_search_halvings = 0;
-
-  /// Sec. IV-E: N = 12, N_iter = 1, linearised around the hover point.
-  static ImpcSettings paper_hover();
-  /// Sec. IV-F: N = 4, N_iter = 3, d = 2 m, Q_obs = 600.
-  static ImpcSettings paper_avoid();
-
-  /// Empty when usable; otherwise a message naming the parameter and what would be right.
-  std::string validate() const;
-};
 
 /// The (heading, tilt) weight of a target direction turned into the chart at r_h (see TaskWeights):
 /// the 2×2 matrix W with δrᵀ W δr = w_heading θ_heading² + w_tilt θ_tilt² for δr = r ⊟ r_h; g_h is

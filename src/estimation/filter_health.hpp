@@ -9,23 +9,9 @@
 #include <string>
 
 #include "estimation/iterated_ekf.hpp"
+#include "interface/onboard_settings.hpp"
 
 namespace rvs {
-
-struct FilterHealthSettings {
-  /// This many frames in a row whose measurements the gate rejected: 0.5 s at 40 Hz. An outlier
-  /// (a mislabelled blob, a ball in front of a target) is rejected once or twice, not for 0.5 s.
-  int max_gate_rejections = 20;
-  /// The mean of NIS / dof over this many accepted updates must stay below max_mean_nis. For a
-  /// consistent filter it is 1 (χ² mean); the gate (EkfSettings::innovation_gate) bounds single
-  /// updates at 50, so a mean of 8 means updates consistently near the gate.
-  int nis_window = 40;  ///< updates (1 s at 40 Hz); at most kMaxWindow
-  double max_mean_nis = 8.0;
-  /// Trace of the covariance of the task parts and biases (the parked obstacle excluded): m², …
-  double max_covariance_trace = 1e3;
-  /// Empty when usable.
-  std::string validate() const;
-};
 
 enum class FilterFault {
   kNone,

@@ -13,44 +13,11 @@
 #include <vector>
 
 #include "interface/onboard_io.hpp"
+#include "interface/onboard_settings.hpp"
 #include "manifold/state.hpp"
 #include "model/robocentric_model.hpp"
 
 namespace rvs {
-
-/// IMU noise in Kalibr units (continuous-time densities).
-struct ImuNoise {
-  double gyro_noise_density = 2e-3;        ///< rad/s/√Hz
-  double accel_noise_density = 2e-2;       ///< m/s²/√Hz
-  double gyro_random_walk = 4e-5;          ///< rad/s²/√Hz
-  double accel_random_walk = 6e-4;         ///< m/s³/√Hz
-};
-
-struct EkfSettings {
-  ImuNoise imu;
-  double target_sigma = 0.02;      ///< m, per axis, target position p_m (7)
-  double direction_sigma = 0.02;   ///< rad, per tangent axis, direction r_m (7)
-  double obstacle_sigma = 0.05;    ///< m, per axis, obstacle position
-  int max_iterations = 3;          ///< iterated update: at most this many relinearisations
-  double iteration_tolerance = 1e-6;  ///< stop iterating when ‖δ‖ is below this
-  double gravity = 9.81;           ///< m/s², radius of the gravity sphere
-
-  // Initial standard deviations (DESIGN §4: p = p_m, r = r_m, v = 0, g = -a_m, biases 0).
-  double initial_velocity_sigma = 1.0;       ///< m/s
-  double initial_gravity_sigma = 0.05;       ///< rad
-  double initial_gyro_bias_sigma = 0.02;     ///< rad/s
-  double initial_accel_bias_sigma = 0.2;     ///< m/s²
-  double initial_obstacle_velocity_sigma = 10.0;  ///< m/s, a new obstacle's speed is unknown
-  /// Initialise only when ‖a_m‖ is within this of g (the drone must be near rest).
-  double rest_accel_tolerance = 1.0;         ///< m/s²
-
-  /// Innovation gate: a measurement whose normalised innovation squared exceeds this is rejected.
-  double innovation_gate = 50.0;
-  /// An obstacle not measured for this long is dropped.
-  double obstacle_timeout = 0.5;  ///< s
-  /// How many IMU samples are kept for replay after a late measurement (0.32 s at 400 Hz).
-  int history_length = 128;
-};
 
 /// Measurements of one camera frame in the body frame, as the filter consumes them.
 struct TaskMeasurement {

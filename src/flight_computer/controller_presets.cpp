@@ -1,6 +1,4 @@
 // The two controller presets, and every way rvs's differs from the paper's, with the reason.
-#include "flight_computer/controller_presets.hpp"
-
 #include "flight_computer/flight_computer.hpp"
 
 namespace rvs {

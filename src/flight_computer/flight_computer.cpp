@@ -85,8 +85,9 @@ struct FlightComputer::Pipeline {
   /// The filter's health and re-initialisations (fills the filter fields of `faults`).
   virtual void report_health(OnboardFaultStatus* faults) const { (void)faults; }
   virtual EkfStatus measure(const TaskMeasurement& z) = 0;
-  virtual void command(double t, const FlightComputerSettings& settings, FlightComputerStatus* status,
-                       RateThrustCommand* out) = 0;
+  /// `observed`: the last frame's measurements (the IBVS baseline servos on them).
+  virtual void command(double t, const FlightComputerSettings& settings, const TargetMeasurements& observed,
+                       FlightComputerStatus* status, RateThrustCommand* out) = 0;
 };
 
 namespace {
@@ -133,8 +134,8 @@ class TaskPipeline final : public FlightComputer::Pipeline {
     faults->last_accepted_t = last_accepted_t_;
   }
 
-  void command(double t, const FlightComputerSettings& settings, FlightComputerStatus* status,
-               RateThrustCommand* out) override {
+  void command(double t, const FlightComputerSettings& settings, const TargetMeasurements& observed,
+               FlightComputerStatus* status, RateThrustCommand* out) override {
     status->initialised = filter_.initialised();
     out->t = t;
     out->body_rate.setZero();
@@ -165,7 +166,7 @@ class TaskPipeline final : public FlightComputer::Pipeline {
     }
     status->control_law = settings.control_law;
     if (settings.control_law == ControlLaw::kIbvs) {
-      last_command_ = ibvs_command(x, status);
+      last_command_ = ibvs_command(x, observed, status);
     } else {
       const ManifoldState<L> x_init = predict(x, settings.actuation_delay);
       status->mpc = solve_impc(x_init, settings, status);
@@ -199,10 +200,9 @@ class TaskPipeline final : public FlightComputer::Pipeline {
   }
 
   // The IBVS baseline on the last frame's targets (all of them, in C).
-  Vec4 ibvs_command(const ManifoldState<L>& x, FlightComputerStatus* status) const {
+  Vec4 ibvs_command(const ManifoldState<L>& x, const TargetMeasurements& z, FlightComputerStatus* status) const {
     std::array<Vec3, kMaxTargets> points{};
     int count = 0;
-    const TargetMeasurements& z = status->last_observations;
     for (int i = 0; i < z.count; ++i) {
       if (z.observations[i].id >= 0 && z.observations[i].id < kMaxTargets) points[count++] = z.observations[i].camera_p;
     }
@@ -353,6 +353,7 @@ FlightComputer::FlightComputer(const FlightComputerSettings& settings)
       pipeline_ = std::make_unique<TaskPipeline<AvoidLayout>>(settings_, settings_.avoid_mpc);
       break;
   }
+  publish_view();
 }
 
 FlightComputer::~FlightComputer() = default;
@@ -364,6 +365,7 @@ void FlightComputer::on_imu(const ImuSample& raw) {
   imu_sanity_.check(raw, last_command_, status_.gyro_bias, status_.accel_bias, &imu, &noise_scale);
   pipeline_->imu_scaled(imu, noise_scale);
   update_fault_status();
+  publish_view();
   if (!std::isfinite(imu.t)) return;
   last_imu_t_ = imu.t;
   gyro_[gyro_next_] = {imu.t, imu.gyro - status_.gyro_bias};
@@ -394,7 +396,7 @@ Eigen::Isometry3d FlightComputer::camera_motion(double t_before, double t_now) c
 }
 
 void FlightComputer::on_measurements(const TargetMeasurements& z) {
-  if (&z != &status_.last_observations) status_.last_observations = z;
+  status_.last_observations = z;
   TaskMeasurement m;
   m.t_capture = z.t_capture;
   Vec3 body_p_j = Vec3::Zero();
@@ -422,27 +424,84 @@ void FlightComputer::on_measurements(const TargetMeasurements& z) {
   if (st == EkfStatus::kOk) ++status_.measurements_used;
   else if (st != EkfStatus::kNotInitialised) ++status_.measurements_rejected;
   update_fault_status();
+  publish_view();
 }
 
 void FlightComputer::on_rgbd_frame(const RgbdFrame& frame) {
   if (last_frame_t_ >= 0.0 && frame.t_capture > last_frame_t_) {
     const Eigen::Isometry3d motion = camera_motion(last_frame_t_, frame.t_capture);
-    perception_.process(frame, &status_.last_observations, &motion);
+    perception_.process(frame, &frame_measurements_, &motion);
   } else {
-    perception_.process(frame, &status_.last_observations);
+    perception_.process(frame, &frame_measurements_);
   }
   last_frame_t_ = frame.t_capture;
   ++status_.frames_processed;
-  on_measurements(status_.last_observations);
+  publish_detections(frame.t_capture);
+  on_measurements(frame_measurements_);
 }
 
 RateThrustCommand FlightComputer::compute_command(double t) {
   RateThrustCommand out;
-  pipeline_->command(t, settings_, &status_, &out);
+  pipeline_->command(t, settings_, status_.last_observations, &status_, &out);
   repair_command(&out);
   last_command_ = out;
   update_fault_status();
+  publish_view();
   return out;
+}
+
+std::unique_ptr<OnboardComputer> make_onboard_computer(const FlightComputerSettings& settings) {
+  return std::make_unique<FlightComputer>(settings);
+}
+
+// ---- the simulator's view ---------------------------------------------------------------------
+
+void FlightComputer::publish_view() {
+  OnboardView& v = view_;
+  const FlightComputerStatus& st = status_;
+  v.initialised = st.initialised;
+  v.goal_set = st.goal_set;
+  v.obstacle_tracked = st.obstacle_tracked;
+  v.avoidance_engaged = st.avoidance_engaged;
+  v.estimate.p = st.estimate[Part::kP];
+  v.estimate.v = st.estimate[Part::kV];
+  v.estimate.g = st.estimate[Part::kG];
+  v.estimate.r = st.estimate[Part::kR];
+  v.estimate.p_obs = st.estimate[Part::kPObs];
+  v.estimate.v_obs = st.estimate[Part::kVObs];
+  v.covariance_trace = st.covariance_trace;
+  v.p_h = st.p_h;
+  v.r_h = st.r_h;
+  v.solver_iterations = st.mpc.iterations;
+  v.qp_iterations = st.mpc.qp_iterations;
+  v.solver_cost = st.mpc.cost;
+  v.last_observations = st.last_observations;
+  v.frames_processed = st.frames_processed;
+  v.measurements_rejected = st.measurements_rejected;
+  v.mode = st.faults.mode;
+  v.filter_resets = st.faults.filter_resets;
+  v.last_reset_reason = to_string(st.faults.last_reset_reason);
+  v.mean_nis = st.faults.mean_nis;
+  v.imu_rejected = st.faults.imu_rejected;
+  v.commands_repaired = st.faults.commands_repaired;
+}
+
+// Each blob of the frame with the identity the tracker gave it (a track updated by this frame at
+// that very pixel).
+void FlightComputer::publish_detections(double t_capture) {
+  const auto& blobs = perception_.blobs();
+  view_.detection_count = std::min<int>(static_cast<int>(blobs.size()), OnboardView::kMaxDetections);
+  for (int k = 0; k < view_.detection_count; ++k) {
+    OnboardDetection& d = view_.detections[k];
+    d.pixel = blobs[k].pixel;
+    d.radius_px = blobs[k].radius_px;
+    d.has_depth = blobs[k].has_depth;
+    d.id = -1;
+    for (int id = 0; id <= perception::TargetTracker::kObstacleId; ++id) {
+      const auto& tr = perception_.tracker().track(id);
+      if (tr.last_seen == t_capture && (tr.pixel - d.pixel).norm() < 1e-9) d.id = id;
+    }
+  }
 }
 
 // ---- fault handling ----------------------------------------------------------------------

@@ -8,32 +8,11 @@
 
 #include <Eigen/Core>
 
+#include "interface/onboard_computer.hpp"
 #include "interface/onboard_io.hpp"
+#include "interface/onboard_settings.hpp"
 
 namespace rvs {
-
-struct ImuSanitySettings {
-  /// The driver's configured full scale (BMI088-like: ±2000 °/s, ±24 g). A reading within
-  /// `saturation_margin` of it is taken as clipped: the true value is unknown.
-  double gyro_range = 34.906585039886591;  ///< rad/s
-  double accel_range = 235.3596;           ///< m/s²
-  double saturation_margin = 0.995;
-  /// A jump from the last good sample larger than this is a spike unless the next sample confirms
-  /// it (a real step: a ball hit or a rate impulse changes the truth at once and stays).
-  double max_gyro_jump = 15.0;    ///< rad/s
-  double max_accel_jump = 80.0;   ///< m/s²
-  /// This many bit-identical consecutive samples (all six values): the driver is frozen. With
-  /// MEMS noise of a few LSB per axis one repeat is already improbable; eight is 20 ms at 400 Hz.
-  int frozen_after = 8;
-  /// A gap of more than this many replaced samples is bridged by the commands, not the last good
-  /// sample (which grows stale while the drone manoeuvres).
-  int hold_samples = 8;
-  /// The filter's IMU noise densities are scaled by these for replaced samples: a few samples'
-  /// hold of the last good one is nearly right (the truth changes little in milliseconds); a
-  /// clipped reading or the commands can be off by the whole manoeuvre.
-  double hold_noise_scale = 3.0;
-  double noise_scale = 30.0;
-};
 
 enum class ImuVerdict {
   kGood,
@@ -45,12 +24,6 @@ enum class ImuVerdict {
 const char* to_string(ImuVerdict verdict);
 
 /// Counts of rejected samples, by verdict.
-struct ImuSanityCounts {
-  int non_finite = 0, saturated = 0, spikes = 0, frozen = 0;
-  int replaced_by_command = 0;  ///< of those, bridged by the commands (long gaps)
-  int total() const { return non_finite + saturated + spikes + frozen; }
-};
-
 class ImuSanity {
  public:
   explicit ImuSanity(const ImuSanitySettings& settings = {}) : settings_(settings) {}

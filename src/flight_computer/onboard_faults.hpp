@@ -4,18 +4,9 @@
 
 #include "estimation/filter_health.hpp"
 #include "flight_computer/imu_sanity.hpp"
+#include "interface/onboard_computer.hpp"
 
 namespace rvs {
-
-/// How the onboard stack is flying, most degraded first when several apply.
-enum class OnboardMode {
-  kNominal = 0,
-  kPredictionOnly = 1,   ///< no measurement accepted for longer than a few frames: IMU prediction alone
-  kDegradedImu = 2,      ///< IMU samples are being replaced (imu_sanity.hpp)
-  kReinitialising = 3,   ///< the filter was declared diverged and waits for measurements to start again
-  kAcquiring = 4,        ///< not initialised yet (power-up)
-};
-const char* to_string(OnboardMode mode);
 
 struct OnboardFaultStatus {
   OnboardMode mode = OnboardMode::kAcquiring;

@@ -29,6 +29,10 @@ struct RateThrustCommand {
 constexpr int kMaxTargets = 4;
 constexpr int kObstacleId = kMaxTargets;
 
+/// Where a state without a tracked obstacle keeps p_obs (m, B): 100 m ahead, far outside any safe
+/// distance, so that the obstacle cost (23) of the iMPC and its gradient vanish.
+inline const Eigen::Vector3d kParkedObstacle(100.0, 0.0, 0.0);
+
 /// A target or obstacle seen by perception (or the oracle): its centre in the camera frame.
 struct TargetObservation {
   int id = -1;                                          ///< tracked identity (0 … kMaxTargets-1: targets; kObstacleId)

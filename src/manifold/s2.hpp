@@ -2,7 +2,7 @@
 // charts of paper Eq. (15): tangent coordinates are rotation angles in radians, whatever ρ is.
 #pragma once
 
-#include "manifold/types.hpp"
+#include "interface/eigen_types.hpp"
 
 namespace rvs {
 

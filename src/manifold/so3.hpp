@@ -2,7 +2,7 @@
 // MPC need when body rates are near zero. Rotation vectors are in radians.
 #pragma once
 
-#include "manifold/types.hpp"
+#include "interface/eigen_types.hpp"
 
 namespace rvs::so3 {
 

@@ -7,13 +7,10 @@
 #include <array>
 #include <cassert>
 
+#include "interface/onboard_io.hpp"
 #include "manifold/s2.hpp"
 
 namespace rvs {
-
-/// Where a state without a tracked obstacle keeps p_obs (m, B): 100 m ahead, far outside any safe
-/// distance, so that the obstacle cost (23) and its gradient vanish.
-inline const Eigen::Vector3d kParkedObstacle(100.0, 0.0, 0.0);
 
 /// Every component a robocentric state may hold (paper Sec. II–III), all expressed in the body frame.
 enum class Part : int {

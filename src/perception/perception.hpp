@@ -5,16 +5,12 @@
 #include <vector>
 
 #include "interface/onboard_io.hpp"
+#include "interface/onboard_settings.hpp"
 #include "interface/rgbd_frame.hpp"
 #include "perception/blob_detector.hpp"
 #include "perception/target_tracker.hpp"
 
 namespace rvs::perception {
-
-struct PerceptionSettings {
-  BlobDetectorSettings detector;
-  TrackerSettings tracker;
-};
 
 class Perception {
  public:

@@ -10,38 +10,10 @@
 #include <vector>
 
 #include "interface/onboard_io.hpp"
+#include "interface/onboard_settings.hpp"
 #include "perception/blob_detector.hpp"
 
 namespace rvs::perception {
-
-struct TrackerSettings {
-  /// Static targets to hold (1 … kMaxTargets). Ids follow the first frame that shows all of them:
-  /// left to right, and top to bottom among targets stacked within a radius of each other. With two,
-  /// target i (id 0) is the left one and target j (id 1) the other.
-  int targets = 2;
-  /// Largest pixel jump of a static target between frames it is seen in, beyond 2 radii. At 40 Hz a
-  /// 3 rad/s turn moves the image by 0.075 rad ≈ 34 px at f = 447 px.
-  double target_gate_px = 60.0;
-  /// A target not seen this long may reappear anywhere its geometry allows (s).
-  double target_lost_after = 0.25;
-  /// Largest ratio of apparent radii between frames (either way).
-  double radius_ratio_max = 1.6;
-  /// Largest relative change of a target's depth between frames it is seen in.
-  double depth_jump_max = 0.3;
-  /// Each pair of targets keeps its distance in space within this fraction of the first measured.
-  double separation_tolerance = 0.25;
-  /// The obstacle's identity lapses after this long unseen (s).
-  double obstacle_timeout = 0.3;
-  /// With motion prediction (predict()), a lost target may come back on its own, and no new obstacle
-  /// is born, within this distance of where the target is predicted (m, plus 0.5 m per second lost:
-  /// the prediction knows the rotation, not the drone's translation).
-  double predicted_gate_m = 0.35;
-  /// With motion prediction, the direction from target i to j must match the predicted one within
-  /// this angle (rad): a gyro-propagated direction drifts by the gyro bias error only.
-  double pair_direction_tolerance = 0.5;
-  /// An obstacle measured further than this from where it was predicted is a new ball (m).
-  double obstacle_gate_m = 0.8;
-};
 
 class TargetTracker {
  public:

@@ -48,7 +48,7 @@ void GameLoop::track_sightings() {
   if (throws_.empty()) return;
   ThrowInstant& th = throws_.back();
   if (th.first_seen_t >= 0.0 && th.tracked_t >= 0.0) return;
-  const FlightComputerStatus& st = onboard_.status();
+  const OnboardView& st = onboard_->view();
   bool seen = false;
   for (int i = 0; i < st.last_observations.count; ++i) seen = seen || st.last_observations.observations[i].id == kObstacleId;
   const bool tracked = st.obstacle_tracked;
@@ -63,7 +63,7 @@ void GameLoop::track_sightings() {
 // Per tick: the altitude and the goal instant; at the telemetry rate, the errors from the goal on.
 void GameLoop::track_errors() {
   record_.min_altitude = std::min(record_.min_altitude, -world_.quadrotor_state().world_T_body.translation().z());
-  if (record_.goal_time < 0.0 && onboard_.status().goal_set) record_.goal_time = time();
+  if (record_.goal_time < 0.0 && onboard_->view().goal_set) record_.goal_time = time();
   if (tick_ % telemetry_every_ != 0) return;
   const double e = true_position_error();
   max_error_ = std::max(max_error_, e);

@@ -17,8 +17,8 @@ void GameLoop::setup_fault_streams() {
 // drone (ω × p is 8 m/s at 3 rad/s and 2.5 m).
 void GameLoop::track_estimate_error() {
   auto& track = record_.estimate_error;
-  if (!onboard_.status().initialised || track.size() == track.capacity()) return;
-  const double e = (Vec3(onboard_.status().estimate[Part::kP]) - Vec3(true_state()[Part::kP])).norm();
+  if (!onboard_->view().initialised || track.size() == track.capacity()) return;
+  const double e = (onboard_->view().estimate.p - true_state().p).norm();
   track.emplace_back(time(), e);
   faults_.max_estimate_error_m = std::max(faults_.max_estimate_error_m, e);
 }
@@ -26,7 +26,7 @@ void GameLoop::track_estimate_error() {
 // Per tick: time in each degraded mode, and each re-initialisation with how long it took to fly
 // on the new filter again.
 void GameLoop::track_fault_response() {
-  const OnboardFaultStatus& f = onboard_.status().faults;
+  const OnboardView& f = onboard_->view();
   if (f.mode == OnboardMode::kPredictionOnly) faults_.prediction_only_s += kPhysicsDt;
   if (f.mode == OnboardMode::kDegradedImu) faults_.degraded_imu_s += kPhysicsDt;
   if (f.mode == OnboardMode::kReinitialising) faults_.reinitialising_s += kPhysicsDt;
@@ -34,11 +34,11 @@ void GameLoop::track_fault_response() {
   if (f.filter_resets > faults_.filter_reset_count) {
     faults_.filter_reset_count = f.filter_resets;
     if (faults_.filter_resets.size() < faults_.filter_resets.capacity()) {
-      faults_.filter_resets.push_back({time(), to_string(f.last_reset_reason), -1.0});
+      faults_.filter_resets.push_back({time(), f.last_reset_reason, -1.0});
     }
   }
   if (!faults_.filter_resets.empty() && faults_.filter_resets.back().recovered_after < 0.0 &&
-      f.mode != OnboardMode::kReinitialising && onboard_.status().initialised) {
+      f.mode != OnboardMode::kReinitialising && f.initialised) {
     faults_.filter_resets.back().recovered_after = time() - faults_.filter_resets.back().t;
   }
 }
@@ -50,11 +50,11 @@ FaultReport GameLoop::fault_report() const {
   r.imu_spikes = imu_.spikes_injected();
   r.imu_saturated = imu_.saturated_samples();
   r.imu_frozen = imu_.frozen_samples();
-  const FlightComputerStatus& st = onboard_.status();
+  const OnboardView& st = onboard_->view();
   r.frames_processed = st.frames_processed;
   r.measurements_rejected = st.measurements_rejected;
-  r.imu_rejected = st.faults.imu_rejected;
-  r.commands_repaired = st.faults.commands_repaired;
+  r.imu_rejected = st.imu_rejected;
+  r.commands_repaired = st.commands_repaired;
   return r;
 }
 

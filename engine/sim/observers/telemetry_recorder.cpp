@@ -20,9 +20,9 @@ void write3(const Eigen::Vector3d& v, double* out) {
   out[2] = v.z();
 }
 
-void write_parts(const ManifoldState<AvoidLayout>& x, double* out) {
+void write_parts(const RobocentricState& x, double* out) {
   int k = 0;
-  for (Part p : {Part::kP, Part::kV, Part::kG, Part::kR, Part::kPObs}) write3(x[p], out + 3 * k++);
+  for (const Eigen::Vector3d* part : {&x.p, &x.v, &x.g, &x.r, &x.p_obs}) write3(*part, out + 3 * k++);
 }
 
 const std::vector<ColumnGroup>& column_table() {
@@ -55,7 +55,7 @@ const std::vector<ColumnGroup>& column_table() {
        }},
       {{"impc_iterations", "impc_qp_iterations", "impc_cost", "obstacle_tracked"},
        [](const TickView& v, double* o) {
-         o[0] = v.onboard->mpc.iterations, o[1] = v.onboard->mpc.qp_iterations, o[2] = v.onboard->mpc.cost;
+         o[0] = v.onboard->solver_iterations, o[1] = v.onboard->qp_iterations, o[2] = v.onboard->solver_cost;
          o[3] = v.onboard->obstacle_tracked ? 1.0 : 0.0;
        }},
       {{"p_h_x_m", "p_h_y_m", "p_h_z_m"}, [](const TickView& v, double* o) { write3(v.onboard->p_h, o); }},
@@ -75,7 +75,7 @@ const std::vector<ColumnGroup>& column_table() {
       // windowed mean NIS / dof, and whether an IMU freeze / depth holes are in force.
       {{"onboard_mode", "filter_resets", "imu_rejected", "mean_nis", "imu_frozen", "depth_holes"},
        [](const TickView& v, double* o) {
-         const OnboardFaultStatus& f = v.onboard->faults;
+         const OnboardView& f = *v.onboard;
          o[0] = static_cast<int>(f.mode), o[1] = f.filter_resets, o[2] = f.imu_rejected.total(), o[3] = f.mean_nis;
          o[4] = v.imu_frozen ? 1.0 : 0.0, o[5] = v.depth_holes ? 1.0 : 0.0;
        }},
@@ -102,7 +102,7 @@ TickView GameLoop::tick_view() const {
   v.t = time();
   v.quadrotor = world_.quadrotor_state();
   v.truth = true_state();
-  v.onboard = &onboard_.status();
+  v.onboard = &onboard_->view();
   v.command = plant_.command();
   v.motors = plant_.motor_thrusts();
   v.position_error = true_position_error();

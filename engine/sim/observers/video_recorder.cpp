@@ -7,16 +7,14 @@ namespace rvs::engine {
 void GameLoop::keep_for_video(const RgbdFrame& frame) {
   frame.bgr.copyTo(video_onboard_);
   video_detections_.clear();
-  const auto& p = onboard_.perception();
-  for (const auto& b : p.blobs()) {
+  const OnboardView& v = onboard_->view();
+  for (int k = 0; k < v.detection_count; ++k) {
+    const OnboardDetection& o = v.detections[k];
     VideoDetection d;
-    d.pixel = b.pixel;
-    d.radius_px = b.radius_px;
-    d.has_depth = b.has_depth;
-    for (int id = 0; id <= perception::TargetTracker::kObstacleId; ++id) {
-      const auto& tr = p.tracker().track(id);
-      if (tr.last_seen == frame.t_capture && (tr.pixel - b.pixel).norm() < 1e-9) d.id = id;
-    }
+    d.pixel = o.pixel;
+    d.radius_px = o.radius_px;
+    d.has_depth = o.has_depth;
+    d.id = o.id;
     video_detections_.push_back(d);
   }
 }
@@ -33,13 +31,13 @@ VideoState GameLoop::view_state() const {
   }
   v.clearance = clearance();
   v.position_error = true_position_error();
-  const auto& st = onboard_.status();
+  const OnboardView& st = onboard_->view();
   const std::string law = spec_.onboard.control_law == ControlLaw::kIbvs
                               ? " IBVS (moments + attitude cascade)"
                               : " iMPC N=" + std::to_string(spec_.onboard.task_mpc().horizon);
   v.controller = std::string(to_string(spec_.onboard.task)) + law + (st.goal_set ? "" : " (acquiring targets)");
   v.obstacle_tracked = st.obstacle_tracked;
-  v.obstacle_distance = Vec3(st.estimate[Part::kPObs]).norm();
+  v.obstacle_distance = st.estimate.p_obs.norm();
   v.safe_distance = spec_.onboard.task == Task::kAvoid ? spec_.onboard.avoid_mpc.safe_distance : 0.0;
   return v;
 }

@@ -10,7 +10,7 @@ void GameLoop::onboard_stage(double t) {
   command_due_ = tick_ % control_every_ == 0;
   if (!command_due_) return;
   const auto start = std::chrono::steady_clock::now();
-  pending_command_ = onboard_.compute_command(t);
+  pending_command_ = onboard_->compute_command(t);
   const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   record_command_time(us);
   monitor_command(pending_command_);
@@ -34,7 +34,7 @@ void GameLoop::monitor_command(const RateThrustCommand& cmd) {
 // One command's wall-clock time, counted from the goal on (before it nothing is solved), by the
 // law and the controller that produced it; a command slower than the control period is a miss.
 void GameLoop::record_command_time(double us) {
-  const FlightComputerStatus& st = onboard_.status();
+  const OnboardView& st = onboard_->view();
   if (!st.goal_set) return;
   if (us > control_period_ms() * 1e3) ++deadline_misses_;
   if (spec_.onboard.control_law == ControlLaw::kIbvs) {

@@ -8,7 +8,7 @@ void GameLoop::physics_stage() {
   world_.step();
   ++tick_;
   ImuSample sample;
-  if (imu_.step(imu_truth(), &sample)) onboard_.on_imu(sample);
+  if (imu_.step(imu_truth(), &sample)) onboard_->on_imu(sample);
 }
 
 }  // namespace rvs::engine

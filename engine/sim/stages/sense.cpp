@@ -22,7 +22,7 @@ void GameLoop::sense_stage(double t) {
   if (!camera_) {
     if (frame_due) oracle_.capture(t, world_.quadrotor_state().world_T_body, objects_not_hidden_by_depth_holes());
     TargetMeasurements z;
-    while (oracle_.deliver(t, &z)) onboard_.on_measurements(z);
+    while (oracle_.deliver(t, &z)) onboard_->on_measurements(z);
     return;
   }
   if (frame_due) {
@@ -32,7 +32,7 @@ void GameLoop::sense_stage(double t) {
   while (const RgbdFrame* frame = camera_->deliver(t)) {
     render_ms_.push_back(camera_->last_render_ms());
     const auto start = std::chrono::steady_clock::now();
-    onboard_.on_rgbd_frame(*frame);
+    onboard_->on_rgbd_frame(*frame);
     perception_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
     if (video_ || keep_frames_) keep_for_video(*frame);
   }

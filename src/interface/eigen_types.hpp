@@ -1,4 +1,4 @@
-// Fixed-size Eigen aliases shared by the onboard stack.
+// Fixed-size Eigen aliases shared by the onboard stack and its settings (onboard_settings.hpp).
 #pragma once
 
 #include <Eigen/Core>
