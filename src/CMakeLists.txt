@@ -12,6 +12,8 @@ add_library(rvs_onboard
   perception/blob_detector.cpp
   perception/target_tracker.cpp
   flight_computer/flight_computer.cpp
+  flight_computer/flight_computer_settings.cpp
+  flight_computer/gyro_history.cpp
   flight_computer/controller_presets.cpp
   flight_computer/imu_sanity.cpp
 )

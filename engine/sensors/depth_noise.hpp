@@ -35,8 +35,8 @@ void punch_depth_holes(cv::Mat* depth, const DepthHoles& holes, Random* rng);
 /// Cost: a per-pixel Box–Muller or polar normal is ~20 ns, 8 ms for a 848 × 480 frame — a third of
 /// the 40 Hz frame budget. Instead the constructor draws a table of 2¹⁶ unit normals (standardised
 /// to mean 0 and variance 1 exactly) and each image row reads a contiguous run of it from a random
-/// offset: one generator call per row and a branch-free, vectorised multiply-add per pixel:
-/// 0.10 ms of CPU for 848 × 480 valid pixels, 0.23 ms with 2 % speckle (BM_DepthNoise, dev machine). Rows of a frame and successive frames see different offsets; two
+/// offset: one generator call per row and a branch-free, vectorised multiply-add per pixel
+/// (BM_DepthNoise times it). Rows of a frame and successive frames see different offsets; two
 /// rows share values only where their runs overlap, which is rare and harmless for blob depth
 /// averaging, but the noise is a resampling of 65536 values, not fresh per pixel. Speckle draws the
 /// gap to the next missing pixel from the geometric distribution: one logarithm per missing pixel,

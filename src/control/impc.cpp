@@ -259,8 +259,8 @@ namespace {
 // horizon, by column. The robocentric A_k are a quarter to a third full (avoidance: 65 of 256
 // entries — the rotations on the diagonal blocks, the Δt couplings, the gravity columns; hover: 35
 // of 100), B_k about half. At these sizes Eigen's dense products go through its blocked GEMM,
-// packing included, which was most of a solve (profile: 75 % of the avoidance solve in
-// gebp_kernel/gemm_pack); products over this pattern do a third of the arithmetic without it.
+// packing included, which dominated a solve in the profile (gebp_kernel, gemm_pack); products over
+// this pattern do a third of the arithmetic without it.
 template <int Rows, int Cols = Rows>
 struct Pattern {
   std::array<std::uint16_t, Cols + 1> start;  // column c's entries are [start[c], start[c + 1])

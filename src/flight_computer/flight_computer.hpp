@@ -12,6 +12,7 @@
 #include "control/impc.hpp"
 #include "estimation/filter_health.hpp"
 #include "estimation/iterated_ekf.hpp"
+#include "flight_computer/gyro_history.hpp"
 #include "flight_computer/imu_sanity.hpp"
 #include "flight_computer/onboard_faults.hpp"
 #include "interface/onboard_computer.hpp"
@@ -84,12 +85,8 @@ class FlightComputer final : public OnboardComputer {
   TargetMeasurements frame_measurements_;  // what perception made of the last frame
   std::unique_ptr<Pipeline> pipeline_;
   perception::Perception perception_;
-  // Recent gyro samples (t, bias-corrected ω in B) for the camera's rotation between two frames.
-  static constexpr int kGyroHistory = 128;  // 0.32 s at 400 Hz: several frame periods
-  std::array<std::pair<double, Vec3>, kGyroHistory> gyro_{};
-  int gyro_count_ = 0, gyro_next_ = 0;
+  GyroHistory gyro_;  // the camera's rotation between two frames, for the tracker
   double last_frame_t_ = -1.0;
-  Eigen::Isometry3d camera_motion(double t_before, double t_now) const;
 
   // Fault handling, kept apart from the flight logic above.
   ImuSanity imu_sanity_;

@@ -304,10 +304,9 @@ struct FlightComputerSettings {
   double goal_delay = 0.3;
   /// The iMPC's model assumes the body rate follows the command at once; the flight controller and
   /// the motors need tens of milliseconds. The solve therefore starts from the estimate predicted
-  /// this far ahead with the command in force (0: off). Off by default: the hover limit cycle it
-  /// once damped came from an LQR terminal cost computed for the wrong goal (fixed in
-  /// Impc::set_goal); since then 30 ms changes the oracle hover error after 4 s by < 1 mm and the
-  /// six-seed dodge from 6/6 without contact, 6/6 airborne to 6/6, 4/6.
+  /// this far ahead with the command in force (0: off). Off by default: with the LQR terminal cost
+  /// computed at the real goal it does not help the hover and weakens the dodge (README, "Why the
+  /// defaults are what they are").
   double actuation_delay = 0.0;  ///< s
   /// Avoid task: who flies the return after a dodge. kHover: once the tracked ball moves away from
   /// the drone, the hover iMPC (hover_mpc, on the same estimate and goal) flies until a ball
@@ -316,7 +315,7 @@ struct FlightComputerSettings {
   /// N = 20 and the LQR terminal, the avoidance weights (v: 30, 5, 5; rates ±7 rad/s, thrust down to
   /// 2 m/s²) turn a 1-2 m error after a dodge into bang-bang rate commands, the targets leave the
   /// image and the drone flies off. The recovery iMPC is hover_mpc with the avoidance thrust range
-  /// and a higher tilt weight (flight_computer.cpp, recovery_settings). The hover iMPC takes over
+  /// and a higher tilt weight (recovery_mpc_settings). The hover iMPC takes over
   /// only after a dodge, not before the first ball: a dodge must start from the avoidance iMPC's
   /// own hover. Measurements: README, "Why the defaults are what they are".
   enum class Recovery { kHover, kAvoid } recovery = Recovery::kHover;
@@ -349,7 +348,7 @@ struct FlightComputerSettings {
 };
 
 /// The avoid task's recovery iMPC (FlightComputerSettings::recovery = kHover): the hover task's
-/// controller with the avoidance thrust range and a stiffer tilt weight (flight_computer.cpp).
+/// controller with the avoidance thrust range and a stiffer tilt weight (flight_computer_settings.cpp).
 ImpcSettings recovery_mpc_settings(const FlightComputerSettings& s);
 
 /// Sets the controller part of s (hover_mpc, avoid_mpc, recovery) to the preset's and records it in

@@ -10,6 +10,7 @@
 
 #include "engine/scenario/scenario_script.hpp"
 #include "engine/sim/simulation.hpp"
+#include "dodge_stats.hpp"
 #include "support/temp_files.hpp"
 
 namespace rvs::engine {
@@ -24,15 +25,7 @@ using testing::read_file;
 TEST(FaultInjection, NominalFlightsRaiseNoFalseAlarms) {
   for (Task task : {Task::kAvoid, Task::kHoverTwoTargets}) {
     for (std::uint64_t seed = 1; seed <= 6; ++seed) {
-      ScenarioSpec spec;
-      spec.perception = PerceptionMode::kOracle;
-      spec.onboard.task = task;
-      spec.seed = seed;
-      spec.duration = 6.0;
-      if (task != Task::kAvoid) spec.throws.clear();
-      RunOptions options;
-      options.write_files = false;
-      const RunSummary s = run_scenario(spec, options);
+      const RunSummary s = dodge::fly_oracle(task, seed, task == Task::kAvoid);
       const FaultReport& f = s.faults;
       EXPECT_EQ(f.filter_reset_count, 0) << to_string(task) << " seed " << seed;
       EXPECT_EQ(f.commands_non_finite + f.commands_out_of_bounds, 0) << to_string(task) << " seed " << seed;
