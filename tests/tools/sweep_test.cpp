@@ -59,6 +59,26 @@ TEST(Sweep, AnExpectationThatNeverHeldKeepsItsNullValue) {
   EXPECT_EQ(r["expectations"][0]["limit"], 2.68);
 }
 
+// A throw that would have missed a drone staying put says nothing about the dodge: the sweep
+// counts the runs whose every throw would have hit apart, with their own rate.
+TEST(Sweep, OnlyThrowsThatWouldHaveHitCountTowardsTheDodgeRate) {
+  auto run = [](bool passed, double miss) {
+    nlohmann::json summary = {{"passed", passed}, {"throws", {{{"undisturbed_miss_m", miss}, {"seen", {{"t", 3.2}, {"distance_m", 4.1}}}}}}};
+    return sweep_record(0, 1, passed ? 0 : 1, summary);
+  };
+  const nlohmann::json hit_dodged = run(true, -0.05), hit_failed = run(false, -0.01), missed = run(true, 0.2);
+  EXPECT_TRUE(hit_dodged["threat"].get<bool>());
+  EXPECT_FALSE(missed["threat"].get<bool>());
+  EXPECT_EQ(hit_dodged["seen_distance_m"], 4.1);
+  EXPECT_TRUE(sweep_record(0, 1, 0, {{"passed", true}})["threat"].is_null()) << "nothing thrown: no threat either way";
+  const nlohmann::json s = sweep_summary("x.lua", {hit_dodged, hit_failed, missed, missed});
+  EXPECT_EQ(s["passed"], 3);  // the verdicts themselves are untouched
+  EXPECT_EQ(s["threats"]["runs"], 2);
+  EXPECT_EQ(s["threats"]["passed"], 1);
+  EXPECT_EQ(s["threats"]["not_threats"], 2);
+  EXPECT_DOUBLE_EQ(s["threats"]["success_rate"].get<double>(), 0.5);
+}
+
 TEST(Sweep, RecordsMergeAcrossShardFilesAndACutLineIsSkipped) {
   const std::string dir = temp_dir("merge");
   nlohmann::json passed = {{"passed", true}, {"min_clearance_m", 0.3}, {"parameters", {{"speed_mps", 7.4}}}};

@@ -385,6 +385,13 @@ void print_sweep_summary(const nlohmann::json& s, const std::string& path) {
               s["runs"].get<int>(), s["passed"].get<int>(), s["failed"].get<int>(), s["errors"].get<int>());
   std::printf("success    %.1f %%  (95 %% Wilson interval %.1f – %.1f %%)\n", 100 * s["success_rate"].get<double>(),
               100 * s["wilson95"][0].get<double>(), 100 * s["wilson95"][1].get<double>());
+  const nlohmann::json& t = s["threats"];
+  if (t["not_threats"].get<int>() > 0) {
+    std::printf("threats    %d of the runs threw balls that would have hit a drone staying put: %.1f %% dodged "
+                "(95 %% Wilson %.1f – %.1f %%); %d would have missed anyway\n",
+                t["runs"].get<int>(), 100 * t["success_rate"].get<double>(), 100 * t["wilson95"][0].get<double>(),
+                100 * t["wilson95"][1].get<double>(), t["not_threats"].get<int>());
+  }
   std::printf("clearance  median %.3f m, 5th percentile %.3f m\n", s["min_clearance_m"]["median"].get<double>(),
               s["min_clearance_m"]["p5"].get<double>());
   std::printf("output     %s\n", path.c_str());

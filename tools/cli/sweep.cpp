@@ -61,6 +61,17 @@ nlohmann::json sweep_record(int index, std::uint64_t seed, int exit_code, const 
     }
   }
   r["impc_solve_us"] = summary.value("impc_solve_us", nlohmann::json::object());
+  // A real threat: every throw would have hit the drone had it stayed put (null: nothing thrown).
+  // A noisy aim can miss by itself; such a run says nothing about the dodge.
+  if (summary.contains("throws") && !summary["throws"].empty()) {
+    bool threat = true;
+    for (const auto& t : summary["throws"]) threat = threat && t.value("undisturbed_miss_m", 1.0) <= 0.0;
+    r["threat"] = threat;
+    const auto& last = summary["throws"].back();
+    r["seen_distance_m"] = last.contains("seen") && last["seen"].is_object() ? last["seen"]["distance_m"] : nlohmann::json(nullptr);
+  } else {
+    r["threat"] = nullptr;
+  }
   if (summary.contains("error")) r["message"] = summary["error"];
   return r;
 }
@@ -94,11 +105,17 @@ std::vector<nlohmann::json> read_sweep_records(const std::string& dir) {
 }
 
 nlohmann::json sweep_summary(const std::string& scenario, const std::vector<nlohmann::json>& records) {
-  int passed = 0, errors = 0;
+  int passed = 0, errors = 0, threats = 0, threats_passed = 0, not_threats = 0;
   std::vector<double> clearance, solve;
   for (const auto& r : records) {
     passed += r.value("passed", false);
     errors += r.value("error", false);
+    if (r.contains("threat") && r["threat"].is_boolean() && !r.value("error", false)) {
+      const bool threat = r["threat"].get<bool>();
+      threats += threat;
+      not_threats += !threat;
+      threats_passed += threat && r.value("passed", false);
+    }
     if (r.contains("min_clearance_m")) clearance.push_back(r["min_clearance_m"].get<double>());
     if (r.contains("impc_solve_us") && r["impc_solve_us"].contains("median")) solve.push_back(r["impc_solve_us"]["median"].get<double>());
   }
@@ -114,6 +131,13 @@ nlohmann::json sweep_summary(const std::string& scenario, const std::vector<nloh
   s["wilson95"] = {w.lo, w.hi};
   s["min_clearance_m"] = {{"p5", engine::percentile(clearance, 0.05)}, {"median", engine::percentile(clearance, 0.5)}};
   s["impc_solve_us_median"] = engine::percentile(solve, 0.5);
+  // The dodge's own rate: over the runs whose throws would all have hit a drone that stayed put.
+  const Interval wt = wilson_interval(threats_passed, threats);
+  s["threats"] = {{"runs", threats},
+                  {"passed", threats_passed},
+                  {"not_threats", not_threats},
+                  {"success_rate", threats > 0 ? static_cast<double>(threats_passed) / threats : 0.0},
+                  {"wilson95", {wt.lo, wt.hi}}};
   return s;
 }
 

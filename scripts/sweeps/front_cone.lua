@@ -1,0 +1,41 @@
+-- Throws as a person makes them at the hovering drone, from anywhere in front: within ±30° of the
+-- optical axis and 0–20° of elevation, 4–14 m/s, launched 3.5–6 m away (a slow ball closer, so its
+-- arc can reach) with random height and side offsets of the hand, aimed at the drone with a
+-- thrower's scatter (σ = 0.1 m on each axis). Camera perception. Sweep it:
+--   rvs sweep scripts/sweeps/front_cone.lua --runs 400 --base-seed 1000 -j 2 --out runs/front_cone
+--   rvs plot runs/front_cone                      (success rate against each drawn parameter)
+-- The scatter makes some throws miss a drone that stays put: the sweep counts those apart
+-- ("threats" in summary.json), and the dodge's rate is over the throws that would have hit.
+
+scenario{ name = "front-cone", kind = "sweep", duration = 8, seed = 1, perception = "camera" }
+
+drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
+targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }
+controller{ task = "avoid" }
+hover{ offset = {-0.5, 0, 0} }
+
+local speed = random.uniform(4, 14, "speed_mps")
+local azimuth = random.uniform(-30, 30, "azimuth_deg")     -- 0: along the optical axis
+local elevation = random.uniform(0, 20, "elevation_deg")   -- 0: level with the drone
+local reach = 0.9 * speed * speed / 9.81                   -- a low arc's range is at most v²/g
+local distance = math.min(random.uniform(3.5, 6.0, "distance_m"), reach)
+local hand_up = random.uniform(0.0, 0.3, "hand_height_m")  -- the hand above the line of the throw
+local hand_side = random.uniform(-0.15, 0.15, "hand_side_m")
+local aim_y = random.normal(0.0, 0.1)                      -- scatter at the drone (m)
+local aim_z = random.normal(0.0, 0.1)
+
+local az, el = math.rad(azimuth), math.rad(elevation)
+-- World NED: the drone faces +x; up is -z. The side offset is horizontal, across the line of throw.
+local function launch_point(p)
+  return { p[1] + distance * math.cos(el) * math.cos(az) - hand_side * math.sin(az),
+           p[2] + distance * math.cos(el) * math.sin(az) + hand_side * math.cos(az),
+           p[3] - distance * math.sin(el) - hand_up }
+end
+
+at(3.0, function()
+  local p = drone.position()
+  throw{ from = launch_point(p), at = {p[1], p[2] + aim_y, p[3] + aim_z}, speed = speed, name = "ball" }
+end)
+
+expect{ no_collision = true }
+expect{ min_altitude = 0.3 }
