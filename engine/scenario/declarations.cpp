@@ -129,6 +129,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   }
   const char* current = fc.task == Task::kAvoid ? "avoid" : fc.task == Task::kHoverTwoTargets ? "hover" : "hover-one";
   const std::string task = f.choice("task", current, {"avoid", "hover", "hover-one"});
+  if (f.has("task")) self.task_where = self.key_where(caller_where(L), "task");
   fc.task = task == "avoid" ? Task::kAvoid : task == "hover" ? Task::kHoverTwoTargets : Task::kHoverOneTarget;
   // The MPC parameters belong to the task's controller (hover and avoid keep separate settings).
   ImpcSettings& m = fc.task_mpc();
@@ -289,6 +290,7 @@ int l_targets(Impl& self, lua_State* L) {
     lua_pop(L, 1);
   }
   self.spec.targets = targets;
+  self.targets_where = caller_where(L);
   return 0;
 }
 

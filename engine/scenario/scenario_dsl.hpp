@@ -75,6 +75,7 @@ struct ScenarioScriptLua::Impl {
   std::string chunk;
   std::vector<std::string> source_lines;  // of the chunk, to find a key's own line
   std::string law_where;                  // file:line of controller{ law = … }, for cross-section errors
+  std::string task_where, targets_where;  // file:line of controller{ task = … } and of targets{}
   Random rng{0};
   bool loading = true;
   SimulationControl* sim = nullptr;  // set during event calls
@@ -119,6 +120,7 @@ struct ScenarioScriptLua::Impl {
   void retire(int* ref);
   void compact_events();
   std::string key_where(const std::string& call_where, const std::string& key) const;
+  void check_targets_for_task() const;
   LuaSandbox::Deadline load_deadline() const { return LuaSandbox::deadline_in(options.limits.load_seconds, load_limit_text); }
   void reseed(std::uint64_t seed) { rng = Random(seed ^ 0x5c3e7a91d2b4f068ULL); }  // its own stream
 

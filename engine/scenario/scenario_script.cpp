@@ -131,6 +131,7 @@ void Impl::check_after_load() {
                           fmt(spec.duration) + " s): it would never fire; move it earlier or lengthen scenario{duration}");
     }
   }
+  check_targets_for_task();
   try {
     validate_scenario(spec);
   } catch (const std::invalid_argument& e) {
@@ -138,6 +139,23 @@ void Impl::check_after_load() {
     const bool about_law = !law_where.empty() && std::string(e.what()).find("IBVS") != std::string::npos;
     throw ScenarioError((about_law ? law_where : chunk) + ": " + e.what());
   }
+}
+
+// The task needs its targets: said in the script's words, at the line that chose the task (or, with
+// the default task, at targets{}).
+void Impl::check_targets_for_task() const {
+  const Task task = spec.onboard.task;
+  const std::size_t n = spec.targets.size();
+  const bool one = task == Task::kHoverOneTarget;
+  if (one ? n == 1 : n >= 2) return;
+  const char* word = task == Task::kAvoid ? "avoid" : one ? "hover-one" : "hover";
+  const std::string where = !task_where.empty() ? task_where : !targets_where.empty() ? targets_where : chunk;
+  const std::string declared = targets_where.empty() ? "no targets{} declares " + std::to_string(n)
+                                                     : "targets{} at " + targets_where + " declares " + std::to_string(n);
+  const std::string need = one ? "exactly one target" : "two or more targets (target i to hold, and target j for the direction)";
+  const std::string other = one ? "task = \"hover\" (two or more targets)" : "task = \"hover-one\" (one target)";
+  throw ScenarioError(where + ": controller{ task = \"" + word + "\" } needs " + need + ", but " + declared +
+                      "; add targets, or choose " + other);
 }
 
 void Impl::load(const std::string& text, const std::string& chunk_name) {

@@ -1,5 +1,6 @@
 target_sources(rvs_engine PRIVATE
   ballistics.cpp
+  run_explanation.cpp
   episode_video.cpp
   oracle_camera.cpp
   expectations.cpp

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "engine/sim/run_explanation.hpp"
 #include "engine/sim/run_summary.hpp"
 
 namespace rvs::engine {
@@ -122,6 +123,7 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
                                       {"body_m", {t.dodge_body_m.x(), t.dodge_body_m.y(), t.dodge_body_m.z()}},
                                       {"window_s", ThrowRecord::kDodgeWindow}}}});
   }
+  j["explanation"] = explain_run(s);
   j["impc_solve_us"] = stats_json(s.solve_us);
   if (s.solve_us_avoidance.solves + s.solve_us_recovery.solves > 0) {
     j["impc_solve_us"]["by_controller"] = {{"avoidance", stats_json(s.solve_us_avoidance)}, {"recovery", stats_json(s.solve_us_recovery)}};

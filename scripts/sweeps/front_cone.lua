@@ -6,6 +6,14 @@
 --   rvs plot runs/front_cone                      (success rate against each drawn parameter)
 -- The scatter makes some throws miss a drone that stays put: the sweep counts those apart
 -- ("threats" in summary.json), and the dodge's rate is over the throws that would have hit.
+-- Measured (camera, evaluation seeds 1000-1399, 400 runs, of which 282 real threats):
+--   71.3 % dodged (Wilson 95 % 65.7-76.2 %), closest approach median 0.091 m; 6-8 m/s 87.0 %
+--   (77.0-93.0), 10-12 m/s 59.6 % (46.1-71.8), 12-14 m/s 67.6 % (51.5-80.4); from 20-30 deg right
+--   54.5 % (40.1-68.3) against 73.9 % from the left. 78 of the 81 failures are grazes (mesh
+--   clearance above -5 mm) and 20 dive below 0.3 m; 17 balls were never measured at all, 8 of them
+--   launched inside the view from 3.6-5.4 m: the drone was still yawing (up to +-45 deg) from its goal
+--   acquisition when the ball left the hand, and the ball started outside the turned camera's view.
+--   `tools/rvs sweep scripts/sweeps/front_cone.lua --runs 400 --base-seed 1000 -j 2`
 
 scenario{ name = "front-cone", kind = "sweep", duration = 8, seed = 1, perception = "camera" }
 
@@ -21,8 +29,8 @@ local reach = 0.9 * speed * speed / 9.81                   -- a low arc's range 
 local distance = math.min(random.uniform(3.5, 6.0, "distance_m"), reach)
 local hand_up = random.uniform(0.0, 0.3, "hand_height_m")  -- the hand above the line of the throw
 local hand_side = random.uniform(-0.15, 0.15, "hand_side_m")
-local aim_y = random.normal(0.0, 0.1)                      -- scatter at the drone (m)
-local aim_z = random.normal(0.0, 0.1)
+local aim_y = random.normal(0.0, 0.1, "aim_y_m")           -- scatter at the drone (m)
+local aim_z = random.normal(0.0, 0.1, "aim_z_m")
 
 local az, el = math.rad(azimuth), math.rad(elevation)
 -- World NED: the drone faces +x; up is -z. The side offset is horizontal, across the line of throw.

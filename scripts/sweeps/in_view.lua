@@ -5,7 +5,7 @@
 -- offsets. Camera perception. Sweep it:
 --   rvs sweep scripts/sweeps/in_view.lua --runs 400 --base-seed 1000 -j 2 --out runs/in_view
 --   rvs plot runs/in_view
--- A ball too slow to reach from 0.35 s away is thrown from where it can (the low arc's range).
+-- A ball too slow to reach from there is thrown from where it can (80 % of the low arc's range).
 
 scenario{ name = "in-view", kind = "sweep", duration = 8, seed = 1, perception = "camera" }
 
@@ -17,7 +17,7 @@ hover{ offset = {-0.5, 0, 0} }
 local speed = random.uniform(4, 14, "speed_mps")
 local azimuth = random.uniform(-40, 40, "azimuth_deg")
 local elevation = random.uniform(-10, 25, "elevation_deg")
-local reach = 0.9 * speed * speed / 9.81
+local reach = 0.8 * speed * speed / 9.81  -- below the low arc's v²/g: drag, and throws from below
 local distance = math.min(math.max(random.uniform(3.5, 6.0, "distance_m"), 0.35 * speed), reach)
 local hand_up = random.uniform(0.0, 0.3, "hand_height_m")
 local hand_side = random.uniform(-0.15, 0.15, "hand_side_m")

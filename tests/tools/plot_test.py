@@ -237,6 +237,15 @@ class PlotTest(unittest.TestCase):
         self.assertEqual(self.module.wilson(5, 10)[0], 0.5)
         self.assertAlmostEqual(self.module.wilson(90, 100)[1], 0.8256, places=4)
 
+    def test_a_sweep_counts_only_throws_that_would_have_hit(self):
+        records = [{"passed": True, "error": False, "threat": False, "parameters": {"speed_mps": 5}},
+                   {"passed": False, "error": False, "threat": True, "parameters": {"speed_mps": 5}},
+                   {"passed": True, "error": False, "threat": None, "parameters": {"speed_mps": 5}},
+                   {"passed": False, "error": True, "parameters": {"speed_mps": 5}}]
+        kept, missed = self.module.dodge_records(records)
+        self.assertEqual(missed, 1)
+        self.assertEqual([r["passed"] for r in kept], [False, True])
+
     def test_out_folder_and_only(self):
         write_run(self.dir)
         out_dir = os.path.join(self.dir, "elsewhere", "figs")

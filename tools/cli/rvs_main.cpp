@@ -24,6 +24,7 @@
 
 #include "engine/assets/mesh_loader.hpp"
 #include "engine/scenario/scenario_script.hpp"
+#include "engine/sim/run_explanation.hpp"
 #include "engine/sim/simulation.hpp"
 #include "model_sim.hpp"
 #include "child_pool.hpp"
@@ -178,6 +179,9 @@ void print_summary(const ScenarioScriptLua& script, const rvs::engine::RunSummar
   if (s.checks_nothing) std::printf("expect     none: the script has no expect{}, so this run checks nothing\n");
   if (!s.telemetry_path.empty()) std::printf("output     %s, %s\n", s.telemetry_path.c_str(), s.summary_path.c_str());
   if (!s.video_path.empty()) std::printf("video      %s (%d frames)\n", s.video_path.c_str(), s.video_frames);
+  if (!s.passed) {
+    for (const std::string& line : rvs::engine::explain_run(s)) std::printf("%s\n", line.c_str());
+  }
   std::printf("verdict    %s%s\n", rvs::engine::verdict_word(s).c_str(), verdict_reason(s).c_str());
 }
 

@@ -1056,9 +1056,19 @@ def _success_by(ax, records, name, edges, xlabel):
     ax.grid(alpha=0.3)
 
 
+def dodge_records(records):
+    """The completed runs with drawn parameters whose throws were real threats, and how many runs
+    were left out because their throws would have missed a drone staying put."""
+    done = [r for r in records if not r.get("error") and isinstance(r.get("parameters"), dict)]
+    threats = [r for r in done if r.get("threat") is not False]
+    return threats, len(done) - len(threats)
+
+
 def plot_sweep(folder, records, out_dir):
-    """success.png: success rate against each drawn parameter (e.g. speed and direction)."""
-    records = [r for r in records if not r.get("error") and isinstance(r.get("parameters"), dict)]
+    """success.png: success rate against each drawn parameter (e.g. speed and direction), over the
+    runs whose throws were real threats (a throw that would have missed a drone staying put says
+    nothing about the dodge)."""
+    records, missed = dodge_records(records)
     names = sorted({k for r in records for k in r["parameters"]})
     if not records or not names:
         sys.stderr.write("rvs_plot: %s: no completed runs with drawn parameters to plot\n" % folder)
@@ -1072,7 +1082,8 @@ def plot_sweep(folder, records, out_dir):
         _success_by(ax, [r for r in records if name in r["parameters"]], name, edges, name)
     total = len(records)
     p, l, h = wilson(sum(1 for r in records if r.get("passed")), total)
-    fig.suptitle("Avoidance envelope: %d runs, %.1f %% success (95 %% CI %.1f–%.1f %%)" % (total, 100 * p, 100 * l, 100 * h),
+    left_out = " (%d throws that would have missed left out)" % missed if missed else ""
+    fig.suptitle("Avoidance envelope: %d runs, %.1f %% success (95 %% CI %.1f–%.1f %%)%s" % (total, 100 * p, 100 * l, 100 * h, left_out),
                  fontweight="bold")
     axes[0][0].legend(loc="lower left", fontsize=8)
     fig.tight_layout()

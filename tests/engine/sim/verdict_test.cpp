@@ -7,6 +7,7 @@
 #include <string>
 
 #include "engine/scenario/scenario_script.hpp"
+#include "engine/sim/run_explanation.hpp"
 #include "engine/sim/simulation.hpp"
 
 namespace rvs::engine {
@@ -150,6 +151,45 @@ TEST(Verdict, EachThrowSaysWhenAndHowFarAwayItsBallWasFirstSeenOrThatItNeverWas)
   ASSERT_EQ(behind.throws.size(), 1u);
   EXPECT_LT(behind.throws[0].first_seen_t, 0.0) << "thrown from behind the camera: never seen";
   EXPECT_LT(behind.throws[0].tracked_t, 0.0);
+}
+
+bool has_line(const std::vector<std::string>& lines, const std::string& start, const std::string& part) {
+  for (const auto& l : lines) {
+    if (l.rfind(start, 0) == 0 && l.find(part) != std::string::npos) return true;
+  }
+  return false;
+}
+
+// The explanation names the failed expectation with its value, and each throw's key moments: a
+// ball thrown from behind the camera is never seen, and the reading says so.
+TEST(Verdict, AFailedRunExplainsItselfWithTheThrowsKeyMoments) {
+  const RunSummary behind = fly(std::string(kSighting) +
+                                "at(1.5, function() local p = drone.position(); throw{ from = {p[1] - 4, p[2], p[3]}, at = \"drone\", speed = 8, name = \"sneaky\" } end)\n"
+                                "expect{ min_clearance = 0.5 }");
+  ASSERT_FALSE(behind.passed);
+  const std::vector<std::string> why = explain_run(behind);
+  EXPECT_TRUE(has_line(why, "failed     minimum clearance >= 0.5 m", "off by")) << ::testing::PrintToString(why);
+  EXPECT_TRUE(has_line(why, "moments    1.500 s thrown (event 1 'sneaky', 8.0 m/s", "never seen")) << ::testing::PrintToString(why);
+  EXPECT_TRUE(has_line(why, "           no frame ever measured the ball", "nothing to dodge")) << ::testing::PrintToString(why);
+
+  // Synthetic: a ball seen 0.44 s before it hit, and a dodge too small.
+  RunSummary s;
+  s.expectations.push_back({"no collision", false, 1.0, 0.0, "x.lua:9"});
+  ThrowRecord t;
+  t.event = 2, t.name = "ball", t.t = 3.0, t.speed_mps = 7.4, t.undisturbed_miss_m = -0.1;
+  t.first_seen_t = 3.12, t.first_seen_distance_m = 4.4, t.tracked_t = 3.15, t.tracked_distance_m = 4.2;
+  t.dodge_world_m = Eigen::Vector3d(0.0, 0.0, -0.12), t.dodge_direction = "up";
+  s.throws.push_back(t);
+  s.collisions.push_back({3.56, "ball 'ball' (event 2), a contact in the physics at a mesh clearance of 4 mm", Eigen::Vector3d::Zero()});
+  s.min_clearance_m = -0.003;
+  const std::vector<std::string> hit = explain_run(s);
+  EXPECT_TRUE(has_line(hit, "failed     no collision: 1 against a limit of 0", "x.lua:9")) << ::testing::PrintToString(hit);
+  EXPECT_TRUE(has_line(hit, "moments    3.000 s thrown", "3.120 s seen 4.40 m away · 3.150 s tracked · 3.560 s hit"))
+      << ::testing::PrintToString(hit);
+  EXPECT_TRUE(has_line(hit, "           seen 0.44 s before it hit", "moved 0.12 m up")) << ::testing::PrintToString(hit);
+  EXPECT_TRUE(has_line(hit, "closest    -0.003 m", ""));
+  EXPECT_FALSE(has_line(hit, "contact", "")) << "the throw's own hit is in its moments, not a separate contact";
+  EXPECT_TRUE(explain_run(RunSummary{}).empty()) << "nothing failed, nothing thrown: nothing to explain";
 }
 
 TEST(Verdict, WouldHitFailsForAThrowThatCouldNotHit) {
