@@ -20,15 +20,19 @@ std::string miss_of(const ExpectationResult& e) {
   return format("%.4g against a limit of %.4g (off by %.3g)", e.value, e.limit, std::fabs(e.value - e.limit));
 }
 
-// The first contact of this throw's ball: its collisions are named "ball 'name' (event N)…" or
-// "ball of event N…" (a physics contact adds how it was seen).
-const CollisionRecord* first_hit(const RunSummary& s, const ThrowRecord& t) {
+// Whether a collision is with this throw's ball: its collisions are named "ball 'name' (event N)…"
+// or "ball of event N…" (a physics contact adds how it was seen).
+bool with_ball_of(const CollisionRecord& c, const ThrowRecord& t) {
   const std::string n = std::to_string(t.event);
   const std::string tag = "(event " + n + ")", bare = "ball of event " + n;
+  const bool bare_match = c.object.rfind(bare, 0) == 0 &&
+                          (c.object.size() == bare.size() || !std::isdigit(static_cast<unsigned char>(c.object[bare.size()])));
+  return bare_match || c.object.find(tag) != std::string::npos;
+}
+
+const CollisionRecord* first_hit(const RunSummary& s, const ThrowRecord& t) {
   for (const auto& c : s.collisions) {
-    const bool bare_match = c.object.rfind(bare, 0) == 0 &&
-                            (c.object.size() == bare.size() || !std::isdigit(static_cast<unsigned char>(c.object[bare.size()])));
-    if ((bare_match || c.object.find(tag) != std::string::npos) && c.t >= t.t) return &c;
+    if (with_ball_of(c, t)) return &c;
   }
   return nullptr;
 }
@@ -67,7 +71,7 @@ std::vector<std::string> explain_run(const RunSummary& s) {
   }
   for (const auto& c : s.collisions) {
     bool from_a_throw = false;
-    for (const auto& t : s.throws) from_a_throw = from_a_throw || first_hit(s, t) == &c;
+    for (const auto& t : s.throws) from_a_throw = from_a_throw || with_ball_of(c, t);
     if (!from_a_throw) lines.push_back(format("contact    %.3f s with %s", c.t, c.object.c_str()));
   }
   for (const auto& t : s.throws) {

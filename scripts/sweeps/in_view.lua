@@ -6,6 +6,12 @@
 --   rvs sweep scripts/sweeps/in_view.lua --runs 400 --base-seed 1000 -j 2 --out runs/in_view
 --   rvs plot runs/in_view
 -- A ball too slow to reach from there is thrown from where it can (80 % of the low arc's range).
+-- Measured (camera, evaluation seeds 1000-1399, 400 runs, 396 real threats): 60.6 % dodged
+--   (Wilson 95 % 55.7-65.3 %), closest approach median 0.040 m; 6-8 m/s 80 % (71-87), 12-14 m/s
+--   47 % (35-59); within +-10 deg of the axis 74 % (64-81), 30-40 deg either side 44-56 %;
+--   20-25 deg elevation 31 % (21-45). Of the 156 failures 154 are contacts (144 grazes, mesh
+--   clearance above -5 mm) and 32 dive below 0.3 m; 43 balls were never measured.
+--   `tools/rvs sweep scripts/sweeps/in_view.lua --runs 400 --base-seed 1000 -j 2`
 
 scenario{ name = "in-view", kind = "sweep", duration = 8, seed = 1, perception = "camera" }
 

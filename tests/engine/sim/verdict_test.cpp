@@ -180,7 +180,9 @@ TEST(Verdict, AFailedRunExplainsItselfWithTheThrowsKeyMoments) {
   t.first_seen_t = 3.12, t.first_seen_distance_m = 4.4, t.tracked_t = 3.15, t.tracked_distance_m = 4.2;
   t.dodge_world_m = Eigen::Vector3d(0.0, 0.0, -0.12), t.dodge_direction = "up";
   s.throws.push_back(t);
-  s.collisions.push_back({3.56, "ball 'ball' (event 2), a contact in the physics at a mesh clearance of 4 mm", Eigen::Vector3d::Zero()});
+  s.collisions.push_back({3.56, "ball 'ball' (event 2)", Eigen::Vector3d::Zero()});
+  s.collisions.push_back({3.561, "ball 'ball' (event 2), a contact in the physics at a mesh clearance of 4 mm", Eigen::Vector3d::Zero()});
+  s.collisions.push_back({5.0, "target 1", Eigen::Vector3d::Zero()});
   s.min_clearance_m = -0.003;
   const std::vector<std::string> hit = explain_run(s);
   EXPECT_TRUE(has_line(hit, "failed     no collision: 1 against a limit of 0", "x.lua:9")) << ::testing::PrintToString(hit);
@@ -188,7 +190,8 @@ TEST(Verdict, AFailedRunExplainsItselfWithTheThrowsKeyMoments) {
       << ::testing::PrintToString(hit);
   EXPECT_TRUE(has_line(hit, "           seen 0.44 s before it hit", "moved 0.12 m up")) << ::testing::PrintToString(hit);
   EXPECT_TRUE(has_line(hit, "closest    -0.003 m", ""));
-  EXPECT_FALSE(has_line(hit, "contact", "")) << "the throw's own hit is in its moments, not a separate contact";
+  EXPECT_FALSE(has_line(hit, "contact    3.56", "")) << "the throw's own hits are in its moments, not separate contacts";
+  EXPECT_TRUE(has_line(hit, "contact    5.000 s with target 1", "")) << ::testing::PrintToString(hit);
   EXPECT_TRUE(explain_run(RunSummary{}).empty()) << "nothing failed, nothing thrown: nothing to explain";
 }
 
