@@ -14,6 +14,9 @@
 --   launched inside the view from 3.6-5.4 m: the drone was still yawing (up to +-45 deg) from its goal
 --   acquisition when the ball left the hand, and the ball started outside the turned camera's view.
 --   `tools/rvs sweep scripts/sweeps/front_cone.lua --runs 400 --base-seed 1000 -j 2`
+-- With the iMPC started from the estimate predicted through the 30 ms command lag (add
+-- `--set controller.actuation_delay=0.03`; chosen on tuning seeds, see the README's defaults table):
+--   81.9 % of 287 real threats (77.0-85.9 %), median 0.111 m; never measured 2, below 0.3 m 2.
 
 scenario{ name = "front-cone", kind = "sweep", duration = 8, seed = 1, perception = "camera" }
 
