@@ -103,6 +103,8 @@ class GameLoop {
   /// What a collision id is called in the summary: "target 1", or the throw that made the ball
   /// ("ball 'name' (event 2)", "ball of event 3").
   std::string object_name(int collision_id) const;
+  /// The event number of the throw that made this ball; 0 for a target.
+  int throw_event_of(int collision_id) const;
   /// What the expectations are evaluated on (errors from the goal on, the last event, altitude).
   const ExpectationRecord& record() const { return record_; }
   /// m, the largest true position error over the run (0 before the goal is set).

@@ -1,6 +1,5 @@
 #include "engine/sim/run_explanation.hpp"
 
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 
@@ -20,15 +19,7 @@ std::string miss_of(const ExpectationResult& e) {
   return format("%.4g against a limit of %.4g (off by %.3g)", e.value, e.limit, std::fabs(e.value - e.limit));
 }
 
-// Whether a collision is with this throw's ball: its collisions are named "ball 'name' (event N)…"
-// or "ball of event N…" (a physics contact adds how it was seen).
-bool with_ball_of(const CollisionRecord& c, const ThrowRecord& t) {
-  const std::string n = std::to_string(t.event);
-  const std::string tag = "(event " + n + ")", bare = "ball of event " + n;
-  const bool bare_match = c.object.rfind(bare, 0) == 0 &&
-                          (c.object.size() == bare.size() || !std::isdigit(static_cast<unsigned char>(c.object[bare.size()])));
-  return bare_match || c.object.find(tag) != std::string::npos;
-}
+bool with_ball_of(const CollisionRecord& c, const ThrowRecord& t) { return c.throw_event == t.event; }
 
 const CollisionRecord* first_hit(const RunSummary& s, const ThrowRecord& t) {
   for (const auto& c : s.collisions) {

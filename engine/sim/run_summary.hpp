@@ -55,6 +55,7 @@ struct CollisionRecord {
   double t = 0.0;          ///< s
   std::string object;      ///< "ball 'name' (event 2)", "ball of event 3", "target 1" (1-based, as declared)
   Eigen::Vector3d world_p = Eigen::Vector3d::Zero();  ///< contact point on the drone (m, W)
+  int throw_event = 0;     ///< the throw whose ball it was (ThrowRecord::event); 0: a target
 };
 
 /// A filter the flight computer declared diverged and re-initialised.

@@ -31,14 +31,14 @@ RunSummary::SolveStats solve_stats(const std::vector<double>& us) {
 std::vector<CollisionRecord> collision_records(const GameLoop& loop) {
   const CollisionChecker& checker = loop.collision();
   std::vector<CollisionRecord> out;
-  for (const auto& e : checker.events()) out.push_back({e.t, loop.object_name(e.ball_id), e.world_p_contact});
+  for (const auto& e : checker.events()) out.push_back({e.t, loop.object_name(e.ball_id), e.world_p_contact, loop.throw_event_of(e.ball_id)});
   for (const PhysicsContact& c : loop.physics_contacts()) {
     const bool seen = std::any_of(checker.events().begin(), checker.events().end(),
                                   [&](const ContactEvent& e) { return e.ball_id == c.ball_id && std::abs(e.t - c.t) < 0.01; });
     if (seen) continue;
     std::ostringstream name;
     name << loop.object_name(c.ball_id) << ", a contact in the physics at a mesh clearance of " << std::lround(c.mesh_clearance * 1e3) << " mm";
-    out.push_back({c.t, name.str(), c.world_p});
+    out.push_back({c.t, name.str(), c.world_p, loop.throw_event_of(c.ball_id)});
   }
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
   return out;

@@ -24,6 +24,13 @@ std::string GameLoop::object_name(int collision_id) const {
   return "ball " + std::to_string(collision_id);
 }
 
+int GameLoop::throw_event_of(int collision_id) const {
+  for (const ThrowInstant& th : throws_) {
+    if (th.ball_id == collision_id) return th.event;
+  }
+  return 0;
+}
+
 void GameLoop::ball_motions() {
   motions_.clear();
   for (std::size_t i = 0; i < spec_.targets.size(); ++i) {

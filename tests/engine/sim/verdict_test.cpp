@@ -180,8 +180,8 @@ TEST(Verdict, AFailedRunExplainsItselfWithTheThrowsKeyMoments) {
   t.first_seen_t = 3.12, t.first_seen_distance_m = 4.4, t.tracked_t = 3.15, t.tracked_distance_m = 4.2;
   t.dodge_world_m = Eigen::Vector3d(0.0, 0.0, -0.12), t.dodge_direction = "up";
   s.throws.push_back(t);
-  s.collisions.push_back({3.56, "ball 'ball' (event 2)", Eigen::Vector3d::Zero()});
-  s.collisions.push_back({3.561, "ball 'ball' (event 2), a contact in the physics at a mesh clearance of 4 mm", Eigen::Vector3d::Zero()});
+  s.collisions.push_back({3.56, "ball 'ball' (event 2)", Eigen::Vector3d::Zero(), 2});
+  s.collisions.push_back({3.561, "ball 'ball' (event 2), a contact in the physics at a mesh clearance of 4 mm", Eigen::Vector3d::Zero(), 2});
   s.collisions.push_back({5.0, "target 1", Eigen::Vector3d::Zero()});
   s.min_clearance_m = -0.003;
   const std::vector<std::string> hit = explain_run(s);
