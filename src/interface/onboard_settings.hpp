@@ -304,10 +304,10 @@ struct FlightComputerSettings {
   double goal_delay = 0.3;
   /// The iMPC's model assumes the body rate follows the command at once; the flight controller and
   /// the motors need tens of milliseconds. The solve therefore starts from the estimate predicted
-  /// this far ahead with the command in force (0: off). Off by default: with the LQR terminal cost
-  /// computed at the real goal it does not help the hover and weakens the dodge (README, "Why the
-  /// defaults are what they are").
-  double actuation_delay = 0.0;  ///< s
+  /// this far ahead with the command in force (0: off). 30 ms, the motor time constant: without it
+  /// the hover before the first ball swings in yaw, a limit cycle of the command lag, and a ball
+  /// thrown during a swing starts outside the view (README, "Why the defaults are what they are").
+  double actuation_delay = 0.03;  ///< s
   /// Avoid task: who flies the return after a dodge. kHover: once the tracked ball moves away from
   /// the drone, the hover iMPC (hover_mpc, on the same estimate and goal) flies until a ball
   /// approaches again; the avoidance iMPC flies the hover before the first ball and every dodge.

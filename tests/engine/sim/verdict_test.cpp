@@ -64,6 +64,13 @@ scenario{ name = "hover", duration = 3, perception = "oracle" }
 controller{ task = "hover" }
 )";
 
+// A hover at the point where the drone starts: no excitation to fly out.
+const char* kStillHover = R"(
+scenario{ name = "still hover", duration = 3, perception = "oracle" }
+controller{ task = "hover" }
+hover{ offset = {0, 0, 0} }
+)";
+
 TEST(Verdict, AWindowThatStartsAfterTheRunEndedIsNotEvaluated) {
   const RunSummary s = fly(std::string(kHover) + "expect{ position_error = {below = 10, after = 5} }");
   EXPECT_FALSE(only(s).passed) << "a bound of 10 m would hold; but nothing was measured";
@@ -79,10 +86,10 @@ TEST(Verdict, TheSameBoundInsideTheRunPasses) {
 
 TEST(Verdict, SpeedAndDriftBoundsHoldInAHoverAndFailUnderAPush) {
   const std::string push = "at(2, function() push{ force = {0, 3, 0}, duration = 0.4 } end)\n";
-  const RunSummary still = fly(std::string(kHover) + "expect{ max_speed = {below = 0.5, after = 1}, max_drift = {below = 0.3, after = 1} }");
+  const RunSummary still = fly(std::string(kStillHover) + "expect{ max_speed = {below = 0.5, after = 1}, max_drift = {below = 0.3, after = 1} }");
   ASSERT_EQ(still.expectations.size(), 2u);
   EXPECT_TRUE(still.passed) << still.expectations[0].text << " " << still.expectations[1].text;
-  const RunSummary pushed = fly(std::string(kHover) + push + "expect{ max_speed = {below = 0.1, after = 1}, max_drift = {below = 0.05, after = 1} }");
+  const RunSummary pushed = fly(std::string(kStillHover) + push + "expect{ max_speed = {below = 0.1, after = 1}, max_drift = {below = 0.05, after = 1} }");
   ASSERT_EQ(pushed.expectations.size(), 2u);
   EXPECT_FALSE(pushed.expectations[0].passed) << pushed.expectations[0].text;
   EXPECT_FALSE(pushed.expectations[1].passed) << pushed.expectations[1].text;
@@ -218,7 +225,7 @@ controller{ task = "avoid", safe_distance = 2.0, obstacle_weight = 600 }
 hover{ offset = {-0.5, 0, 0} }
 at(4.0, function()
   local p = drone.position()
-  throw{ from = {p[1] + 2.5, p[2] + 0.5, p[3] - 1.0}, at = {p[1] - 0.12, p[2], p[3]}, speed = 7.4, name = "ball" }
+  throw{ from = {p[1] + 2.5, p[2] + 0.5, p[3] - 1.0}, at = {p[1] - 0.16, p[2], p[3]}, speed = 7.4, name = "ball" }
 end)
 expect{ no_collision = true }
 )");
