@@ -177,6 +177,8 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   }
   m.R = f.vector("R", Eigen::VectorXd(m.R), "(omega_x, omega_y, omega_z, a_T)");
   if ((m.R.array() <= 0).any()) f.bad("R", "input weights must be positive (the QP needs R > 0)");
+  m.R_change = f.vector("R_change", Eigen::VectorXd(m.R_change), "(omega_x, omega_y, omega_z, a_T)");
+  if ((m.R_change.array() < 0).any()) f.bad("R_change", "input-change weights must be non-negative (0: off)");
   m.u_min = f.vector("u_min", Eigen::VectorXd(m.u_min), "(rad/s, rad/s, rad/s, m/s^2)");
   m.u_max = f.vector("u_max", Eigen::VectorXd(m.u_max), "(rad/s, rad/s, rad/s, m/s^2)");
   if ((m.u_min.array() > m.u_max.array()).any()) f.bad("u_min", "must not exceed u_max in any component");
@@ -205,7 +207,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
 }
 
 const std::vector<std::string> kControllerKeys = {"preset", "task", "horizon", "iterations", "dt", "tolerance", "line_search", "safe_distance", "lqr_horizon",
-                                                  "obstacle_weight", "terminal", "reference", "Q", "P_N", "R",
+                                                  "obstacle_weight", "terminal", "reference", "Q", "P_N", "R", "R_change",
                                                   "u_min", "u_max", "goal_delay", "actuation_delay", "recovery", "law", "ibvs"};
 
 void apply_hover(Impl& self, Fields& f) {

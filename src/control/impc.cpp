@@ -98,6 +98,8 @@ std::string ImpcSettings::validate() const {
   else if (u_min[3] < 0.0) err << "u_min thrust = " << u_min[3] << " m/s²: a quadrotor cannot pull (need >= 0)";
   else if (!(safe_distance > 0.0)) err << "safe_distance d = " << safe_distance << " m: must be positive";
   else if (!(obstacle_weight >= 0.0)) err << "obstacle_weight Q_obs = " << obstacle_weight << ": must be non-negative";
+  else if (!R_change.allFinite() || (R_change.array() < 0.0).any())
+    err << "R_change = (" << R_change.transpose() << "): input-change weights must be finite and non-negative";
   return err.str();
 }
 
@@ -243,6 +245,10 @@ double Impc<L>::nonlinear_cost() const {
     if (k < N) {
       const Vec4 du = u_[k] - goal_.u_h;
       cost += du.dot(settings_.R.cwiseProduct(du));
+      if (k > 0 || has_warm_start_) {
+        const Vec4 change = u_[k] - (k > 0 ? u_[k - 1] : last_command_);
+        cost += change.dot(settings_.R_change.cwiseProduct(change));
+      }
     }
     if constexpr (L::has(Part::kPObs)) {
       const double d = settings_.safe_distance;
@@ -427,6 +433,31 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
     }
   }
   for (int i = 0; i < N; ++i) H_.template block<kM, kM>(kM * i, kM * i).diagonal() += settings_.R;
+  if (!settings_.R_change.isZero()) add_input_change_cost();
+}
+
+// Σ_k (u_k − u_{k−1})ᵀ S (u_k − u_{k−1}) in δu around ū: block-tridiagonal in H (S on the diagonal
+// once per term a step appears in, −S below it) and S (Δ̄_k − Δ̄_{k+1}) in h, Δ̄_k = ū_k − ū_{k−1}.
+// u_{−1} is the previous solve's command, fixed; without a warm start there is none, and the
+// first step's change is free.
+template <class L>
+void Impc<L>::add_input_change_cost() {
+  const int N = settings_.horizon;
+  const Vec4& S = settings_.R_change;
+  for (int k = 0; k < N; ++k) {
+    const bool has_before = k > 0 || has_warm_start_;
+    const bool has_after = k + 1 < N;
+    auto diagonal = H_.template block<kM, kM>(kM * k, kM * k).diagonal();
+    if (has_before) {
+      diagonal += S;
+      h_.template segment<kM>(kM * k) += S.cwiseProduct(u_[k] - (k > 0 ? u_[k - 1] : last_command_));
+    }
+    if (has_after) {
+      diagonal += S;
+      h_.template segment<kM>(kM * k) -= S.cwiseProduct(u_[k + 1] - u_[k]);
+      H_.template block<kM, kM>(kM * (k + 1), kM * k).diagonal() -= S;
+    }
+  }
 }
 
 // u ← clamp(u + α δu), rolled out. With the line search, α = 1, ½, ¼, … until the nonlinear cost
@@ -536,9 +567,10 @@ ImpcResult Impc<L>::solve(const State& x_init) {
     result.cost = 0.0;
     return result;
   }
-  has_warm_start_ = true;
   result.command = u_[0];
   result.cost = nonlinear_cost();
+  has_warm_start_ = true;
+  last_command_ = u_[0];
   return result;
 }
 

@@ -97,6 +97,7 @@ class Impc {
   bool take_step(const State& x_init, int iteration, double* step_norm);
   double nonlinear_cost() const;
   void linearise_and_condense(const Tangent& dx0);
+  void add_input_change_cost();
   MatX stage_weights(const TaskWeights& w) const;
   MatX lqr_cost_to_go() const;
   void set_weights();  // q_ and terminal_ for the current goal (the r block depends on r_h)
@@ -107,6 +108,7 @@ class Impc {
   MatX terminal_;  // P_N in the chart at x_h (stage_weights(P_N) or the Riccati solution)
   BoxQpSolver qp_;
   bool has_warm_start_ = false;
+  Vec4 last_command_ = Vec4::Zero();  // u_{−1} of the input-change cost, while has_warm_start_
 
   // Trajectory (x̄_k, ū_k) and per-stage linearisation, sized once.
   std::vector<Vec4> u_, u_backup_;

@@ -113,6 +113,12 @@ struct ImpcSettings {
   /// steep attitude at the end of the horizon (README, "Why the defaults are what they are").
   double lqr_horizon = 100.0;
   Vec4 R = Vec4::Ones();     ///< input weights (ω_x, ω_y, ω_z, a_T)
+  /// Weights on the change of the input from one step to the next, Σ_k ‖u_k − u_{k−1}‖²_S, with
+  /// u_{−1} the command of the previous solve (not part of the paper's cost: zero there). The
+  /// model takes a body-rate command as the rate at once; the plant follows it through the rate
+  /// loop and 30 ms motors. Without this term a dodge commands the rate bounds with alternating
+  /// signs from one solve to the next, which the lagging plant averages to almost nothing.
+  Vec4 R_change = Vec4::Zero();
   Vec4 u_min = Vec4::Zero(); ///< (rad/s, rad/s, rad/s, m/s²)
   Vec4 u_max = Vec4::Zero();
   double safe_distance = 2.0;     ///< d (m), Eq. (23)

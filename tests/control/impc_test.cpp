@@ -394,6 +394,52 @@ TEST(Impc, AvoidanceSolutionWithAnObstacleInsideDIsALocalOptimum) {
   expect_local_optimum(plan, cost_of, r, s);
 }
 
+TEST(Impc, WithTheInputChangeWeightTheSolutionIsALocalOptimumOfItsCost) {
+  // The same check with Σ_k ‖u_k − u_{k−1}‖²_S in the cost: on a cold start the first step's change
+  // is free; on the next solve u_{−1} is the command the first one returned.
+  using L = AvoidLayout;
+  ImpcSettings s = ImpcSettings::paper_avoid();
+  s.horizon = 20;
+  s.max_iterations = 200;
+  s.tolerance = 1e-8;
+  s.terminal = ImpcSettings::Terminal::kWeights;
+  s.R_change = Vec4(2.0, 2.0, 1.0, 0.05);
+  const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  ManifoldState<L> x = goal.x_h;
+  x[Part::kP] = Vec3(2.1, -0.1, 0.05);
+  x[Part::kV] = Vec3(0.2, 0.1, 0.0);
+  x[Part::kPObs] = Vec3(1.6, 0.15, -0.05);
+  x[Part::kVObs] = Vec3(-6.0, 0.0, 0.0);
+  auto cost_with_changes = [&](const ManifoldState<L>& from, const std::vector<Vec4>& u, const Vec4* before) {
+    double c = avoid_cost(from, u, goal, s);
+    for (int k = 0; k < s.horizon; ++k) {
+      if (k == 0 && !before) continue;
+      const Vec4 change = u[k] - (k > 0 ? u[k - 1] : *before);
+      c += change.dot(s.R_change.cwiseProduct(change));
+    }
+    return c;
+  };
+  Impc<L> impc(s, goal);
+  const ImpcResult first = impc.solve(x);
+  ASSERT_EQ(first.status, ImpcStatus::kOk) << to_string(first.status);
+  expect_local_optimum(impc.planned_inputs(), [&](const std::vector<Vec4>& u) { return cost_with_changes(x, u, nullptr); },
+                       first, s);
+
+  const Vec4 previous = first.command;
+  ManifoldState<L> next = x;
+  next[Part::kPObs] += 0.02 * x[Part::kVObs];
+  const ImpcResult second = impc.solve(next);
+  ASSERT_EQ(second.status, ImpcStatus::kOk) << to_string(second.status);
+  expect_local_optimum(impc.planned_inputs(),
+                       [&](const std::vector<Vec4>& u) { return cost_with_changes(next, u, &previous); }, second, s);
+}
+
+TEST(ImpcSettings, ANegativeInputChangeWeightIsNamed) {
+  ImpcSettings s = ImpcSettings::paper_avoid();
+  s.R_change = Vec4(1, -1, 0, 0);
+  EXPECT_NE(s.validate().find("R_change"), std::string::npos) << s.validate();
+}
+
 TEST(Impc, CondensedQpEqualsTheExplicitPredictionMatrixForm) {
   // H = Γᵀ M̄ Γ + R̄ and h = Γᵀ m̄, with Γ's block (k, j) = A_{k-1} ⋯ A_{j+1} B_j (k > j) built
   // explicitly: the recursion and the sparse products over A_k's pattern must give the same QP.
