@@ -21,7 +21,7 @@ import zlib
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 SCRIPT = os.path.join(ROOT, "tools", "plot", "rvs_plot.py")
-SIMULATION_CPP = os.path.join(ROOT, "engine", "sim", "simulation.cpp")
+TELEMETRY_CPP = os.path.join(ROOT, "engine", "sim", "observers", "telemetry_recorder.cpp")
 DEBIAN_PYTHON = "/usr/bin/python3"
 
 
@@ -47,8 +47,8 @@ if HAVE_MATPLOTLIB:
     import matplotlib.image
     import numpy as np
 
-# The header `rvs run` writes (engine/sim/simulation.cpp telemetry_columns()) at the time of writing;
-# the test reads the source when it is there so that a renamed column shows up here.
+# The header `rvs run` writes (column_table() in engine/sim/observers/telemetry_recorder.cpp), as it
+# was once; the test reads the source when it is there so that a renamed column shows up here.
 FALLBACK_COLUMNS = (
     "t_s world_x_m world_y_m world_z_m world_vx_mps world_vy_mps world_vz_mps qw qx qy qz "
     "body_rate_x_radps body_rate_y_radps body_rate_z_radps true_p_x_m true_p_y_m true_p_z_m "
@@ -66,7 +66,8 @@ USED_COLUMNS = [
     "true_p_x_m", "true_v_x_mps", "true_g_x_mps2", "true_r_x", "true_p_obs_x_m", "est_p_x_m",
     "est_v_x_mps", "est_g_x_mps2", "est_r_x", "est_p_obs_x_m", "cmd_rate_x_radps", "cmd_rate_y_radps",
     "cmd_rate_z_radps", "cmd_thrust_mps2", "true_position_error_m", "true_direction_error_rad",
-    "clearance_m", "impc_iterations", "impc_qp_iterations", "obstacle_tracked",
+    "clearance_m", "impc_iterations", "impc_qp_iterations", "obstacle_tracked", "obstacle_seen",
+    "avoidance_engaged",
 ]
 
 P_H = (2.0, -0.25, 0.0)  # hover goal in B (m), set at t = 0.3 s
@@ -75,12 +76,13 @@ ROWS = 300
 
 
 def engine_columns():
+    """The column names of the engine's table, in order (the only string literals in it)."""
     try:
-        with open(SIMULATION_CPP, encoding="utf-8") as f:
+        with open(TELEMETRY_CPP, encoding="utf-8") as f:
             src = f.read()
     except OSError:
         return None
-    m = re.search(r"telemetry_columns\(\)\s*\{(.*?)\};", src, re.S)
+    m = re.search(r"column_table\(\)\s*\{(.*?)return table;", src, re.S)
     return re.findall(r'"([^"]+)"', m.group(1)) if m else None
 
 
@@ -117,6 +119,10 @@ def synthetic_row(i, with_obstacle=True):
         "clearance_m": min(2.3 - 0.1 * t, dist - 0.2) if i else 1e9, "min_clearance_m": 0.5,
         "impc_iterations": 3 if goal else 0, "impc_qp_iterations": int(5 + 10 * decay) if goal else 0,
         "impc_cost": 10 * decay, "obstacle_tracked": 1.0 if tracked else 0.0,
+        "obstacle_seen": 1.0 if tracked else 0.0,
+        # Avoid task: the avoidance iMPC flies from the goal through the dodge, the hover recovery
+        # after it; a hover task has one controller and writes 0.
+        "avoidance_engaged": 1.0 if goal and with_obstacle and t <= 2.2 else 0.0,
     }
     for name, vals in (("true_p", p), ("true_v", v), ("true_g", g), ("true_r", r), ("true_p_obs", p_obs),
                        ("est_p", est[0:3]), ("est_v", est[3:6]), ("est_g", est[6:9]), ("est_r", est[9:12]),
@@ -436,7 +442,7 @@ class PlotTest(unittest.TestCase):
     def test_engine_header_has_the_columns_the_plots_use(self):
         columns = engine_columns()
         if columns is None:
-            self.skipTest("engine/sim/simulation.cpp not found")
+            self.skipTest("%s not found" % TELEMETRY_CPP)
         missing = [c for c in USED_COLUMNS if c not in columns]
         self.assertEqual(missing, [], "telemetry_columns() lost columns rvs_plot.py reads")
 
