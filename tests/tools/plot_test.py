@@ -439,6 +439,91 @@ class PlotTest(unittest.TestCase):
         self.assertIn("cannot write", err)
         self.assertNotIn("Traceback", err)
 
+    # ---- solve time: a log axis, one series per controller, the paper's average for each -----
+
+    def solve_figure(self, summary_edit=None, columns=None, rows_edit=None):
+        """fig_solve_time of a synthetic avoid run whose summary splits the solves by controller."""
+        write_run(self.dir, columns=columns)
+        with open(os.path.join(self.dir, "summary.json")) as f:
+            summary = json.load(f)
+        summary["impc_solve_us"] = {"solves": 250, "median": 70.0, "p99": 9000.0, "max": 14000.0, "by_controller": {
+            "avoidance": {"solves": 100, "median": 640.0, "p99": 9100.0, "max": 14000.0},
+            "recovery": {"solves": 150, "median": 59.0, "p99": 3600.0, "max": 5200.0}}}
+        if summary_edit:
+            summary_edit(summary)
+        with open(os.path.join(self.dir, "summary.json"), "w") as f:
+            json.dump(summary, f)
+        run = self.module.load_run(self.dir)
+        if rows_edit:
+            rows_edit(run)
+        fig = self.module.fig_solve_time(run)
+        self.addCleanup(matplotlib.pyplot.close, fig)
+        return run, fig
+
+    @staticmethod
+    def legend_texts(ax):
+        return [t.get_text() for t in ax.get_legend().get_texts()]
+
+    def test_solve_time_bars_are_on_a_log_axis_per_controller(self):
+        _, fig = self.solve_figure()
+        bars, effort = fig.axes[0], fig.axes[1]
+        self.assertEqual(bars.get_yscale(), "log")
+        labels = self.legend_texts(bars)
+        self.assertIn("avoidance iMPC", labels)
+        self.assertIn("hover recovery iMPC", labels)
+        heights = {c.get_label(): sorted(p.get_height() for p in c.patches) for c in bars.containers}
+        self.assertEqual(heights["avoidance iMPC"], [640.0, 9100.0, 14000.0])
+        self.assertEqual(heights["hover recovery iMPC"], [59.0, 3600.0, 5200.0])
+        # The 59 µs median is visible: the axis starts below it.
+        self.assertLess(bars.get_ylim()[0], 59.0)
+        # Each paper average is labelled for its controller, at its value.
+        lines = {l.get_label(): l.get_ydata()[0] for l in bars.get_lines()}
+        paper_avoid = [k for k in lines if k.startswith("paper, avoidance iMPC")]
+        paper_hover = [k for k in lines if k.startswith("paper, hover iMPC")]
+        self.assertEqual([lines[k] for k in paper_avoid + paper_hover], [18000.0, 6400.0])
+        self.assertFalse(any("for avoid" in k for k in labels))
+
+    def test_solver_effort_is_coloured_by_the_controller_that_flew(self):
+        run, fig = self.solve_figure()
+        effort = fig.axes[1]
+        engaged = run.col("avoidance_engaged") > 0.5
+        solving = run.col("impc_iterations") > 0
+        by_label = {l.get_label(): np.isfinite(l.get_ydata()) for l in effort.get_lines()}
+        np.testing.assert_array_equal(by_label["QP iterations, avoidance iMPC"], solving & engaged)
+        np.testing.assert_array_equal(by_label["QP iterations, hover recovery iMPC"], solving & ~engaged)
+
+    def test_per_step_solve_times_are_split_by_controller(self):
+        def add_column(run):
+            run.cols["impc_solve_us"] = np.where(run.col("avoidance_engaged") > 0.5, 5000.0, 60.0)
+        run, fig = self.solve_figure(rows_edit=add_column)
+        trace, hist = fig.axes[0], fig.axes[1]
+        self.assertEqual(trace.get_yscale(), "log")
+        self.assertEqual(hist.get_xscale(), "log")
+        series = {l.get_label(): l.get_ydata() for l in trace.get_lines()}
+        self.assertEqual(set(np.unique(series["avoidance iMPC"][np.isfinite(series["avoidance iMPC"])])), {5000.0})
+        self.assertEqual(set(np.unique(series["hover recovery iMPC"][np.isfinite(series["hover recovery iMPC"])])),
+                         {60.0})
+        self.assertEqual(set(self.legend_texts(hist)), {"avoidance iMPC", "hover recovery iMPC"})
+
+    def test_a_hover_run_has_one_controller_and_the_hover_reference(self):
+        def hover(summary):
+            summary["task"] = "hover-two-targets"
+            summary["impc_solve_us"] = {"solves": 250, "median": 55.0, "p99": 90.0, "max": 400.0}
+        _, fig = self.solve_figure(summary_edit=hover)
+        labels = self.legend_texts(fig.axes[0])
+        self.assertIn("hover iMPC", labels)
+        self.assertTrue(any(l.startswith("paper, hover iMPC: 6.4 ms") for l in labels))
+        self.assertFalse(any("avoidance" in l for l in labels))
+
+    def test_a_summary_without_the_split_says_the_solves_are_mixed(self):
+        def unsplit(summary):
+            del summary["impc_solve_us"]["by_controller"]
+        _, fig = self.solve_figure(summary_edit=unsplit)
+        labels = self.legend_texts(fig.axes[0])
+        self.assertIn("all solves (avoidance and recovery mixed)", labels)
+        self.assertTrue(any(l.startswith("paper, avoidance iMPC") for l in labels))
+        self.assertTrue(any(l.startswith("paper, hover iMPC") for l in labels))
+
     def test_engine_header_has_the_columns_the_plots_use(self):
         columns = engine_columns()
         if columns is None:

@@ -19,11 +19,12 @@ Figures (the keys of FIGURES, in order; --only picks some):
     inputs      commanded body rates and thrust against the iMPC bounds     (paper Fig. 5)
     state       estimated vs true p, v, g, r                                  (paper Fig. 7)
     state_error estimation error distributions after convergence            (paper Fig. 7, right)
-    solve_time  iMPC solve time (per step if telemetry has impc_solve_us)
+    solve_time  iMPC solve time per controller, log axis (per step if telemetry has impc_solve_us)
     trajectory  drone (and thrown ball) in the world: top-down and side view
 
-Inputs. telemetry.csv: one header line of column names (engine/sim/simulation.cpp
-telemetry_columns()), then numeric rows; only t_s is required, each figure uses what is there. A
+Inputs. telemetry.csv: one header line of column names (column_table() in
+engine/sim/observers/telemetry_recorder.cpp), then numeric rows; only t_s is required, each figure
+uses what is there. A
 last line cut short (a run that crashed while writing) is dropped with a note. summary.json is
 optional; the keys used, when present:
     events          [{"t": s, "kind": "throw"|"push"|"spin"|"torque"|"dropout"|"wind",
@@ -34,8 +35,10 @@ optional; the keys used, when present:
     safe_distance_m d of Eq. (23) (also read from "limits")
     task            "avoid" | "hover-two-targets" | "hover-one-target" (else inferred from telemetry)
     targets         [[x, y, z], ...] or [{"world_p_m": [x, y, z]}, ...] (world, m)
-    impc_solve_us   {"median": us, "p99": us, "max": us}
+    impc_solve_us   {"median": us, "p99": us, "max": us, optionally "by_controller":
+                      {"avoidance": {...}, "recovery": {...}}} (the avoid task's two iMPCs)
 Optional telemetry columns used when present: impc_solve_us (per-step solve time),
+avoidance_engaged (avoid task: 1 while the avoidance iMPC flies, 0 while the hover recovery does),
 est_v_obs_{x,y,z}_mps (the model's v_obs, the obstacle velocity in B; relative = v_obs - v),
 p_h_{x,y,z}_m (hover goal in B; else fitted from true_p and true_position_error_m).
 
@@ -783,10 +786,71 @@ def fig_state_error(run):
     return fig
 
 
+# Who flies each solve. The avoid task hands over between two iMPCs (the avoidance one until a
+# tracked ball has passed, then the hover recovery); summary.json times them apart
+# (impc_solve_us.by_controller) and telemetry says which flew (avoidance_engaged). The hover tasks
+# have one controller. "mixed": an avoid run whose files do not say which flew.
+CONTROLLERS = {
+    "avoidance": {"label": "avoidance iMPC", "paper": "avoid", "colour": "#c44e52"},
+    "recovery": {"label": "hover recovery iMPC", "paper": "hover", "colour": "#4c72b0"},
+    "hover": {"label": "hover iMPC", "paper": "hover", "colour": "#4c72b0"},
+    "mixed": {"label": "all solves (avoidance and recovery mixed)", "paper": None, "colour": "#7f7f7f"},
+}
+PAPER_SOLVE_LABEL = {"avoid": "paper, avoidance iMPC: 18 ms average (N = 4, N_iter = 3)",
+                     "hover": "paper, hover iMPC: 6.4 ms average (N = 12, N_iter = 1)"}
+SOLVE_STATS = ("median", "p99", "max")
+
+
+def _solve_stats(raw):
+    """The positive numbers of one impc_solve_us object (a log axis cannot show zero)."""
+    if not isinstance(raw, dict):
+        return {}
+    return {k: float(raw[k]) for k in SOLVE_STATS if _numbers([raw.get(k)], 1) and raw[k] > 0}
+
+
+def solve_stats_by_controller(run):
+    """{controller: {median, p99, max}} from summary.json impc_solve_us, split where it is split."""
+    raw = run.summary.get("impc_solve_us")
+    by = raw.get("by_controller") if isinstance(raw, dict) else None
+    if isinstance(by, dict):
+        split = {k: _solve_stats(by.get(k)) for k in ("avoidance", "recovery")}
+        split = {k: v for k, v in split.items() if v}
+        if split:
+            return split
+    stats = _solve_stats(raw)
+    if not stats:
+        return {}
+    return {"hover" if run.task_kind() == "hover" else "mixed": stats}
+
+
+def controller_rows(run):
+    """{controller: bool rows} over the rows where a solve ran, by the controller that flew it."""
+    iters = run.col("impc_iterations")
+    solving = iters > 0 if iters is not None else np.ones_like(run.t, dtype=bool)
+    if run.task_kind() == "hover":
+        return {"hover": solving}
+    engaged = run.col("avoidance_engaged")
+    if engaged is None:
+        return {"mixed": solving}
+    return {"avoidance": solving & (engaged > 0.5), "recovery": solving & (engaged <= 0.5)}
+
+
+def paper_solve_lines(ax, controllers, vertical=False):
+    """The paper's average for each controller drawn, in that controller's colour."""
+    kinds = {CONTROLLERS[c]["paper"] for c in controllers}
+    if None in kinds:
+        kinds = {"avoid", "hover"}
+    for kind in sorted(kinds - {None}):
+        colour = next((CONTROLLERS[c]["colour"] for c in controllers if CONTROLLERS[c]["paper"] == kind), "#444444")
+        line = ax.axvline if vertical else ax.axhline
+        line(PAPER_SOLVE_MS[kind] * 1000, color=colour, linestyle="--", linewidth=1.3, label=PAPER_SOLVE_LABEL[kind])
+    line = ax.axvline if vertical else ax.axhline
+    line(MPC_PERIOD_US, label="control period %.0f ms" % (MPC_PERIOD_US / 1000), **LIMIT_STYLE)
+
+
 def fig_solve_time(run):
-    """iMPC solve time: per-step trace and histogram, or the summary's percentiles and solver effort."""
-    stats = run.summary.get("impc_solve_us") if isinstance(run.summary.get("impc_solve_us"), dict) else {}
-    stats = {k: float(v) for k, v in stats.items() if _numbers([v], 1)}
+    """iMPC solve time per controller on a log axis, against the paper's averages; solver effort."""
+    stats = solve_stats_by_controller(run)
     col = run.col("impc_solve_us")
     iters = [n for n in ("impc_iterations", "impc_qp_iterations") if run.has(n)]
     if col is not None:
@@ -795,66 +859,93 @@ def fig_solve_time(run):
     else:
         panels = ([_solve_bars] if stats else []) + ([_solver_effort] if iters else [])
         ratios = [1, 1.6][-len(panels):] if panels else []
-        note = "telemetry has no per-step impc_solve_us column: no trace or histogram"
+        note = "telemetry has no per-step solve time: the bars are summary.json's impc_solve_us"
     if not panels:
         return Skip("no impc_solve_us (telemetry or summary.json) and no impc_*iterations columns")
-    kind = run.task_kind()
-    title = "iMPC solve time (paper: %.1f ms average for %s on an i7-8550U)" % (PAPER_SOLVE_MS[kind], kind)
-    fig, axes = new_figure(SIZES["solve_time"], title, run, 1, len(panels), gridspec_kw={"width_ratios": ratios})
+    rows = controller_rows(run)
+    fig, axes = new_figure(SIZES["solve_time"], "iMPC solve time by controller (log scale)", run, 1, len(panels),
+                           gridspec_kw={"width_ratios": ratios})
     for i, (panel, ax) in enumerate(zip(panels, axes[0])):
-        panel(run, ax, "(%s)" % "abc"[i], stats=stats, col=col, iters=iters)
-    caption(fig, [note, "iMPC period %.0f µs; paper's average %.0f µs" % (MPC_PERIOD_US, PAPER_SOLVE_MS[kind] * 1000),
-                  None if stats else "summary.json has no impc_solve_us"])
+        panel(run, ax, "(%s)" % "abc"[i], stats=stats, col=col, iters=iters, rows=rows)
+    who = {"avoidance": "telemetry avoidance_engaged (1: avoidance iMPC, 0: hover recovery)",
+           "hover": "a hover task: one controller", "mixed": "which controller flew is not in these files"}
+    caption(fig, [note, "who flew: " + who[next(iter(rows))],
+                  "the paper's averages are on its drone's i7-8550U; rvs's avoidance iMPC has a longer horizon"])
     finish(fig)
     return fig
 
 
-def _solve_trace(run, ax, tag, stats, col, **_):
-    ax.plot(run.t, np.where(col > 0, col, np.nan), color="#1f77b4", linewidth=0.9, label="per step")
-    for name, style in (("median", "--"), ("p99", ":")):
-        if name in stats:
-            ax.axhline(stats[name], color="#d62728", linestyle=style, linewidth=1.2,
-                       label="%s %.0f µs (summary)" % (name, stats[name]))
+def _solve_trace(run, ax, tag, stats, col, rows, **_):
+    for c, mask in rows.items():
+        ax.plot(run.t, np.where(mask & (col > 0), col, np.nan), color=CONTROLLERS[c]["colour"], linewidth=0.9,
+                label=CONTROLLERS[c]["label"])
+    paper_solve_lines(ax, rows)
+    ax.set_yscale("log")
     ax.set_xlabel("time (s)")
-    ax.set_ylabel("solve time (µs)")
+    ax.set_ylabel("solve time (µs, log)")
     ax.set_title("%s per control step" % tag)
-    ax.set_ylim(bottom=0)
     ax.set_xlim(run.t[0], max(run.t[-1], run.t[0] + 1.0))
-    ax.legend(loc="upper right")
+    ax.legend(loc="upper right", fontsize=7)
 
 
-def _solve_histogram(run, ax, tag, stats, col, **_):
-    ax.hist(col[np.isfinite(col) & (col > 0)], bins=40, color="#1f77b4", alpha=0.8)
-    if "median" in stats:
-        ax.axvline(stats["median"], color="#d62728", linestyle="--", linewidth=1.2, label="median")
-        ax.legend(loc="upper right")
-    ax.set_xlabel("solve time (µs)")
+def _solve_histogram(run, ax, tag, stats, col, rows, **_):
+    good = np.isfinite(col) & (col > 0)
+    if good.any():
+        bins = np.logspace(np.log10(col[good].min()), np.log10(max(col[good].max(), col[good].min() * 1.01)), 40)
+        for c, mask in rows.items():
+            if (mask & good).any():
+                ax.hist(col[mask & good], bins=bins, color=CONTROLLERS[c]["colour"], alpha=0.6,
+                        label=CONTROLLERS[c]["label"])
+    ax.set_xscale("log")
+    ax.set_xlabel("solve time (µs, log)")
     ax.set_ylabel("steps")
     ax.set_title("%s distribution" % tag)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper right", fontsize=7)
 
 
 def _solve_bars(run, ax, tag, stats, **_):
-    names = [k for k in ("median", "p99", "max") if k in stats] or list(stats)
-    vals = [stats[k] for k in names]
-    bars = ax.barh(names, vals, color="#1f77b4", alpha=0.85)
-    for b, v in zip(bars, vals):
-        ax.text(v, b.get_y() + b.get_height() / 2, "  %.0f µs" % v, va="center")
-    ax.set_xlabel("solve time (µs)")
-    ax.set_xlim(0, max(vals + [1.0]) * 1.35)
-    ax.invert_yaxis()
+    """Median, p99 and max side by side per controller: the microsecond medians of the hover solves
+    and the milliseconds of a dodge only both show on a log axis."""
+    width = 0.8 / len(stats)
+    for k, (c, s) in enumerate(stats.items()):
+        xs = [i + (k - (len(stats) - 1) / 2) * width for i, name in enumerate(SOLVE_STATS) if name in s]
+        vals = [s[name] for name in SOLVE_STATS if name in s]
+        bars = ax.bar(xs, vals, width * 0.92, color=CONTROLLERS[c]["colour"], alpha=0.85, label=CONTROLLERS[c]["label"])
+        for b, v in zip(bars, vals):
+            ax.text(b.get_x() + b.get_width() / 2, v * 1.12, _us_text(v), ha="center", va="bottom", fontsize=6.5)
+    paper_solve_lines(ax, stats)
+    ax.set_yscale("log")
+    values = [v for s in stats.values() for v in s.values()]
+    # Headroom above the bars and the reference lines for the legend.
+    ax.set_ylim(min(values) / 3, max(values + [MPC_PERIOD_US]) * 120)
+    ax.set_xticks(range(len(SOLVE_STATS)))
+    ax.set_xticklabels(SOLVE_STATS)
+    ax.set_ylabel("solve time (µs, log)")
     ax.set_title("%s summary.json impc_solve_us" % tag)
+    ax.grid(axis="x", visible=False)
+    ax.legend(loc="upper left", fontsize=6.5)
 
 
-def _solver_effort(run, ax, tag, iters, **_):
-    names = {"impc_iterations": "iMPC iterations", "impc_qp_iterations": "QP iterations (all iMPC iterations)"}
-    for n, colour in zip(iters, ("#ff7f0e", "#1f77b4")):
-        ax.step(run.t, run.cols[n], where="post", color=colour, linewidth=1.0, label=names[n])
+def _us_text(us):
+    return "%.0f µs" % us if us < 1000 else "%.1f ms" % (us / 1000)
+
+
+def _solver_effort(run, ax, tag, iters, rows, **_):
+    """Iterations per step, coloured by the controller that flew the step."""
+    names = {"impc_iterations": "iMPC iterations", "impc_qp_iterations": "QP iterations"}
+    styles = {"impc_iterations": {"linewidth": 1.8, "alpha": 0.5}, "impc_qp_iterations": {"linewidth": 1.0}}
+    for n in iters:
+        for c, mask in rows.items():
+            if mask.any():
+                ax.step(run.t, np.where(mask, run.cols[n], np.nan), where="post", color=CONTROLLERS[c]["colour"],
+                        label="%s, %s" % (names[n], CONTROLLERS[c]["label"]), **styles[n])
     ax.set_xlabel("time (s)")
     ax.set_ylabel("iterations per solve")
-    ax.set_title("%s solver effort per step" % tag)
+    ax.set_title("%s solver effort per step, by controller" % tag)
     ax.set_ylim(bottom=0)
     ax.set_xlim(run.t[0], max(run.t[-1], run.t[0] + 1.0))
-    ax.legend(loc="upper right")
+    ax.legend(loc="upper right", fontsize=7)
 
 
 def fig_trajectory(run):
