@@ -524,6 +524,67 @@ class PlotTest(unittest.TestCase):
         self.assertTrue(any(l.startswith("paper, avoidance iMPC") for l in labels))
         self.assertTrue(any(l.startswith("paper, hover iMPC") for l in labels))
 
+    # ---- collisions: marked in time (obstacle) and in space (trajectory), with a legend entry ----
+
+    CONTACT = {"t": 1.95, "object": "ball 'ball' (event 1)", "world_p_m": [0.31, 0.05, -1.62]}
+
+    def run_with_collisions(self, collisions):
+        write_run(self.dir)
+        with open(os.path.join(self.dir, "summary.json")) as f:
+            summary = json.load(f)
+        summary["collisions"] = collisions
+        with open(os.path.join(self.dir, "summary.json"), "w") as f:
+            json.dump(summary, f)
+        return self.module.load_run(self.dir)
+
+    def figure(self, name, run):
+        fig = self.module.FIGURES[name](run)
+        self.addCleanup(matplotlib.pyplot.close, fig)
+        return fig
+
+    def contact_marks(self, ax):
+        return [l for l in ax.get_lines() if l.get_marker() == "X"]
+
+    def test_a_collision_is_marked_in_the_obstacle_figure(self):
+        run = self.run_with_collisions([self.CONTACT])
+        fig = self.figure("obstacle", run)
+        ax_d, ax_v = fig.axes[0], fig.axes[1]
+        self.assertIn("contact: ball 'ball' (event 1) at 1.950 s", self.legend_texts(ax_d))
+        (mark,) = self.contact_marks(ax_d)
+        clearance = run.clearance_at(1.95)
+        self.assertAlmostEqual(mark.get_xdata()[0], 1.95)
+        self.assertAlmostEqual(mark.get_ydata()[0], max(clearance, 0.0))
+        # The contact moment is a line across both panels.
+        for ax in (ax_d, ax_v):
+            self.assertTrue(any(list(l.get_xdata()) == [1.95, 1.95] for l in ax.get_lines()))
+
+    def test_a_collision_is_marked_in_the_trajectory(self):
+        run = self.run_with_collisions([self.CONTACT])
+        fig = self.figure("trajectory", run)
+        top, side, legend = fig.axes[0], fig.axes[1], fig.axes[3]
+        self.assertIn("contact: ball 'ball' (event 1) at 1.950 s", self.legend_texts(legend))
+        (mark,) = self.contact_marks(top)
+        self.assertEqual((mark.get_xdata()[0], mark.get_ydata()[0]), (0.05, 0.31))  # east, north
+        (mark,) = self.contact_marks(side)
+        self.assertEqual((mark.get_xdata()[0], mark.get_ydata()[0]), (0.31, 1.62))  # north, altitude
+
+    def test_without_collisions_nothing_is_marked(self):
+        run = self.run_with_collisions([])
+        for name, ax in (("obstacle", 0), ("trajectory", 3)):
+            fig = self.figure(name, run)
+            self.assertFalse(any("contact" in t for t in self.legend_texts(fig.axes[ax])), name)
+            self.assertEqual(self.contact_marks(fig.axes[0]), [], name)
+
+    def test_many_collisions_share_one_legend_entry(self):
+        contacts = [dict(self.CONTACT, t=1.9 + 0.01 * k) for k in range(5)] + [{"object": "no time"}]
+        run = self.run_with_collisions(contacts)
+        self.assertEqual(len(run.collisions()), 5)
+        self.assertIn("summary.json: collisions[5] has no numeric t; not marked", run.notes)
+        fig = self.figure("obstacle", run)
+        self.assertEqual([t for t in self.legend_texts(fig.axes[0]) if "contact" in t],
+                         ["5 contacts (first 1.900 s)"])
+        self.assertEqual(len(self.contact_marks(fig.axes[0])), 5)
+
     def test_engine_header_has_the_columns_the_plots_use(self):
         columns = engine_columns()
         if columns is None:

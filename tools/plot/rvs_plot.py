@@ -24,9 +24,8 @@ Figures (the keys of FIGURES, in order; --only picks some):
 
 Inputs. telemetry.csv: one header line of column names (column_table() in
 engine/sim/observers/telemetry_recorder.cpp), then numeric rows; only t_s is required, each figure
-uses what is there. A
-last line cut short (a run that crashed while writing) is dropped with a note. summary.json is
-optional; the keys used, when present:
+uses what is there. A last line cut short (a run that crashed while writing) is dropped with a
+note. summary.json is optional; the keys used, when present:
     events          [{"t": s, "kind": "throw"|"push"|"spin"|"torque"|"dropout"|"wind",
                       "duration": s  or  "t_end": s}]  (a zero length draws a line)
     limits          {"u_min": [wx, wy, wz, aT], "u_max": [...]} (rad/s, m/s^2), optionally
@@ -35,6 +34,9 @@ optional; the keys used, when present:
     safe_distance_m d of Eq. (23) (also read from "limits")
     task            "avoid" | "hover-two-targets" | "hover-one-target" (else inferred from telemetry)
     targets         [[x, y, z], ...] or [{"world_p_m": [x, y, z]}, ...] (world, m)
+    collisions      [{"t": s, "object": "ball 'name' (event 1)", "world_p_m": [x, y, z]}] (contact
+                    point on the drone, world; optionally "clearance_m"), marked in obstacle and
+                    trajectory
     impc_solve_us   {"median": us, "p99": us, "max": us, optionally "by_controller":
                       {"avoidance": {...}, "recovery": {...}}} (the avoid task's two iMPCs)
 Optional telemetry columns used when present: impc_solve_us (per-step solve time),
@@ -288,6 +290,28 @@ class Run:
         p[~tracked] = np.nan
         return p
 
+    def collisions(self):
+        """summary.json's contacts as [{"t", "object", "world_p" (3 or None), "clearance" (m or None)}].
+        The clearance is the record's own, else telemetry clearance_m at the contact time."""
+        out = []
+        records = self.summary.get("collisions")
+        for i, c in enumerate(records if isinstance(records, list) else []):
+            if not isinstance(c, dict) or not _numbers([c.get("t")], 1):
+                self.notes.append("summary.json: collisions[%d] has no numeric t; not marked" % i)
+                continue
+            p = c.get("world_p_m")
+            clearance = c.get("clearance_m") if _numbers([c.get("clearance_m")], 1) else self.clearance_at(c["t"])
+            out.append({"t": float(c["t"]), "object": str(c.get("object", "contact")),
+                        "world_p": np.array(p, dtype=float) if _numbers(p, 3) else None, "clearance": clearance})
+        return out
+
+    def clearance_at(self, t):
+        c = self.col("clearance_m")
+        if c is None:
+            return None
+        good = np.isfinite(c) & (c < 1e6)  # the engine writes 1e9 before there is anything to clear
+        return float(np.interp(t, self.t[good], c[good])) if good.any() else None
+
     def has_obstacle(self):
         p = self.true_obstacle()
         tracked = self.tracked()
@@ -501,6 +525,42 @@ def finish(fig, tight=True):
     fig.text(0.5, 1 - 0.31 / h, subtitle, ha="center", va="top", fontsize=8.5, color="#555555")
 
 
+COLLISION_COLOUR = "#8b0000"
+COLLISION_LABELS_MAX = 3  # more contacts than this share one legend entry
+
+
+def collision_labels(collisions):
+    """One legend label per contact, or one for them all when there are many."""
+    if len(collisions) > COLLISION_LABELS_MAX:
+        return ["%d contacts (first %.3f s)" % (len(collisions), collisions[0]["t"])] + [None] * (len(collisions) - 1)
+    return ["contact: %s at %.3f s" % (c["object"], c["t"]) for c in collisions]
+
+
+def mark_collisions_in_time(ax_d, ax_v, collisions):
+    """A line at each contact in both panels; a cross on the clearance curve at the contact."""
+    style = {"color": COLLISION_COLOUR, "linewidth": 1.4, "linestyle": "-."}
+    for c, label in zip(collisions, collision_labels(collisions)):
+        marked = c["clearance"] is not None
+        ax_d.axvline(c["t"], zorder=4, label=None if marked else label, **style)
+        ax_v.axvline(c["t"], zorder=4, **style)
+        if marked:
+            # One point: the line style only shows in the legend, next to the cross.
+            ax_d.plot([c["t"]], [max(c["clearance"], 0.0)], marker="X", markersize=10, markeredgecolor="white",
+                      zorder=6, label=label, **style)
+
+
+def mark_collisions_in_space(ax, run, h, vert):
+    """A cross where each contact touched the drone (summary.json world_p_m; else the drone's
+    position at that moment)."""
+    x = run.vec("world", "m")
+    for c, label in zip(run.collisions(), collision_labels(run.collisions())):
+        p = c["world_p"]
+        if p is None:
+            p = np.array([np.interp(c["t"], run.t, x[:, k]) for k in range(3)])
+        ax.plot(p[h], vert(p), "X", color=COLLISION_COLOUR, markersize=13, markeredgecolor="white",
+                markeredgewidth=1.2, label=label, zorder=6)
+
+
 def xlim_all(axes, t):
     for ax in np.ravel(axes):
         ax.set_xlim(t[0], t[-1] if t[-1] > t[0] else t[0] + 1.0)
@@ -601,6 +661,7 @@ def fig_obstacle(run):
     d, d_label = run.safe_distance()
     if d is not None:
         ax_d.axhline(d, label=d_label, **LIMIT_STYLE)
+    mark_collisions_in_time(ax_d, ax_v, run.collisions())
     # Scale to the part of the flight the drone saw (the ball flies on for metres afterwards).
     seen_rows = tracked if tracked is not None and tracked.any() else np.ones_like(t, dtype=bool)
     near = [np.linalg.norm(x, axis=1)[seen_rows] for x in (true_p, est_p) if x is not None]
@@ -993,6 +1054,7 @@ def fig_trajectory(run):
             tg = np.array(targets)
             ax.plot(tg[:, h], vert(tg), "o", color="#e6c200", markeredgecolor="#7a6500", markersize=10,
                     label=target_label, zorder=4)
+        mark_collisions_in_space(ax, run, h, vert)
         lo_h, hi_h = np.nanmin(pts[:, h]), np.nanmax(pts[:, h])
         lo_v, hi_v = np.nanmin(vert(pts)), np.nanmax(vert(pts))
         half = max(hi_h - lo_h, hi_v - lo_v, 1.0) / 2 + 0.6
