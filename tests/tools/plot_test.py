@@ -86,8 +86,9 @@ def engine_columns():
     return re.findall(r'"([^"]+)"', m.group(1)) if m else None
 
 
-def synthetic_row(i, with_obstacle=True):
-    """One row of known shapes: a damped approach to p_h, an obstacle flying in over 1.5-2.2 s."""
+def synthetic_row(i, with_obstacle=True, seen=True):
+    """One row of known shapes: a damped approach to p_h, an obstacle flying in over 1.5-2.2 s
+    (tracked then unless not seen: the estimate stays parked at (100, 0, 0) like the engine's)."""
     t = i * DT
     decay = math.exp(-t)
     goal = t >= 0.3
@@ -99,7 +100,7 @@ def synthetic_row(i, with_obstacle=True):
     ready = t >= 0.05
     est = [x + 0.01 * math.sin(17 * t + k) for k, x in enumerate(p + v + g + r)] if ready else [0.0] * 12
     in_flight = with_obstacle and 1.5 <= t
-    tracked = with_obstacle and 1.5 <= t <= 2.2
+    tracked = with_obstacle and seen and 1.5 <= t <= 2.2
     p_obs = (4.0 - 7.0 * (t - 1.5), 0.3, -0.1) if in_flight else (100.0, 0.0, 0.0)
     est_obs = tuple(x + 0.02 * math.sin(29 * t) for x in p_obs) if tracked else (100.0, 0.0, 0.0)
     dist = math.sqrt(sum(x * x for x in p_obs))
@@ -136,12 +137,12 @@ def synthetic_row(i, with_obstacle=True):
     return row
 
 
-def write_run(folder, columns=None, summary="default", rows=ROWS, with_obstacle=True, edit_lines=None):
+def write_run(folder, columns=None, summary="default", rows=ROWS, with_obstacle=True, edit_lines=None, seen=True):
     """telemetry.csv and summary.json in folder. edit_lines(lines) may garble the CSV text."""
     columns = columns or engine_columns() or FALLBACK_COLUMNS
     lines = [",".join(columns)]
     for i in range(rows):
-        row = synthetic_row(i, with_obstacle)
+        row = synthetic_row(i, with_obstacle, seen)
         lines.append(",".join("%.6g" % row.get(c, 0.0) for c in columns))
     if edit_lines:
         edit_lines(lines)
@@ -584,6 +585,61 @@ class PlotTest(unittest.TestCase):
         self.assertEqual([t for t in self.legend_texts(fig.axes[0]) if "contact" in t],
                          ["5 contacts (first 1.900 s)"])
         self.assertEqual(len(self.contact_marks(fig.axes[0])), 5)
+
+    # ---- a ball never seen: no estimated line, a note saying so ------------------------------
+
+    def obstacle_figure(self, seen=True, throws=None, edit_run=None):
+        write_run(self.dir, seen=seen)
+        with open(os.path.join(self.dir, "summary.json")) as f:
+            summary = json.load(f)
+        if throws is not None:
+            summary["throws"] = throws
+        with open(os.path.join(self.dir, "summary.json"), "w") as f:
+            json.dump(summary, f)
+        run = self.module.load_run(self.dir)
+        if edit_run:
+            edit_run(run)
+        return self.figure("obstacle", run)
+
+    @staticmethod
+    def panel_notes(ax):
+        return " | ".join(t.get_text() for t in ax.texts)
+
+    def assert_no_estimate(self, fig):
+        for ax in fig.axes[:2]:
+            self.assertFalse([t for t in self.legend_texts(ax) if "estimated" in t], ax.get_title())
+            self.assertFalse([l for l in ax.get_lines() if "estimated" in l.get_label()], ax.get_title())
+
+    NEVER_SEEN = [{"event": 1, "name": "ball", "time_s": 1.5, "seen": None, "tracked": None}]
+
+    def test_a_ball_never_seen_has_no_estimate_and_says_so(self):
+        fig = self.obstacle_figure(seen=False, throws=self.NEVER_SEEN)
+        self.assert_no_estimate(fig)
+        for ax in fig.axes[:2]:
+            self.assertIn("ball 'ball' (event 1): never seen by the camera", self.panel_notes(ax))
+        self.assertIn("$\\|p_{obs}\\|$ true", self.legend_texts(fig.axes[0]))  # the truth is still drawn
+
+    def test_never_seen_from_the_telemetry_alone(self):
+        fig = self.obstacle_figure(seen=False, throws=[])
+        self.assert_no_estimate(fig)
+        self.assertIn("the ball: never seen by the camera", self.panel_notes(fig.axes[0]))
+
+    def test_seen_but_never_tracked_says_which(self):
+        def detected(run):
+            run.cols["obstacle_seen"] = (run.t > 1.6).astype(float)
+        fig = self.obstacle_figure(seen=False, throws=[], edit_run=detected)
+        self.assert_no_estimate(fig)
+        self.assertIn("seen by the camera but never tracked by the estimator", self.panel_notes(fig.axes[0]))
+
+    def test_a_seen_ball_keeps_its_estimate_and_an_unseen_second_one_is_named(self):
+        fig = self.obstacle_figure()
+        self.assertIn("$\\|p_{obs}\\|$ estimated", self.legend_texts(fig.axes[0]))
+        self.assertEqual(self.panel_notes(fig.axes[0]), "")
+        throws = [{"event": 1, "name": "ball", "seen": {"t": 1.5, "distance_m": 4.0}},
+                  {"event": 2, "name": "late", "seen": None}]
+        fig = self.obstacle_figure(throws=throws)
+        self.assertIn("$\\|p_{obs}\\|$ estimated", self.legend_texts(fig.axes[0]))
+        self.assertEqual(self.panel_notes(fig.axes[0]), "ball 'late' (event 2): never seen by the camera")
 
     def test_engine_header_has_the_columns_the_plots_use(self):
         columns = engine_columns()

@@ -37,6 +37,8 @@ note. summary.json is optional; the keys used, when present:
     collisions      [{"t": s, "object": "ball 'name' (event 1)", "world_p_m": [x, y, z]}] (contact
                     point on the drone, world; optionally "clearance_m"), marked in obstacle and
                     trajectory
+    throws          [{"event": k, "name": "ball", "seen": {"t": s, ...} or null}]: a ball never seen
+                    gets no estimated line in obstacle, a note instead (the estimate is parked)
     impc_solve_us   {"median": us, "p99": us, "max": us, optionally "by_controller":
                       {"avoidance": {...}, "recovery": {...}}} (the avoid task's two iMPCs)
 Optional telemetry columns used when present: impc_solve_us (per-step solve time),
@@ -311,6 +313,20 @@ class Run:
             return None
         good = np.isfinite(c) & (c < 1e6)  # the engine writes 1e9 before there is anything to clear
         return float(np.interp(t, self.t[good], c[good])) if good.any() else None
+
+    def obstacle_estimated(self):
+        """True when the estimator tracked an obstacle at some row (else its p_obs stayed parked)."""
+        tracked = self.tracked()
+        return tracked is not None and bool(tracked.any())
+
+    def throws(self):
+        throws = self.summary.get("throws")
+        return [th for th in throws if isinstance(th, dict)] if isinstance(throws, list) else []
+
+    def unseen_throws(self):
+        """'name' (event k) of each throw summary.json says the camera never saw ("seen": null)."""
+        return ["'%s' (event %s)" % (th.get("name", "ball"), th.get("event", "?"))
+                for th in self.throws() if "seen" in th and th["seen"] is None]
 
     def has_obstacle(self):
         p = self.true_obstacle()
@@ -626,12 +642,53 @@ def fig_errors(run):
     return fig
 
 
+def sighting_notes(run):
+    """What the obstacle figure says about balls the drone never saw; [] when it saw them all.
+    Without a sighting the estimate holds a parked placeholder, which is no estimate to draw."""
+    unseen = run.unseen_throws()
+    if run.obstacle_estimated():
+        return ["ball %s: never seen by the camera" % name for name in unseen]
+    throws, seen = run.throws(), run.col("obstacle_seen")
+    if throws:
+        never_seen = len(unseen) == len(throws)
+    else:
+        never_seen = seen is not None and not np.any(seen > 0)
+    if never_seen:
+        who = "ball " + ", ".join(unseen) if unseen else "the ball"
+        return ["%s: never seen by the camera (no estimate to draw)" % who]
+    if throws or seen is not None:
+        return ["seen by the camera but never tracked by the estimator (no estimate to draw)"]
+    return ["never tracked by the estimator (no estimate to draw)"]
+
+
+def scale_rows(t, tracked, true_p):
+    """The rows the distance axis is scaled to: those tracked, else the true approach (no farther
+    than where the ball was released), else all."""
+    if tracked is not None and tracked.any():
+        return tracked
+    if true_p is not None:
+        d = np.linalg.norm(true_p, axis=1)
+        flying = np.isfinite(d)
+        if flying.any():
+            return flying & (d <= d[np.argmax(flying)])
+    return np.ones_like(t, dtype=bool)
+
+
+def write_sighting_notes(axes, notes):
+    for ax in axes:
+        if notes:
+            ax.text(0.5, 0.93, "\n".join(notes), transform=ax.transAxes, ha="center", va="top", fontsize=10,
+                    color="#555555", bbox={"facecolor": "white", "edgecolor": "#bbbbbb", "alpha": 0.9}, zorder=7)
+
+
 def fig_obstacle(run):
     """Obstacle distance (clearance, |p_obs| estimated vs true) and relative speed."""
     if not run.has_obstacle():
         return Skip("no obstacle in this run")
     t = run.t
-    true_p, est_p = run.true_obstacle(), run.est_obstacle()
+    true_p = run.true_obstacle()
+    estimated = run.obstacle_estimated()
+    est_p = run.est_obstacle() if estimated else None
     omega = run.vec("body_rate", "radps")
     fig, axes = new_figure(SIZES["obstacle"], "Obstacle distance and relative speed (cf. paper Fig. 18)",
                            run, 2, 1, sharex=True)
@@ -663,8 +720,7 @@ def fig_obstacle(run):
         ax_d.axhline(d, label=d_label, **LIMIT_STYLE)
     mark_collisions_in_time(ax_d, ax_v, run.collisions())
     # Scale to the part of the flight the drone saw (the ball flies on for metres afterwards).
-    seen_rows = tracked if tracked is not None and tracked.any() else np.ones_like(t, dtype=bool)
-    near = [np.linalg.norm(x, axis=1)[seen_rows] for x in (true_p, est_p) if x is not None]
+    near = [np.linalg.norm(x, axis=1)[scale_rows(t, tracked, true_p)] for x in (true_p, est_p) if x is not None]
     near = [v[np.isfinite(v)] for v in near]
     top = max([v.max() for v in near if v.size] + [d or 0.0, 1.0])
     ax_d.set_ylim(0, top * 1.25)
@@ -674,7 +730,7 @@ def fig_obstacle(run):
 
     est_v = run.vec("est_v_obs", "mps")
     source, how = None, None
-    if est_v is not None and run.vec("est_v", "mps") is not None:
+    if estimated and est_v is not None and run.vec("est_v", "mps") is not None:
         rel = est_v - run.vec("est_v", "mps")
         if tracked is not None:
             rel[~tracked] = np.nan
@@ -701,13 +757,14 @@ def fig_obstacle(run):
     if finite:
         ref = finite[0].max() if true_p is not None else np.percentile(finite[0], 95)
         ax_v.set_ylim(0, max(ref * 1.4, 1.0))
+    write_sighting_notes((ax_d, ax_v), sighting_notes(run))
     ax_v.set_ylabel("relative speed (m/s)")
     ax_v.set_xlabel("time (s)")
     ax_v.set_title("(b) relative speed of the obstacle")
     ax_v.set_ylim(bottom=0)
     legend_right(ax_v)
     xlim_all(axes, t)
-    caption(fig, ["events: " + why if why else None, "blue bar at the bottom: obstacle_tracked = 1", how,
+    caption(fig, ["events: " + why if why else None, "blue bar at the bottom: obstacle_tracked = 1" if estimated else None, how,
                   "true speed: |d/dt p_obs + ω × p_obs|", "clearance: mesh to the nearest ball, targets included"])
     finish(fig)
     return fig
