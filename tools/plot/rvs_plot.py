@@ -1031,7 +1031,8 @@ def _solve_bars(run, ax, tag, stats, **_):
         vals = [s[name] for name in SOLVE_STATS if name in s]
         bars = ax.bar(xs, vals, width * 0.92, color=CONTROLLERS[c]["colour"], alpha=0.85, label=CONTROLLERS[c]["label"])
         for b, v in zip(bars, vals):
-            ax.text(b.get_x() + b.get_width() / 2, v * 1.12, _us_text(v), ha="center", va="bottom", fontsize=6.5)
+            ax.text(b.get_x() + b.get_width() / 2, v * 1.12, _us_text(v), ha="center", va="bottom", fontsize=6.5,
+                    bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.75, "pad": 0.6})  # over the lines
     paper_solve_lines(ax, stats)
     ax.set_yscale("log")
     values = [v for s in stats.values() for v in s.values()]
