@@ -140,7 +140,11 @@ class Suite:
             f.write(THROW_SCRIPT)
 
 
-def run_report(*args, env=None):
+def run_report(*args, env=None, plots=False):
+    """The report script's process; figures left out unless asked for (they are the default, and
+    the tests of them use a stand-in plot script)."""
+    if not plots and "--plots" not in args:
+        args += ("--no-plots",)
     return subprocess.run([sys.executable, SCRIPT] + list(args), capture_output=True, text=True, env=env, timeout=60)
 
 
@@ -368,6 +372,55 @@ class RunTest(unittest.TestCase):
         self.assertNotIn("push/plots/obstacle.png", md)  # no throw there
         self.assertIn("![errors](throw/plots/errors.png)", md)
         self.assertIn("![obstacle](throw/plots/obstacle.png)", md)
+
+    def suite_with_fake_plot(self, tmp, exit_status=0):
+        """A --no-run suite of the push and throw runs, and the environment whose RVS_PLOT is a
+        stand-in plot script (exiting with exit_status before drawing, when not 0)."""
+        s = Suite(tmp)
+        write_run(os.path.join(s.run, "push"), *push_run())
+        write_run(os.path.join(s.run, "throw"), *throw_run())
+        fake = os.path.join(tmp, "plot")
+        with open(fake, "w") as f:
+            f.write(FAKE_PLOT.format(python=sys.executable).replace("import os, sys", "import os, sys\n" + (
+                "sys.exit(%d)" % exit_status if exit_status else "")))
+        os.chmod(fake, os.stat(fake).st_mode | stat.S_IEXEC)
+        return s, dict(os.environ, RVS_PLOT=fake)
+
+    def test_figures_are_in_the_report_by_default(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            s, env = self.suite_with_fake_plot(tmp)
+            p = run_report("--no-run", "--scripts", s.scripts, "--out", s.run, "-j", "2", env=env, plots=True)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with open(os.path.join(s.run, "report.md")) as f:
+                md = f.read()
+        self.assertIn("![errors](push/plots/errors.png)", md)
+        self.assertIn("![obstacle](throw/plots/obstacle.png)", md)
+        self.assertNotIn("Figures ", md)
+        self.assertIn("figures: 2 runs in", p.stderr)
+
+    def test_without_figures_the_report_says_how_to_draw_them(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            s, env = self.suite_with_fake_plot(tmp)
+            p = run_report("--no-run", "--no-plots", "--scripts", s.scripts, "--out", s.run, env=env)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with open(os.path.join(s.run, "report.md")) as f:
+                md = f.read()
+            self.assertFalse(os.path.exists(os.path.join(s.run, "push", "plots")))
+        command = "rvs report --no-run --out %s --scripts %s" % (s.run, s.scripts)
+        self.assertIn("Figures left out (--no-plots). To draw them into this report: `%s`" % command, md)
+        self.assertIn(command, p.stderr)
+        self.assertNotIn("![errors]", md)
+
+    def test_without_matplotlib_the_report_says_so_once_and_how_to_draw_them(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            s, env = self.suite_with_fake_plot(tmp, exit_status=3)  # rvs_plot.py's "no matplotlib"
+            p = run_report("--no-run", "--scripts", s.scripts, "--out", s.run, env=env, plots=True)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with open(os.path.join(s.run, "report.md")) as f:
+                md = f.read()
+        self.assertIn("Figures not drawn: matplotlib is missing", md)
+        self.assertIn("`rvs report --no-run --out %s --scripts %s`" % (s.run, s.scripts), md)
+        self.assertEqual(p.stderr.count("matplotlib is missing"), 1)
 
     def test_unexpected_failure_exits_1(self):
         with tempfile.TemporaryDirectory() as tmp:

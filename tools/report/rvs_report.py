@@ -4,7 +4,7 @@
 Usage:
     tools/report/rvs_report.py [--out RUN_DIR] [-j N] [--rvs BINARY] [--scripts DIR]
                                [--only NAME[,NAME...]] [--seed N] [--perception camera|oracle]
-                               [--sweep SEEDS] [--plots] [--no-run]
+                               [--sweep SEEDS] [--no-plots] [--no-run]
 
 Each script runs as `rvs run SCRIPT --out RUN_DIR/<stem> --no-video` (its stdout and stderr go to
 RUN_DIR/<stem>/log.txt), -j of them at once; then RUN_DIR/report.md is written: per experiment
@@ -15,9 +15,11 @@ approach), the verdict; the iMPC solve times per task next to the paper's 6.4 ms
 and why", taken from the scripts' headers. --sweep 1-6 (or 1,4,9) also runs every script with each
 of those seeds (into RUN_DIR/<stem>.seed<k>/) and adds a table of how many pass, and which
 expectations failed: a single run of a dodge can flip with small changes. --no-run writes the
-report from what RUN_DIR holds (the sweep's folders included, when --sweep names them). --plots
-draws each run's error figure (and the obstacle figure for a throw) with `rvs plot`
-($RVS_PLOT names another) and links them from report.md.
+report from what RUN_DIR holds (the sweep's folders included, when --sweep names them). Each
+experiment's error figure (and the obstacle figure for a throw) is drawn with `rvs plot` ($RVS_PLOT
+names another), -j at a time, and shown in report.md; --no-plots leaves them out (faster), and
+then, or when they cannot be drawn (no matplotlib), report.md and stderr give the command that
+draws them. --plots, once needed for the figures, is still accepted.
 The path of report.md is printed on stdout. Exit status: 0 when every experiment passed or is
 marked known-failing and failed as known; 1 when an experiment's verdict is not what its script
 says; 2 for a usage error (no rvs binary, no scripts).
@@ -499,7 +501,7 @@ def comparison_lines(runs):
     return lines + [""]
 
 
-def write_report(runs, out_dir, argv_note, sweep=None):
+def write_report(runs, out_dir, argv_note, sweep=None, figures_note=None):
     state = ""
     state_file = os.path.join(out_dir, "source_state.txt")
     if os.path.exists(state_file):
@@ -512,6 +514,8 @@ def write_report(runs, out_dir, argv_note, sweep=None):
                  (", runs from " + state) if state else ""),
              "Each experiment is scripts/paper/<name>.lua, run with `rvs run` (outputs in the folder of this "
              "report, one sub-folder each; `rvs plot DIR` draws the figures).", ""]
+    if figures_note:
+        lines += ["*%s*" % figures_note, ""]
     n_pass = sum(1 for r in runs if verdict_of(r).startswith("PASS"))
     lines.append("**%d of %d experiments pass.**" % (n_pass, len(runs)))
     known = [r["stem"] for r in runs if "known-failing" in r["header"]]
@@ -613,20 +617,52 @@ def find_rvs(explicit):
 
 
 def draw_plots(run, out_dir):
-    """PNGs of one run via the plot script (errors; obstacle for a throw): their paths, [] on failure."""
+    """PNGs of one run via the plot script (errors; obstacle for a throw): (their paths, None), or
+    ([], why) when they could not be drawn."""
     if run.get("summary") is None:
-        return []
+        return [], None
     figures = ["errors"] + (["obstacle"] if any(e.get("kind") == "throw" for e in run["summary"].get("events", [])) else [])
     tool = os.environ.get("RVS_PLOT", PLOT_SCRIPT)
     try:
         p = subprocess.run([tool, out_dir, "--only", ",".join(figures)], capture_output=True, text=True, timeout=300)
     except (OSError, subprocess.SubprocessError) as e:
         print("rvs report: plots of %s: %s" % (run["stem"], e), file=sys.stderr)
-        return []
+        return [], PLOT_FAILED
+    if p.returncode == PLOT_EXIT_NO_MATPLOTLIB:
+        return [], NO_MATPLOTLIB
     if p.returncode != 0:
         print("rvs report: plots of %s failed: %s" % (run["stem"], p.stderr.strip()[-300:]), file=sys.stderr)
-        return []
-    return [line.strip() for line in p.stdout.splitlines() if line.strip().endswith(".png") and os.path.exists(line.strip())]
+        return [], PLOT_FAILED
+    return [line.strip() for line in p.stdout.splitlines() if line.strip().endswith(".png") and os.path.exists(line.strip())], None
+
+
+PLOT_EXIT_NO_MATPLOTLIB = 3  # tools/plot/rvs_plot.py's exit status without matplotlib
+NO_MATPLOTLIB = "not drawn: matplotlib is missing (install Debian's python3-matplotlib; tools/setup does)"
+PLOT_FAILED = "not all drawn: rvs plot failed (its messages are above)"
+
+
+def draw_all_plots(runs, folders, jobs):
+    """Each run's figures into run["plots"], `jobs` at a time (drawing a run's figures takes about as
+    long as flying it); returns why some are missing, or None."""
+    t0 = time.monotonic()
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+        results = list(pool.map(draw_plots, runs, folders))
+    for r, (paths, _) in zip(runs, results):
+        r["plots"] = paths
+    print("figures: %d runs in %.1f s (-j %d)" % (len(runs), time.monotonic() - t0, jobs), file=sys.stderr)
+    problems = {why for _, why in results if why}
+    return NO_MATPLOTLIB if NO_MATPLOTLIB in problems else next(iter(problems), None)
+
+
+def figures_hint(why, args, out):
+    """The sentence that says the figures are missing and the command that draws them."""
+    cmd = ["rvs", "report", "--no-run", "--out", out]
+    if os.path.abspath(args.scripts) != DEFAULT_SCRIPTS:
+        cmd += ["--scripts", args.scripts]
+    if args.only:
+        cmd += ["--only", args.only]
+    return "Figures %s. To draw them into this report: `%s`; every figure of one run: `rvs plot %s`." % (
+        why, " ".join(cmd), os.path.join(out, "<experiment>"))
 
 
 def run_one(rvs, script, out_dir, extra):
@@ -662,7 +698,9 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, help="passed to rvs run --seed")
     ap.add_argument("--perception", choices=("camera", "oracle"), help="passed to rvs run (the suite's verdicts are with the camera)")
     ap.add_argument("--sweep", help="also run every script with these seeds: 1-6 or 1,4,9")
-    ap.add_argument("--plots", action="store_true", help="draw each run's figures (rvs plot) into report.md")
+    ap.add_argument("--no-plots", action="store_true",
+                    help="leave each experiment's figures out of report.md (faster; it says how to draw them)")
+    ap.add_argument("--plots", action="store_true", help=argparse.SUPPRESS)  # the default now; old command lines
     ap.add_argument("--no-run", action="store_true", help="write the report from the run folder as it is")
     ap.add_argument("--no-paper-preset", action="store_true",
                     help="do not also fly every script with the paper's controller (--set controller.preset=paper)")
@@ -737,15 +775,16 @@ def main(argv=None):
         folder = stem + ".paper-preset"
         if not args.no_paper_preset and os.path.exists(os.path.join(out, folder, "summary.json")):
             r["paper_preset"] = load_run(s, os.path.join(out, folder), *results.get(folder, (None, None)))
-    if args.plots:
-        for r, stem in zip(runs, stems):
-            r["plots"] = draw_plots(r, os.path.join(out, stem))
+    why = "left out (--no-plots)" if args.no_plots else draw_all_plots(runs, [os.path.join(out, s) for s in stems], args.jobs)
+    figures_note = figures_hint(why, args, out) if why else None
+    if figures_note:
+        print("rvs report: " + figures_note.replace("`", ""), file=sys.stderr)
     sweep = {}
     for k in sweep_seeds:
         for s, stem in zip(scripts, stems):
             folder = "%s.seed%d" % (stem, k)
             sweep.setdefault(stem, []).append((k, load_run(s, os.path.join(out, folder), *results.get(folder, (None, None)))))
-    path = write_report(runs, out, note, sweep)
+    path = write_report(runs, out, note, sweep, figures_note)
     print(path)
     unexpected = [r["stem"] for r in runs
                   if not (verdict_of(r).startswith("PASS") or verdict_of(r) == "FAIL (known)")]
