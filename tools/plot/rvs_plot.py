@@ -953,17 +953,15 @@ def controller_rows(run):
     return {"avoidance": solving & (engaged > 0.5), "recovery": solving & (engaged <= 0.5)}
 
 
-def paper_solve_lines(ax, controllers, vertical=False):
+def paper_solve_lines(ax, controllers):
     """The paper's average for each controller drawn, in that controller's colour."""
     kinds = {CONTROLLERS[c]["paper"] for c in controllers}
     if None in kinds:
         kinds = {"avoid", "hover"}
     for kind in sorted(kinds - {None}):
         colour = next((CONTROLLERS[c]["colour"] for c in controllers if CONTROLLERS[c]["paper"] == kind), "#444444")
-        line = ax.axvline if vertical else ax.axhline
-        line(PAPER_SOLVE_MS[kind] * 1000, color=colour, linestyle="--", linewidth=1.3, label=PAPER_SOLVE_LABEL[kind])
-    line = ax.axvline if vertical else ax.axhline
-    line(MPC_PERIOD_US, label="control period %.0f ms" % (MPC_PERIOD_US / 1000), **LIMIT_STYLE)
+        ax.axhline(PAPER_SOLVE_MS[kind] * 1000, color=colour, linestyle="--", linewidth=1.3, label=PAPER_SOLVE_LABEL[kind])
+    ax.axhline(MPC_PERIOD_US, label="control period %.0f ms" % (MPC_PERIOD_US / 1000), **LIMIT_STYLE)
 
 
 def fig_solve_time(run):
@@ -999,6 +997,9 @@ def _solve_trace(run, ax, tag, stats, col, rows, **_):
                 label=CONTROLLERS[c]["label"])
     paper_solve_lines(ax, rows)
     ax.set_yscale("log")
+    good = col[np.isfinite(col) & (col > 0)]
+    if good.size:  # headroom above the reference lines for the legend
+        ax.set_ylim(good.min() / 2, max(good.max(), MPC_PERIOD_US) * 60)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("solve time (µs, log)")
     ax.set_title("%s per control step" % tag)
