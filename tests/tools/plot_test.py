@@ -21,7 +21,7 @@ import zlib
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 SCRIPT = os.path.join(ROOT, "tools", "plot", "rvs_plot.py")
-SIMULATION_CPP = os.path.join(ROOT, "engine", "sim", "simulation.cpp")
+TELEMETRY_CPP = os.path.join(ROOT, "engine", "sim", "observers", "telemetry_recorder.cpp")
 DEBIAN_PYTHON = "/usr/bin/python3"
 
 
@@ -47,8 +47,8 @@ if HAVE_MATPLOTLIB:
     import matplotlib.image
     import numpy as np
 
-# The header `rvs run` writes (engine/sim/simulation.cpp telemetry_columns()) at the time of writing;
-# the test reads the source when it is there so that a renamed column shows up here.
+# The header `rvs run` writes (column_table() in engine/sim/observers/telemetry_recorder.cpp), as it
+# was once; the test reads the source when it is there so that a renamed column shows up here.
 FALLBACK_COLUMNS = (
     "t_s world_x_m world_y_m world_z_m world_vx_mps world_vy_mps world_vz_mps qw qx qy qz "
     "body_rate_x_radps body_rate_y_radps body_rate_z_radps true_p_x_m true_p_y_m true_p_z_m "
@@ -66,7 +66,8 @@ USED_COLUMNS = [
     "true_p_x_m", "true_v_x_mps", "true_g_x_mps2", "true_r_x", "true_p_obs_x_m", "est_p_x_m",
     "est_v_x_mps", "est_g_x_mps2", "est_r_x", "est_p_obs_x_m", "cmd_rate_x_radps", "cmd_rate_y_radps",
     "cmd_rate_z_radps", "cmd_thrust_mps2", "true_position_error_m", "true_direction_error_rad",
-    "clearance_m", "impc_iterations", "impc_qp_iterations", "obstacle_tracked",
+    "clearance_m", "impc_iterations", "impc_qp_iterations", "obstacle_tracked", "obstacle_seen",
+    "avoidance_engaged",
 ]
 
 P_H = (2.0, -0.25, 0.0)  # hover goal in B (m), set at t = 0.3 s
@@ -75,17 +76,19 @@ ROWS = 300
 
 
 def engine_columns():
+    """The column names of the engine's table, in order (the only string literals in it)."""
     try:
-        with open(SIMULATION_CPP, encoding="utf-8") as f:
+        with open(TELEMETRY_CPP, encoding="utf-8") as f:
             src = f.read()
     except OSError:
         return None
-    m = re.search(r"telemetry_columns\(\)\s*\{(.*?)\};", src, re.S)
+    m = re.search(r"column_table\(\)\s*\{(.*?)return table;", src, re.S)
     return re.findall(r'"([^"]+)"', m.group(1)) if m else None
 
 
-def synthetic_row(i, with_obstacle=True):
-    """One row of known shapes: a damped approach to p_h, an obstacle flying in over 1.5-2.2 s."""
+def synthetic_row(i, with_obstacle=True, seen=True):
+    """One row of known shapes: a damped approach to p_h, an obstacle flying in over 1.5-2.2 s
+    (tracked then unless not seen: the estimate stays parked at (100, 0, 0) like the engine's)."""
     t = i * DT
     decay = math.exp(-t)
     goal = t >= 0.3
@@ -97,7 +100,7 @@ def synthetic_row(i, with_obstacle=True):
     ready = t >= 0.05
     est = [x + 0.01 * math.sin(17 * t + k) for k, x in enumerate(p + v + g + r)] if ready else [0.0] * 12
     in_flight = with_obstacle and 1.5 <= t
-    tracked = with_obstacle and 1.5 <= t <= 2.2
+    tracked = with_obstacle and seen and 1.5 <= t <= 2.2
     p_obs = (4.0 - 7.0 * (t - 1.5), 0.3, -0.1) if in_flight else (100.0, 0.0, 0.0)
     est_obs = tuple(x + 0.02 * math.sin(29 * t) for x in p_obs) if tracked else (100.0, 0.0, 0.0)
     dist = math.sqrt(sum(x * x for x in p_obs))
@@ -117,6 +120,10 @@ def synthetic_row(i, with_obstacle=True):
         "clearance_m": min(2.3 - 0.1 * t, dist - 0.2) if i else 1e9, "min_clearance_m": 0.5,
         "impc_iterations": 3 if goal else 0, "impc_qp_iterations": int(5 + 10 * decay) if goal else 0,
         "impc_cost": 10 * decay, "obstacle_tracked": 1.0 if tracked else 0.0,
+        "obstacle_seen": 1.0 if tracked else 0.0,
+        # Avoid task: the avoidance iMPC flies from the goal through the dodge, the hover recovery
+        # after it; a hover task has one controller and writes 0.
+        "avoidance_engaged": 1.0 if goal and with_obstacle and t <= 2.2 else 0.0,
     }
     for name, vals in (("true_p", p), ("true_v", v), ("true_g", g), ("true_r", r), ("true_p_obs", p_obs),
                        ("est_p", est[0:3]), ("est_v", est[3:6]), ("est_g", est[6:9]), ("est_r", est[9:12]),
@@ -130,12 +137,12 @@ def synthetic_row(i, with_obstacle=True):
     return row
 
 
-def write_run(folder, columns=None, summary="default", rows=ROWS, with_obstacle=True, edit_lines=None):
+def write_run(folder, columns=None, summary="default", rows=ROWS, with_obstacle=True, edit_lines=None, seen=True):
     """telemetry.csv and summary.json in folder. edit_lines(lines) may garble the CSV text."""
     columns = columns or engine_columns() or FALLBACK_COLUMNS
     lines = [",".join(columns)]
     for i in range(rows):
-        row = synthetic_row(i, with_obstacle)
+        row = synthetic_row(i, with_obstacle, seen)
         lines.append(",".join("%.6g" % row.get(c, 0.0) for c in columns))
     if edit_lines:
         edit_lines(lines)
@@ -433,10 +440,211 @@ class PlotTest(unittest.TestCase):
         self.assertIn("cannot write", err)
         self.assertNotIn("Traceback", err)
 
+    # ---- solve time: a log axis, one series per controller, the paper's average for each -----
+
+    def solve_figure(self, summary_edit=None, columns=None, rows_edit=None):
+        """fig_solve_time of a synthetic avoid run whose summary splits the solves by controller."""
+        write_run(self.dir, columns=columns)
+        with open(os.path.join(self.dir, "summary.json")) as f:
+            summary = json.load(f)
+        summary["impc_solve_us"] = {"solves": 250, "median": 70.0, "p99": 9000.0, "max": 14000.0, "by_controller": {
+            "avoidance": {"solves": 100, "median": 640.0, "p99": 9100.0, "max": 14000.0},
+            "recovery": {"solves": 150, "median": 59.0, "p99": 3600.0, "max": 5200.0}}}
+        if summary_edit:
+            summary_edit(summary)
+        with open(os.path.join(self.dir, "summary.json"), "w") as f:
+            json.dump(summary, f)
+        run = self.module.load_run(self.dir)
+        if rows_edit:
+            rows_edit(run)
+        fig = self.module.fig_solve_time(run)
+        self.addCleanup(matplotlib.pyplot.close, fig)
+        return run, fig
+
+    @staticmethod
+    def legend_texts(ax):
+        return [t.get_text() for t in ax.get_legend().get_texts()]
+
+    def test_solve_time_bars_are_on_a_log_axis_per_controller(self):
+        _, fig = self.solve_figure()
+        bars, effort = fig.axes[0], fig.axes[1]
+        self.assertEqual(bars.get_yscale(), "log")
+        labels = self.legend_texts(bars)
+        self.assertIn("avoidance iMPC", labels)
+        self.assertIn("hover recovery iMPC", labels)
+        heights = {c.get_label(): sorted(p.get_height() for p in c.patches) for c in bars.containers}
+        self.assertEqual(heights["avoidance iMPC"], [640.0, 9100.0, 14000.0])
+        self.assertEqual(heights["hover recovery iMPC"], [59.0, 3600.0, 5200.0])
+        # The 59 µs median is visible: the axis starts below it.
+        self.assertLess(bars.get_ylim()[0], 59.0)
+        # Each paper average is labelled for its controller, at its value.
+        lines = {l.get_label(): l.get_ydata()[0] for l in bars.get_lines()}
+        paper_avoid = [k for k in lines if k.startswith("paper, avoidance iMPC")]
+        paper_hover = [k for k in lines if k.startswith("paper, hover iMPC")]
+        self.assertEqual([lines[k] for k in paper_avoid + paper_hover], [18000.0, 6400.0])
+        self.assertFalse(any("for avoid" in k for k in labels))
+
+    def test_solver_effort_is_coloured_by_the_controller_that_flew(self):
+        run, fig = self.solve_figure()
+        effort = fig.axes[1]
+        engaged = run.col("avoidance_engaged") > 0.5
+        solving = run.col("impc_iterations") > 0
+        by_label = {l.get_label(): np.isfinite(l.get_ydata()) for l in effort.get_lines()}
+        np.testing.assert_array_equal(by_label["QP iterations, avoidance iMPC"], solving & engaged)
+        np.testing.assert_array_equal(by_label["QP iterations, hover recovery iMPC"], solving & ~engaged)
+
+    def test_per_step_solve_times_are_split_by_controller(self):
+        def add_column(run):
+            run.cols["impc_solve_us"] = np.where(run.col("avoidance_engaged") > 0.5, 5000.0, 60.0)
+        run, fig = self.solve_figure(rows_edit=add_column)
+        trace, hist = fig.axes[0], fig.axes[1]
+        self.assertEqual(trace.get_yscale(), "log")
+        self.assertEqual(hist.get_xscale(), "log")
+        series = {l.get_label(): l.get_ydata() for l in trace.get_lines()}
+        self.assertEqual(set(np.unique(series["avoidance iMPC"][np.isfinite(series["avoidance iMPC"])])), {5000.0})
+        self.assertEqual(set(np.unique(series["hover recovery iMPC"][np.isfinite(series["hover recovery iMPC"])])),
+                         {60.0})
+        self.assertEqual(set(self.legend_texts(hist)), {"avoidance iMPC", "hover recovery iMPC"})
+
+    def test_a_hover_run_has_one_controller_and_the_hover_reference(self):
+        def hover(summary):
+            summary["task"] = "hover-two-targets"
+            summary["impc_solve_us"] = {"solves": 250, "median": 55.0, "p99": 90.0, "max": 400.0}
+        _, fig = self.solve_figure(summary_edit=hover)
+        labels = self.legend_texts(fig.axes[0])
+        self.assertIn("hover iMPC", labels)
+        self.assertTrue(any(l.startswith("paper, hover iMPC: 6.4 ms") for l in labels))
+        self.assertFalse(any("avoidance" in l for l in labels))
+
+    def test_a_summary_without_the_split_says_the_solves_are_mixed(self):
+        def unsplit(summary):
+            del summary["impc_solve_us"]["by_controller"]
+        _, fig = self.solve_figure(summary_edit=unsplit)
+        labels = self.legend_texts(fig.axes[0])
+        self.assertIn("all solves (avoidance and recovery mixed)", labels)
+        self.assertTrue(any(l.startswith("paper, avoidance iMPC") for l in labels))
+        self.assertTrue(any(l.startswith("paper, hover iMPC") for l in labels))
+
+    # ---- collisions: marked in time (obstacle) and in space (trajectory), with a legend entry ----
+
+    CONTACT = {"t": 1.95, "object": "ball 'ball' (event 1)", "world_p_m": [0.31, 0.05, -1.62]}
+
+    def run_with_collisions(self, collisions):
+        write_run(self.dir)
+        with open(os.path.join(self.dir, "summary.json")) as f:
+            summary = json.load(f)
+        summary["collisions"] = collisions
+        with open(os.path.join(self.dir, "summary.json"), "w") as f:
+            json.dump(summary, f)
+        return self.module.load_run(self.dir)
+
+    def figure(self, name, run):
+        fig = self.module.FIGURES[name](run)
+        self.addCleanup(matplotlib.pyplot.close, fig)
+        return fig
+
+    def contact_marks(self, ax):
+        return [l for l in ax.get_lines() if l.get_marker() == "X"]
+
+    def test_a_collision_is_marked_in_the_obstacle_figure(self):
+        run = self.run_with_collisions([self.CONTACT])
+        fig = self.figure("obstacle", run)
+        ax_d, ax_v = fig.axes[0], fig.axes[1]
+        self.assertIn("contact: ball 'ball' (event 1) at 1.950 s", self.legend_texts(ax_d))
+        (mark,) = self.contact_marks(ax_d)
+        clearance = run.clearance_at(1.95)
+        self.assertAlmostEqual(mark.get_xdata()[0], 1.95)
+        self.assertAlmostEqual(mark.get_ydata()[0], max(clearance, 0.0))
+        # The contact moment is a line across both panels.
+        for ax in (ax_d, ax_v):
+            self.assertTrue(any(list(l.get_xdata()) == [1.95, 1.95] for l in ax.get_lines()))
+
+    def test_a_collision_is_marked_in_the_trajectory(self):
+        run = self.run_with_collisions([self.CONTACT])
+        fig = self.figure("trajectory", run)
+        top, side, legend = fig.axes[0], fig.axes[1], fig.axes[3]
+        self.assertIn("contact: ball 'ball' (event 1) at 1.950 s", self.legend_texts(legend))
+        (mark,) = self.contact_marks(top)
+        self.assertEqual((mark.get_xdata()[0], mark.get_ydata()[0]), (0.05, 0.31))  # east, north
+        (mark,) = self.contact_marks(side)
+        self.assertEqual((mark.get_xdata()[0], mark.get_ydata()[0]), (0.31, 1.62))  # north, altitude
+
+    def test_without_collisions_nothing_is_marked(self):
+        run = self.run_with_collisions([])
+        for name, ax in (("obstacle", 0), ("trajectory", 3)):
+            fig = self.figure(name, run)
+            self.assertFalse(any("contact" in t for t in self.legend_texts(fig.axes[ax])), name)
+            self.assertEqual(self.contact_marks(fig.axes[0]), [], name)
+
+    def test_many_collisions_share_one_legend_entry(self):
+        contacts = [dict(self.CONTACT, t=1.9 + 0.01 * k) for k in range(5)] + [{"object": "no time"}]
+        run = self.run_with_collisions(contacts)
+        self.assertEqual(len(run.collisions()), 5)
+        self.assertIn("summary.json: collisions[5] has no numeric t; not marked", run.notes)
+        fig = self.figure("obstacle", run)
+        self.assertEqual([t for t in self.legend_texts(fig.axes[0]) if "contact" in t],
+                         ["5 contacts (first 1.900 s)"])
+        self.assertEqual(len(self.contact_marks(fig.axes[0])), 5)
+
+    # ---- a ball never seen: no estimated line, a note saying so ------------------------------
+
+    def obstacle_figure(self, seen=True, throws=None, edit_run=None):
+        write_run(self.dir, seen=seen)
+        with open(os.path.join(self.dir, "summary.json")) as f:
+            summary = json.load(f)
+        if throws is not None:
+            summary["throws"] = throws
+        with open(os.path.join(self.dir, "summary.json"), "w") as f:
+            json.dump(summary, f)
+        run = self.module.load_run(self.dir)
+        if edit_run:
+            edit_run(run)
+        return self.figure("obstacle", run)
+
+    @staticmethod
+    def panel_notes(ax):
+        return " | ".join(t.get_text() for t in ax.texts)
+
+    def assert_no_estimate(self, fig):
+        for ax in fig.axes[:2]:
+            self.assertFalse([t for t in self.legend_texts(ax) if "estimated" in t], ax.get_title())
+            self.assertFalse([l for l in ax.get_lines() if "estimated" in l.get_label()], ax.get_title())
+
+    NEVER_SEEN = [{"event": 1, "name": "ball", "time_s": 1.5, "seen": None, "tracked": None}]
+
+    def test_a_ball_never_seen_has_no_estimate_and_says_so(self):
+        fig = self.obstacle_figure(seen=False, throws=self.NEVER_SEEN)
+        self.assert_no_estimate(fig)
+        for ax in fig.axes[:2]:
+            self.assertIn("ball 'ball' (event 1): never seen by the camera", self.panel_notes(ax))
+        self.assertIn("$\\|p_{obs}\\|$ true", self.legend_texts(fig.axes[0]))  # the truth is still drawn
+
+    def test_never_seen_from_the_telemetry_alone(self):
+        fig = self.obstacle_figure(seen=False, throws=[])
+        self.assert_no_estimate(fig)
+        self.assertIn("the ball: never seen by the camera", self.panel_notes(fig.axes[0]))
+
+    def test_seen_but_never_tracked_says_which(self):
+        def detected(run):
+            run.cols["obstacle_seen"] = (run.t > 1.6).astype(float)
+        fig = self.obstacle_figure(seen=False, throws=[], edit_run=detected)
+        self.assert_no_estimate(fig)
+        self.assertIn("seen by the camera but never tracked by the estimator", self.panel_notes(fig.axes[0]))
+
+    def test_a_seen_ball_keeps_its_estimate_and_an_unseen_second_one_is_named(self):
+        fig = self.obstacle_figure()
+        self.assertIn("$\\|p_{obs}\\|$ estimated", self.legend_texts(fig.axes[0]))
+        self.assertEqual(self.panel_notes(fig.axes[0]), "")
+        throws = [{"event": 1, "name": "ball", "seen": {"t": 1.5, "distance_m": 4.0}},
+                  {"event": 2, "name": "late", "seen": None}]
+        fig = self.obstacle_figure(throws=throws)
+        self.assertIn("$\\|p_{obs}\\|$ estimated", self.legend_texts(fig.axes[0]))
+        self.assertEqual(self.panel_notes(fig.axes[0]), "ball 'late' (event 2): never seen by the camera")
+
     def test_engine_header_has_the_columns_the_plots_use(self):
         columns = engine_columns()
         if columns is None:
-            self.skipTest("engine/sim/simulation.cpp not found")
+            self.skipTest("%s not found" % TELEMETRY_CPP)
         missing = [c for c in USED_COLUMNS if c not in columns]
         self.assertEqual(missing, [], "telemetry_columns() lost columns rvs_plot.py reads")
 

@@ -19,13 +19,13 @@ Figures (the keys of FIGURES, in order; --only picks some):
     inputs      commanded body rates and thrust against the iMPC bounds     (paper Fig. 5)
     state       estimated vs true p, v, g, r                                  (paper Fig. 7)
     state_error estimation error distributions after convergence            (paper Fig. 7, right)
-    solve_time  iMPC solve time (per step if telemetry has impc_solve_us)
+    solve_time  iMPC solve time per controller, log axis (per step if telemetry has impc_solve_us)
     trajectory  drone (and thrown ball) in the world: top-down and side view
 
-Inputs. telemetry.csv: one header line of column names (engine/sim/simulation.cpp
-telemetry_columns()), then numeric rows; only t_s is required, each figure uses what is there. A
-last line cut short (a run that crashed while writing) is dropped with a note. summary.json is
-optional; the keys used, when present:
+Inputs. telemetry.csv: one header line of column names (column_table() in
+engine/sim/observers/telemetry_recorder.cpp), then numeric rows; only t_s is required, each figure
+uses what is there. A last line cut short (a run that crashed while writing) is dropped with a
+note. summary.json is optional; the keys used, when present:
     events          [{"t": s, "kind": "throw"|"push"|"spin"|"torque"|"dropout"|"wind",
                       "duration": s  or  "t_end": s}]  (a zero length draws a line)
     limits          {"u_min": [wx, wy, wz, aT], "u_max": [...]} (rad/s, m/s^2), optionally
@@ -34,8 +34,15 @@ optional; the keys used, when present:
     safe_distance_m d of Eq. (23) (also read from "limits")
     task            "avoid" | "hover-two-targets" | "hover-one-target" (else inferred from telemetry)
     targets         [[x, y, z], ...] or [{"world_p_m": [x, y, z]}, ...] (world, m)
-    impc_solve_us   {"median": us, "p99": us, "max": us}
+    collisions      [{"t": s, "object": "ball 'name' (event 1)", "world_p_m": [x, y, z]}] (contact
+                    point on the drone, world; optionally "clearance_m"), marked in obstacle and
+                    trajectory
+    throws          [{"event": k, "name": "ball", "seen": {"t": s, ...} or null}]: a ball never seen
+                    gets no estimated line in obstacle, a note instead (the estimate is parked)
+    impc_solve_us   {"median": us, "p99": us, "max": us, optionally "by_controller":
+                      {"avoidance": {...}, "recovery": {...}}} (the avoid task's two iMPCs)
 Optional telemetry columns used when present: impc_solve_us (per-step solve time),
+avoidance_engaged (avoid task: 1 while the avoidance iMPC flies, 0 while the hover recovery does),
 est_v_obs_{x,y,z}_mps (the model's v_obs, the obstacle velocity in B; relative = v_obs - v),
 p_h_{x,y,z}_m (hover goal in B; else fitted from true_p and true_position_error_m).
 
@@ -285,6 +292,42 @@ class Run:
         p[~tracked] = np.nan
         return p
 
+    def collisions(self):
+        """summary.json's contacts as [{"t", "object", "world_p" (3 or None), "clearance" (m or None)}].
+        The clearance is the record's own, else telemetry clearance_m at the contact time."""
+        out = []
+        records = self.summary.get("collisions")
+        for i, c in enumerate(records if isinstance(records, list) else []):
+            if not isinstance(c, dict) or not _numbers([c.get("t")], 1):
+                self.notes.append("summary.json: collisions[%d] has no numeric t; not marked" % i)
+                continue
+            p = c.get("world_p_m")
+            clearance = c.get("clearance_m") if _numbers([c.get("clearance_m")], 1) else self.clearance_at(c["t"])
+            out.append({"t": float(c["t"]), "object": str(c.get("object", "contact")),
+                        "world_p": np.array(p, dtype=float) if _numbers(p, 3) else None, "clearance": clearance})
+        return out
+
+    def clearance_at(self, t):
+        c = self.col("clearance_m")
+        if c is None:
+            return None
+        good = np.isfinite(c) & (c < 1e6)  # the engine writes 1e9 before there is anything to clear
+        return float(np.interp(t, self.t[good], c[good])) if good.any() else None
+
+    def obstacle_estimated(self):
+        """True when the estimator tracked an obstacle at some row (else its p_obs stayed parked)."""
+        tracked = self.tracked()
+        return tracked is not None and bool(tracked.any())
+
+    def throws(self):
+        throws = self.summary.get("throws")
+        return [th for th in throws if isinstance(th, dict)] if isinstance(throws, list) else []
+
+    def unseen_throws(self):
+        """'name' (event k) of each throw summary.json says the camera never saw ("seen": null)."""
+        return ["'%s' (event %s)" % (th.get("name", "ball"), th.get("event", "?"))
+                for th in self.throws() if "seen" in th and th["seen"] is None]
+
     def has_obstacle(self):
         p = self.true_obstacle()
         tracked = self.tracked()
@@ -498,6 +541,42 @@ def finish(fig, tight=True):
     fig.text(0.5, 1 - 0.31 / h, subtitle, ha="center", va="top", fontsize=8.5, color="#555555")
 
 
+COLLISION_COLOUR = "#8b0000"
+COLLISION_LABELS_MAX = 3  # more contacts than this share one legend entry
+
+
+def collision_labels(collisions):
+    """One legend label per contact, or one for them all when there are many."""
+    if len(collisions) > COLLISION_LABELS_MAX:
+        return ["%d contacts (first %.3f s)" % (len(collisions), collisions[0]["t"])] + [None] * (len(collisions) - 1)
+    return ["contact: %s at %.3f s" % (c["object"], c["t"]) for c in collisions]
+
+
+def mark_collisions_in_time(ax_d, ax_v, collisions):
+    """A line at each contact in both panels; a cross on the clearance curve at the contact."""
+    style = {"color": COLLISION_COLOUR, "linewidth": 1.4, "linestyle": "-."}
+    for c, label in zip(collisions, collision_labels(collisions)):
+        marked = c["clearance"] is not None
+        ax_d.axvline(c["t"], zorder=4, label=None if marked else label, **style)
+        ax_v.axvline(c["t"], zorder=4, **style)
+        if marked:
+            # One point: the line style only shows in the legend, next to the cross.
+            ax_d.plot([c["t"]], [max(c["clearance"], 0.0)], marker="X", markersize=10, markeredgecolor="white",
+                      zorder=6, label=label, **style)
+
+
+def mark_collisions_in_space(ax, run, h, vert):
+    """A cross where each contact touched the drone (summary.json world_p_m; else the drone's
+    position at that moment)."""
+    x = run.vec("world", "m")
+    for c, label in zip(run.collisions(), collision_labels(run.collisions())):
+        p = c["world_p"]
+        if p is None:
+            p = np.array([np.interp(c["t"], run.t, x[:, k]) for k in range(3)])
+        ax.plot(p[h], vert(p), "X", color=COLLISION_COLOUR, markersize=13, markeredgecolor="white",
+                markeredgewidth=1.2, label=label, zorder=6)
+
+
 def xlim_all(axes, t):
     for ax in np.ravel(axes):
         ax.set_xlim(t[0], t[-1] if t[-1] > t[0] else t[0] + 1.0)
@@ -563,12 +642,53 @@ def fig_errors(run):
     return fig
 
 
+def sighting_notes(run):
+    """What the obstacle figure says about balls the drone never saw; [] when it saw them all.
+    Without a sighting the estimate holds a parked placeholder, which is no estimate to draw."""
+    unseen = run.unseen_throws()
+    if run.obstacle_estimated():
+        return ["ball %s: never seen by the camera" % name for name in unseen]
+    throws, seen = run.throws(), run.col("obstacle_seen")
+    if throws:
+        never_seen = len(unseen) == len(throws)
+    else:
+        never_seen = seen is not None and not np.any(seen > 0)
+    if never_seen:
+        who = "ball " + ", ".join(unseen) if unseen else "the ball"
+        return ["%s: never seen by the camera (no estimate to draw)" % who]
+    if throws or seen is not None:
+        return ["seen by the camera but never tracked by the estimator (no estimate to draw)"]
+    return ["never tracked by the estimator (no estimate to draw)"]
+
+
+def scale_rows(t, tracked, true_p):
+    """The rows the distance axis is scaled to: those tracked, else the true approach (no farther
+    than where the ball was released), else all."""
+    if tracked is not None and tracked.any():
+        return tracked
+    if true_p is not None:
+        d = np.linalg.norm(true_p, axis=1)
+        flying = np.isfinite(d)
+        if flying.any():
+            return flying & (d <= d[np.argmax(flying)])
+    return np.ones_like(t, dtype=bool)
+
+
+def write_sighting_notes(axes, notes):
+    for ax in axes:
+        if notes:
+            ax.text(0.5, 0.93, "\n".join(notes), transform=ax.transAxes, ha="center", va="top", fontsize=10,
+                    color="#555555", bbox={"facecolor": "white", "edgecolor": "#bbbbbb", "alpha": 0.9}, zorder=7)
+
+
 def fig_obstacle(run):
     """Obstacle distance (clearance, |p_obs| estimated vs true) and relative speed."""
     if not run.has_obstacle():
         return Skip("no obstacle in this run")
     t = run.t
-    true_p, est_p = run.true_obstacle(), run.est_obstacle()
+    true_p = run.true_obstacle()
+    estimated = run.obstacle_estimated()
+    est_p = run.est_obstacle() if estimated else None
     omega = run.vec("body_rate", "radps")
     fig, axes = new_figure(SIZES["obstacle"], "Obstacle distance and relative speed (cf. paper Fig. 18)",
                            run, 2, 1, sharex=True)
@@ -598,9 +718,9 @@ def fig_obstacle(run):
     d, d_label = run.safe_distance()
     if d is not None:
         ax_d.axhline(d, label=d_label, **LIMIT_STYLE)
+    mark_collisions_in_time(ax_d, ax_v, run.collisions())
     # Scale to the part of the flight the drone saw (the ball flies on for metres afterwards).
-    seen_rows = tracked if tracked is not None and tracked.any() else np.ones_like(t, dtype=bool)
-    near = [np.linalg.norm(x, axis=1)[seen_rows] for x in (true_p, est_p) if x is not None]
+    near = [np.linalg.norm(x, axis=1)[scale_rows(t, tracked, true_p)] for x in (true_p, est_p) if x is not None]
     near = [v[np.isfinite(v)] for v in near]
     top = max([v.max() for v in near if v.size] + [d or 0.0, 1.0])
     ax_d.set_ylim(0, top * 1.25)
@@ -610,7 +730,7 @@ def fig_obstacle(run):
 
     est_v = run.vec("est_v_obs", "mps")
     source, how = None, None
-    if est_v is not None and run.vec("est_v", "mps") is not None:
+    if estimated and est_v is not None and run.vec("est_v", "mps") is not None:
         rel = est_v - run.vec("est_v", "mps")
         if tracked is not None:
             rel[~tracked] = np.nan
@@ -637,13 +757,14 @@ def fig_obstacle(run):
     if finite:
         ref = finite[0].max() if true_p is not None else np.percentile(finite[0], 95)
         ax_v.set_ylim(0, max(ref * 1.4, 1.0))
+    write_sighting_notes((ax_d, ax_v), sighting_notes(run))
     ax_v.set_ylabel("relative speed (m/s)")
     ax_v.set_xlabel("time (s)")
     ax_v.set_title("(b) relative speed of the obstacle")
     ax_v.set_ylim(bottom=0)
     legend_right(ax_v)
     xlim_all(axes, t)
-    caption(fig, ["events: " + why if why else None, "blue bar at the bottom: obstacle_tracked = 1", how,
+    caption(fig, ["events: " + why if why else None, "blue bar at the bottom: obstacle_tracked = 1" if estimated else None, how,
                   "true speed: |d/dt p_obs + ω × p_obs|", "clearance: mesh to the nearest ball, targets included"])
     finish(fig)
     return fig
@@ -783,10 +904,69 @@ def fig_state_error(run):
     return fig
 
 
+# Who flies each solve. The avoid task hands over between two iMPCs (the avoidance one until a
+# tracked ball has passed, then the hover recovery); summary.json times them apart
+# (impc_solve_us.by_controller) and telemetry says which flew (avoidance_engaged). The hover tasks
+# have one controller. "mixed": an avoid run whose files do not say which flew.
+CONTROLLERS = {
+    "avoidance": {"label": "avoidance iMPC", "paper": "avoid", "colour": "#c44e52"},
+    "recovery": {"label": "hover recovery iMPC", "paper": "hover", "colour": "#4c72b0"},
+    "hover": {"label": "hover iMPC", "paper": "hover", "colour": "#4c72b0"},
+    "mixed": {"label": "all solves (avoidance and recovery mixed)", "paper": None, "colour": "#7f7f7f"},
+}
+PAPER_SOLVE_LABEL = {"avoid": "paper, avoidance iMPC: 18 ms average (N = 4, N_iter = 3)",
+                     "hover": "paper, hover iMPC: 6.4 ms average (N = 12, N_iter = 1)"}
+SOLVE_STATS = ("median", "p99", "max")
+
+
+def _solve_stats(raw):
+    """The positive numbers of one impc_solve_us object (a log axis cannot show zero)."""
+    if not isinstance(raw, dict):
+        return {}
+    return {k: float(raw[k]) for k in SOLVE_STATS if _numbers([raw.get(k)], 1) and raw[k] > 0}
+
+
+def solve_stats_by_controller(run):
+    """{controller: {median, p99, max}} from summary.json impc_solve_us, split where it is split."""
+    raw = run.summary.get("impc_solve_us")
+    by = raw.get("by_controller") if isinstance(raw, dict) else None
+    if isinstance(by, dict):
+        split = {k: _solve_stats(by.get(k)) for k in ("avoidance", "recovery")}
+        split = {k: v for k, v in split.items() if v}
+        if split:
+            return split
+    stats = _solve_stats(raw)
+    if not stats:
+        return {}
+    return {"hover" if run.task_kind() == "hover" else "mixed": stats}
+
+
+def controller_rows(run):
+    """{controller: bool rows} over the rows where a solve ran, by the controller that flew it."""
+    iters = run.col("impc_iterations")
+    solving = iters > 0 if iters is not None else np.ones_like(run.t, dtype=bool)
+    if run.task_kind() == "hover":
+        return {"hover": solving}
+    engaged = run.col("avoidance_engaged")
+    if engaged is None:
+        return {"mixed": solving}
+    return {"avoidance": solving & (engaged > 0.5), "recovery": solving & (engaged <= 0.5)}
+
+
+def paper_solve_lines(ax, controllers):
+    """The paper's average for each controller drawn, in that controller's colour."""
+    kinds = {CONTROLLERS[c]["paper"] for c in controllers}
+    if None in kinds:
+        kinds = {"avoid", "hover"}
+    for kind in sorted(kinds - {None}):
+        colour = next((CONTROLLERS[c]["colour"] for c in controllers if CONTROLLERS[c]["paper"] == kind), "#444444")
+        ax.axhline(PAPER_SOLVE_MS[kind] * 1000, color=colour, linestyle="--", linewidth=1.3, label=PAPER_SOLVE_LABEL[kind])
+    ax.axhline(MPC_PERIOD_US, label="control period %.0f ms" % (MPC_PERIOD_US / 1000), **LIMIT_STYLE)
+
+
 def fig_solve_time(run):
-    """iMPC solve time: per-step trace and histogram, or the summary's percentiles and solver effort."""
-    stats = run.summary.get("impc_solve_us") if isinstance(run.summary.get("impc_solve_us"), dict) else {}
-    stats = {k: float(v) for k, v in stats.items() if _numbers([v], 1)}
+    """iMPC solve time per controller on a log axis, against the paper's averages; solver effort."""
+    stats = solve_stats_by_controller(run)
     col = run.col("impc_solve_us")
     iters = [n for n in ("impc_iterations", "impc_qp_iterations") if run.has(n)]
     if col is not None:
@@ -795,66 +975,97 @@ def fig_solve_time(run):
     else:
         panels = ([_solve_bars] if stats else []) + ([_solver_effort] if iters else [])
         ratios = [1, 1.6][-len(panels):] if panels else []
-        note = "telemetry has no per-step impc_solve_us column: no trace or histogram"
+        note = "telemetry has no per-step solve time: the bars are summary.json's impc_solve_us"
     if not panels:
         return Skip("no impc_solve_us (telemetry or summary.json) and no impc_*iterations columns")
-    kind = run.task_kind()
-    title = "iMPC solve time (paper: %.1f ms average for %s on an i7-8550U)" % (PAPER_SOLVE_MS[kind], kind)
-    fig, axes = new_figure(SIZES["solve_time"], title, run, 1, len(panels), gridspec_kw={"width_ratios": ratios})
+    rows = controller_rows(run)
+    fig, axes = new_figure(SIZES["solve_time"], "iMPC solve time by controller (log scale)", run, 1, len(panels),
+                           gridspec_kw={"width_ratios": ratios})
     for i, (panel, ax) in enumerate(zip(panels, axes[0])):
-        panel(run, ax, "(%s)" % "abc"[i], stats=stats, col=col, iters=iters)
-    caption(fig, [note, "iMPC period %.0f µs; paper's average %.0f µs" % (MPC_PERIOD_US, PAPER_SOLVE_MS[kind] * 1000),
-                  None if stats else "summary.json has no impc_solve_us"])
+        panel(run, ax, "(%s)" % "abc"[i], stats=stats, col=col, iters=iters, rows=rows)
+    who = {"avoidance": "telemetry avoidance_engaged (1: avoidance iMPC, 0: hover recovery)",
+           "hover": "a hover task: one controller", "mixed": "which controller flew is not in these files"}
+    caption(fig, [note, "who flew: " + who[next(iter(rows))],
+                  "the paper's averages are on its drone's i7-8550U; rvs's avoidance iMPC has a longer horizon"])
     finish(fig)
     return fig
 
 
-def _solve_trace(run, ax, tag, stats, col, **_):
-    ax.plot(run.t, np.where(col > 0, col, np.nan), color="#1f77b4", linewidth=0.9, label="per step")
-    for name, style in (("median", "--"), ("p99", ":")):
-        if name in stats:
-            ax.axhline(stats[name], color="#d62728", linestyle=style, linewidth=1.2,
-                       label="%s %.0f µs (summary)" % (name, stats[name]))
+def _solve_trace(run, ax, tag, stats, col, rows, **_):
+    for c, mask in rows.items():
+        ax.plot(run.t, np.where(mask & (col > 0), col, np.nan), color=CONTROLLERS[c]["colour"], linewidth=0.9,
+                label=CONTROLLERS[c]["label"])
+    paper_solve_lines(ax, rows)
+    ax.set_yscale("log")
+    good = col[np.isfinite(col) & (col > 0)]
+    if good.size:  # headroom above the reference lines for the legend
+        ax.set_ylim(good.min() / 2, max(good.max(), MPC_PERIOD_US) * 60)
     ax.set_xlabel("time (s)")
-    ax.set_ylabel("solve time (µs)")
+    ax.set_ylabel("solve time (µs, log)")
     ax.set_title("%s per control step" % tag)
-    ax.set_ylim(bottom=0)
     ax.set_xlim(run.t[0], max(run.t[-1], run.t[0] + 1.0))
-    ax.legend(loc="upper right")
+    ax.legend(loc="upper right", fontsize=7)
 
 
-def _solve_histogram(run, ax, tag, stats, col, **_):
-    ax.hist(col[np.isfinite(col) & (col > 0)], bins=40, color="#1f77b4", alpha=0.8)
-    if "median" in stats:
-        ax.axvline(stats["median"], color="#d62728", linestyle="--", linewidth=1.2, label="median")
-        ax.legend(loc="upper right")
-    ax.set_xlabel("solve time (µs)")
+def _solve_histogram(run, ax, tag, stats, col, rows, **_):
+    good = np.isfinite(col) & (col > 0)
+    if good.any():
+        bins = np.logspace(np.log10(col[good].min()), np.log10(max(col[good].max(), col[good].min() * 1.01)), 40)
+        for c, mask in rows.items():
+            if (mask & good).any():
+                ax.hist(col[mask & good], bins=bins, color=CONTROLLERS[c]["colour"], alpha=0.6,
+                        label=CONTROLLERS[c]["label"])
+    ax.set_xscale("log")
+    ax.set_xlabel("solve time (µs, log)")
     ax.set_ylabel("steps")
     ax.set_title("%s distribution" % tag)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper right", fontsize=7)
 
 
 def _solve_bars(run, ax, tag, stats, **_):
-    names = [k for k in ("median", "p99", "max") if k in stats] or list(stats)
-    vals = [stats[k] for k in names]
-    bars = ax.barh(names, vals, color="#1f77b4", alpha=0.85)
-    for b, v in zip(bars, vals):
-        ax.text(v, b.get_y() + b.get_height() / 2, "  %.0f µs" % v, va="center")
-    ax.set_xlabel("solve time (µs)")
-    ax.set_xlim(0, max(vals + [1.0]) * 1.35)
-    ax.invert_yaxis()
+    """Median, p99 and max side by side per controller: the microsecond medians of the hover solves
+    and the milliseconds of a dodge only both show on a log axis."""
+    width = 0.8 / len(stats)
+    for k, (c, s) in enumerate(stats.items()):
+        xs = [i + (k - (len(stats) - 1) / 2) * width for i, name in enumerate(SOLVE_STATS) if name in s]
+        vals = [s[name] for name in SOLVE_STATS if name in s]
+        bars = ax.bar(xs, vals, width * 0.92, color=CONTROLLERS[c]["colour"], alpha=0.85, label=CONTROLLERS[c]["label"])
+        for b, v in zip(bars, vals):
+            ax.text(b.get_x() + b.get_width() / 2, v * 1.12, _us_text(v), ha="center", va="bottom", fontsize=6.5,
+                    bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.75, "pad": 0.6})  # over the lines
+    paper_solve_lines(ax, stats)
+    ax.set_yscale("log")
+    values = [v for s in stats.values() for v in s.values()]
+    # Headroom above the bars and the reference lines for the legend.
+    ax.set_ylim(min(values) / 3, max(values + [MPC_PERIOD_US]) * 120)
+    ax.set_xticks(range(len(SOLVE_STATS)))
+    ax.set_xticklabels(SOLVE_STATS)
+    ax.set_ylabel("solve time (µs, log)")
     ax.set_title("%s summary.json impc_solve_us" % tag)
+    ax.grid(axis="x", visible=False)
+    ax.legend(loc="upper left", fontsize=6.5)
 
 
-def _solver_effort(run, ax, tag, iters, **_):
-    names = {"impc_iterations": "iMPC iterations", "impc_qp_iterations": "QP iterations (all iMPC iterations)"}
-    for n, colour in zip(iters, ("#ff7f0e", "#1f77b4")):
-        ax.step(run.t, run.cols[n], where="post", color=colour, linewidth=1.0, label=names[n])
+def _us_text(us):
+    return "%.0f µs" % us if us < 1000 else "%.1f ms" % (us / 1000)
+
+
+def _solver_effort(run, ax, tag, iters, rows, **_):
+    """Iterations per step, coloured by the controller that flew the step."""
+    names = {"impc_iterations": "iMPC iterations", "impc_qp_iterations": "QP iterations"}
+    styles = {"impc_iterations": {"linewidth": 1.8, "alpha": 0.5}, "impc_qp_iterations": {"linewidth": 1.0}}
+    for n in iters:
+        for c, mask in rows.items():
+            if mask.any():
+                ax.step(run.t, np.where(mask, run.cols[n], np.nan), where="post", color=CONTROLLERS[c]["colour"],
+                        label="%s, %s" % (names[n], CONTROLLERS[c]["label"]), **styles[n])
     ax.set_xlabel("time (s)")
     ax.set_ylabel("iterations per solve")
-    ax.set_title("%s solver effort per step" % tag)
+    ax.set_title("%s solver effort per step, by controller" % tag)
     ax.set_ylim(bottom=0)
     ax.set_xlim(run.t[0], max(run.t[-1], run.t[0] + 1.0))
-    ax.legend(loc="upper right")
+    ax.legend(loc="upper right", fontsize=7)
 
 
 def fig_trajectory(run):
@@ -902,6 +1113,7 @@ def fig_trajectory(run):
             tg = np.array(targets)
             ax.plot(tg[:, h], vert(tg), "o", color="#e6c200", markeredgecolor="#7a6500", markersize=10,
                     label=target_label, zorder=4)
+        mark_collisions_in_space(ax, run, h, vert)
         lo_h, hi_h = np.nanmin(pts[:, h]), np.nanmax(pts[:, h])
         lo_v, hi_v = np.nanmin(vert(pts)), np.nanmax(vert(pts))
         half = max(hi_h - lo_h, hi_v - lo_v, 1.0) / 2 + 0.6
