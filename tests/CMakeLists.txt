@@ -38,3 +38,11 @@ set_tests_properties(golden.telemetry_hashes PROPERTIES LABELS scenario TIMEOUT 
 # most 600 lines): checked on the sources, with a self-test that each rule can fail.
 add_test(NAME architecture.layers COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(architecture.layers PROPERTIES LABELS unit TIMEOUT 60)
+
+# The README's table of scenario keys is generated from the loader's key table (rvs check
+# --schema-markdown) and must equal it; the message says how to refresh it. A self-test first
+# shows that the comparison can fail.
+add_test(NAME docs.scenario_keys
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/scenario_keys_readme.py $<TARGET_FILE:rvs>
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.scenario_keys PROPERTIES LABELS unit TIMEOUT 60)

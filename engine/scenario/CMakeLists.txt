@@ -4,6 +4,8 @@ target_sources(rvs_engine PRIVATE
   lua_sandbox.cpp
   scenario_script.cpp
   declarations.cpp
+  scenario_keys.cpp
+  scenario_print.cpp
   expect.cpp
   events.cpp
   queries_random.cpp

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "engine/core/units.hpp"
+#include "engine/scenario/scenario_keys.hpp"
 
 namespace rvs::engine {
 namespace dsl {
@@ -47,8 +48,8 @@ void apply_camera(Impl& self, Fields& f) {
   CameraSpec& c = self.spec.camera;
   // At most the D455's largest depth stream (1280 x 720) with room: every frame is rendered, and
   // the episode video holds it beside the chase view.
-  c.width = f.integer("width", c.width, 16, 1280);
-  c.height = f.integer("height", c.height, 16, 800);
+  c.width = f.integer("width", c.width, 16, 1280, "px");
+  c.height = f.integer("height", c.height, 16, 800, "px");
   c.hfov_deg = f.number("hfov_deg", c.hfov_deg, Range::kPositive, "deg");
   if (c.hfov_deg >= 180.0) f.bad("hfov_deg", "= " + fmt(c.hfov_deg) + " deg: must be below 180");
   c.rate_hz = f.number_in("rate_hz", c.rate_hz, kMinRate, kMaxCameraRate, "Hz");
@@ -165,7 +166,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
       w.g = d.segment<2>(6);
       if (n == 10) w.r = d.segment<2>(8);
     } else {
-      Fields parts(L, -1, f.section() + " " + key, {"p", "v", "g", "r"});
+      Fields parts(L, -1, f.section() + " " + key, task_weight_parts());
       w.p = parts.vec3("p", w.p, "(weights on the target position, B)");
       w.v = parts.vec3("v", w.v, "(weights on the velocity, B)");
       w.g = parts.vector("g", Eigen::VectorXd(w.g), "(weights on the gravity direction: roll, pitch)");
@@ -191,7 +192,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   fc.control_law = law == "ibvs" ? ControlLaw::kIbvs : ControlLaw::kImpc;
   if (f.has("ibvs")) {
     f.push("ibvs");
-    Fields g(L, -1, f.section() + " ibvs", {"k_position", "k_velocity", "k_yaw", "k_attitude", "max_tilt", "min_points"});
+    Fields g(L, -1, f.section() + " ibvs", scenario_key_names("controller.ibvs"));
     IbvsSettings& b = fc.ibvs;
     b.k_position = g.number("k_position", b.k_position, Range::kPositive, "1/s^2");
     b.k_velocity = g.number("k_velocity", b.k_velocity, Range::kPositive, "1/s");
@@ -204,12 +205,8 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   }
 }
 
-const std::vector<std::string> kControllerKeys = {"preset", "task", "horizon", "iterations", "dt", "tolerance", "line_search", "safe_distance", "lqr_horizon",
-                                                  "obstacle_weight", "terminal", "reference", "Q", "P_N", "R",
-                                                  "u_min", "u_max", "goal_delay", "actuation_delay", "recovery", "law", "ibvs"};
-
 void apply_hover(Impl& self, Fields& f) {
-  self.spec.onboard.hover_offset = f.vec3_within("offset", self.spec.onboard.hover_offset, "{x, y, z} (m, body: p_h = p0 + offset)", kWorldExtent);
+  self.spec.onboard.hover_offset = f.vec3_within("offset", self.spec.onboard.hover_offset, "{x, y, z} (m, body FRD: p_h = p0 + offset, p being target i as seen from the drone; {-0.5, 0, 0} moves the drone 0.5 m towards the targets)", kWorldExtent);
   self.spec.onboard.goal_delay = f.number("delay", self.spec.onboard.goal_delay, Range::kNonNegative, "s");
   if (f.has("goal")) {
     if (f.has("offset")) f.bad("goal", "and offset both given: the goal is either a world position or an offset from the first estimate");
@@ -223,26 +220,9 @@ void apply_hover(Impl& self, Fields& f) {
   self.spec.goal_yaw_deg = f.number("goal_yaw_deg", self.spec.goal_yaw_deg, Range::kFinite, "deg");
 }
 
-const std::vector<std::string>& section_keys(const std::string& section) {
-  static const std::vector<std::string> scenario = {"name", "description", "duration", "seed", "perception", "telemetry_rate_hz", "kind"};
-  static const std::vector<std::string> drone = {"position", "yaw_deg"};
-  static const std::vector<std::string> camera = {"width", "height", "hfov_deg", "rate_hz", "latency", "min_range", "max_range",
-                                                  "disparity_sigma", "baseline", "speckle", "pixel_sigma", "frame_drop", "position",
-                                                  "tilt_deg"};
-  static const std::vector<std::string> imu = {"rate_hz", "gyro_noise_density", "accel_noise_density", "gyro_random_walk",
-                                               "accel_random_walk", "gyro_turn_on_bias", "accel_turn_on_bias", "gyro_range",
-                                               "accel_range", "spike_rate", "spike_gyro", "spike_accel"};
-  static const std::vector<std::string> airframe = {"motor_time_constant", "motor_max_thrust", "yaw_moment_coefficient",
-                                                    "linear_drag", "controller_gyro_noise"};
-  static const std::vector<std::string> hover = {"offset", "delay", "goal", "goal_yaw_deg"};
-  if (section == "scenario") return scenario;
-  if (section == "drone") return drone;
-  if (section == "camera") return camera;
-  if (section == "imu") return imu;
-  if (section == "airframe") return airframe;
-  if (section == "hover") return hover;
-  return kControllerKeys;
-}
+// The keys each declaration accepts are the key table's (scenario_keys.cpp), which --print and the
+// README's table of keys read too.
+const std::vector<std::string>& section_keys(const std::string& section) { return scenario_key_names(section); }
 
 // Reads the table at `index` as section{…} into the spec.
 void apply_section(Impl& self, lua_State* L, const std::string& section, int index) {
@@ -281,7 +261,7 @@ int l_targets(Impl& self, lua_State* L) {
   std::vector<TargetLayout> targets;
   for (int i = 1; i <= n; ++i) {
     lua_rawgeti(L, 1, i);
-    Fields f(L, -1, "targets{} entry " + std::to_string(i), {"position", "radius"});
+    Fields f(L, -1, "targets{} entry " + std::to_string(i), scenario_key_names("targets"));
     if (!f.has("position")) fail(f.section() + ": needs a position = {x, y, z} (m, world NED)");
     TargetLayout t;
     t.world_p = f.vec3_within("position", t.world_p, "{x, y, z} (m, world NED)", kWorldExtent);

@@ -146,9 +146,9 @@ class Fields {
     return v;
   }
 
-  int integer(const char* key, int current, int min, int max) {
+  int integer(const char* key, int current, int min, int max, const char* unit = "") {
     if (!has(key)) return current;
-    const double v = number(key, current);
+    const double v = number(key, current, Range::kFinite, unit);
     if (v != std::floor(v) || v < min || v > max) {
       fail_at(key, section_ + ": " + key + " = " + fmt(v) + ": must be a whole number from " + std::to_string(min) + " to " +
            std::to_string(max));

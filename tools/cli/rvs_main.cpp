@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "engine/assets/mesh_loader.hpp"
+#include "engine/scenario/scenario_keys.hpp"
 #include "engine/scenario/scenario_script.hpp"
 #include "engine/sim/run_explanation.hpp"
 #include "engine/sim/simulation.hpp"
@@ -217,7 +218,21 @@ std::string dry_run_events(ScenarioArgs args) {
   return rvs::engine::run_scenario(script->spec(), options).error;
 }
 
-int check_command(const std::vector<std::string>& files, ScenarioArgs args) {
+// What `rvs check` does besides validating: print each scenario as loaded, or the key table.
+struct CheckOutput {
+  bool print = false;            // --print: every declaration with its values, units and meanings
+  bool schema_markdown = false;  // --schema-markdown: the README's table of keys, no files
+};
+
+int check_command(const std::vector<std::string>& files, ScenarioArgs args, CheckOutput output) {
+  if (output.schema_markdown) {
+    std::fputs(rvs::engine::scenario_keys_markdown().c_str(), stdout);
+    return kExitOk;
+  }
+  if (files.empty()) {
+    std::fprintf(stderr, "rvs check: give the scenarios to check, e.g. rvs check scripts/*.lua (or --schema-markdown)\n");
+    return kExitBadScenario;
+  }
   install_stop_handlers();
   int bad = 0;
   for (const auto& file : files) {
@@ -230,6 +245,7 @@ int check_command(const std::vector<std::string>& files, ScenarioArgs args) {
         ++bad;
         continue;
       }
+      if (output.print) std::printf("%s\n", rvs::engine::print_scenario(spec).c_str());
       std::printf("ok    %s: '%s', %.3g s, %zu target%s, task %s, %zu expectation%s; events fired to the end in a dry run\n",
                   file.c_str(), spec.name.c_str(), spec.duration, spec.targets.size(), spec.targets.size() == 1 ? "" : "s",
                   rvs::to_string(spec.onboard.task), spec.expect.clauses.size(), spec.expect.clauses.size() == 1 ? "" : "s");
@@ -572,8 +588,13 @@ int main(int argc, char** argv) {
   std::uint64_t check_seed = 0;
   std::vector<std::string> check_files;
   CLI::App* check = app.add_subcommand("check", "Validate scenarios without running them (exit 0 all good, 2 otherwise)");
-  check->footer("Example:\n  rvs check scripts/*.lua");
-  check->add_option("files", check_files, "Scenarios (.lua)")->required();
+  CheckOutput check_output;
+  check->footer("Examples:\n  rvs check scripts/*.lua\n  rvs check --print scripts/default.lua   # every key as loaded, defaults filled in");
+  check->add_option("files", check_files, "Scenarios (.lua)");
+  check->add_flag("--print", check_output.print,
+                  "Print each scenario as loaded: every declaration's keys with their values (defaults filled in), units and meanings");
+  check->add_flag("--schema-markdown", check_output.schema_markdown,
+                  "Print the table of declarations, keys, defaults and units that README.md holds, and exit");
   add_scenario_options(check, &check_args, &check_seed);
 
   ScenarioArgs test_args;
@@ -671,7 +692,7 @@ int main(int argc, char** argv) {
     }
     if (*check) {
       if (check->count("--seed")) check_args.seed = check_seed;
-      return check_command(check_files, check_args);
+      return check_command(check_files, check_args, check_output);
     }
     if (*test) {
       if (test->count("--seed")) test_args.seed = test_seed;

@@ -1,5 +1,7 @@
 # Lua scenarios: the DSL, the sandbox, the broken-script corpus (bad/), runs end to end (good/).
 rvs_add_test(NAME scenario_script_test SOURCES scenario_script_test.cpp LIBS rvs_engine)
+# The declarations' key table: the keys and units the loader takes, rvs check --print, the README's table.
+rvs_add_test(NAME scenario_keys_test SOURCES scenario_keys_test.cpp LIBS rvs_engine)
 
 # The command line through the built binary: exit codes, rvs check, rvs test --junit.
 rvs_add_test(NAME rvs_cli_test SOURCES rvs_cli_test.cpp)

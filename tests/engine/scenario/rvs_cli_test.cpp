@@ -91,6 +91,21 @@ TEST(RvsCli, CheckValidatesWithoutRunning) {
       << bad.output;
 }
 
+TEST(RvsCli, CheckPrintShowsTheScenarioAsLoadedAndTheHoverOffsetInWords) {
+  const Result r = rvs("check --print " + kGood + "hover_push_passes.lua --set camera.rate_hz=30", "check_print");
+  EXPECT_EQ(r.code, 0) << r.output;
+  for (const char* text : {"camera{\n", "  rate_hz = 30,", "-- Hz: frames per second", "  width = 848,", "hover{\n",
+                           "offset in words: it hovers ", "p is target i as seen from the drone", "ok    "}) {
+    EXPECT_NE(r.output.find(text), std::string::npos) << text << "\n" << r.output;
+  }
+  const Result table = rvs("check --schema-markdown", "check_schema");
+  EXPECT_EQ(table.code, 0) << table.output;
+  EXPECT_EQ(table.output.rfind("| declaration | key | default | unit | meaning |\n", 0), 0u) << table.output;
+  const Result none = rvs("check", "check_none");
+  EXPECT_EQ(none.code, 2) << none.output;
+  EXPECT_NE(none.output.find("give the scenarios to check"), std::string::npos) << none.output;
+}
+
 TEST(RvsCli, TestRunsEachScenarioAndWritesJUnit) {
   const std::string dir = temp_dir("suite"), out = temp_dir("suite_out");
   fs::copy_file(kGood + "hover_push_passes.lua", dir + "/a_pass.lua");
