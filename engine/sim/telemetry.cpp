@@ -2,10 +2,28 @@
 #include "engine/sim/telemetry.hpp"
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 
 namespace rvs::engine {
+namespace {
+
+constexpr std::uint64_t kNoValueBits = 0x7ff80000000e3a17ULL;  // a quiet NaN; the payload is ours
+
+}  // namespace
+
+double no_value() {
+  double v;
+  std::memcpy(&v, &kNoValueBits, sizeof v);
+  return v;
+}
+
+bool is_no_value(double v) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  return bits == kNoValueBits;
+}
 
 TelemetryWriter::TelemetryWriter(const std::string& path, const std::vector<std::string>& columns)
     : columns_(columns.size()), path_(path) {
@@ -24,7 +42,10 @@ TelemetryWriter::~TelemetryWriter() {
 
 void TelemetryWriter::write_row(const double* values, std::size_t count) {
   if (count != columns_) throw std::logic_error("telemetry row has the wrong number of columns");
-  for (std::size_t i = 0; i < count; ++i) std::fprintf(file_, i ? ",%.6g" : "%.6g", values[i]);
+  for (std::size_t i = 0; i < count; ++i) {
+    if (i) std::fputc(',', file_);
+    if (!is_no_value(values[i])) std::fprintf(file_, "%.6g", values[i]);
+  }
   std::fputc('\n', file_);
   if (++rows_ % 10 == 0) std::fflush(file_);
 }

@@ -1,7 +1,8 @@
 // Telemetry: telemetry.csv written as the run goes (a crash keeps what was written; flushed every
 // tenth row) and summary.json at the end. Rows are formatted with fixed precision so that the same
 // scenario and seed give byte-identical files; wall-clock quantities (solve times) go to
-// summary.json only.
+// summary.json only. A value that does not exist at a row's instant is an empty cell, not a
+// stand-in number that a plot or a reader could mistake for a measurement.
 #pragma once
 
 #include <cstdio>
@@ -9,6 +10,12 @@
 #include <vector>
 
 namespace rvs::engine {
+
+/// The value of a cell that has none at that instant (no ball thrown yet, no clearance measured
+/// yet): write_row writes it as an empty cell. A NaN with a payload of its own, so that a NaN that
+/// arithmetic produced (a bug) is still written as "nan" instead of passing for "no value".
+double no_value();
+bool is_no_value(double v);
 
 class TelemetryWriter {
  public:
@@ -19,7 +26,7 @@ class TelemetryWriter {
   TelemetryWriter(const TelemetryWriter&) = delete;
   TelemetryWriter& operator=(const TelemetryWriter&) = delete;
 
-  /// One row; values.size() must equal the number of columns.
+  /// One row; values.size() must equal the number of columns. A no_value() cell is left empty.
   void write_row(const double* values, std::size_t count);
   void flush();
   std::size_t rows() const { return rows_; }

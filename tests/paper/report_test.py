@@ -123,7 +123,7 @@ def write_run(folder, summary, rows):
     with open(os.path.join(folder, "telemetry.csv"), "w") as f:
         f.write(",".join(COLUMNS) + "\n")
         for r in rows:
-            f.write(",".join("%.6g" % r[c] for c in COLUMNS) + "\n")
+            f.write(",".join("" if math.isnan(r[c]) else "%.6g" % r[c] for c in COLUMNS) + "\n")  # NaN: empty, as rvs writes
         f.write("9.99,1,2")  # a line cut short by a crash: dropped
 
 
@@ -193,6 +193,21 @@ class MeasureTest(unittest.TestCase):
         self.assertAlmostEqual(m["min_altitude_m"], 1.5)
         # back under 0.3 m: 0.5 sin(pi (t - 1.6)) < 0.3 from t = 2.6 - asin(0.6) / pi = 2.395; reacting at 1.61.
         self.assertAlmostEqual(m["recovery_from_reacting_s"], 2.395 - 1.61, delta=0.015)
+
+    def test_no_ball_yet_is_an_empty_cell(self):
+        # As rvs writes it: no p_obs until the ball is in the world, the throw instant's row included.
+        summary, rows = throw_run()
+        for r in rows:
+            if r["t_s"] <= 1.0 + 1e-9:
+                r.update(true_p_obs_x_m=math.nan, true_p_obs_y_m=math.nan, true_p_obs_z_m=math.nan, obstacle_seen=0.0)
+        with tempfile.TemporaryDirectory() as tmp:
+            write_run(tmp, summary, rows)
+            with open(os.path.join(tmp, "telemetry.csv")) as f:
+                self.assertIn(",,", f.read())
+            m = report.measure(summary, report.read_telemetry(os.path.join(tmp, "telemetry.csv")))
+        self.assertAlmostEqual(m["detected_at_m"], 4.95, places=6)
+        self.assertTrue(math.isfinite(m["closest_distance_m"]))
+        self.assertAlmostEqual(m["max_displacement_m"], 0.5, places=3)
 
     def test_empty_telemetry(self):
         self.assertEqual(report.measure({}, {}), {})

@@ -362,6 +362,23 @@ class PlotTest(unittest.TestCase):
         self.assertIn("telemetry.csv:101:", err)
         self.assertNotIn("Traceback", err)
 
+    def test_empty_cells_are_values_that_do_not_exist_yet(self):
+        # rvs leaves a cell empty where there is no value: no ball yet, no clearance measured yet.
+        header = (engine_columns() or FALLBACK_COLUMNS)
+        blank = [header.index(c) for c in ("clearance_m", "min_clearance_m", "true_p_obs_x_m", "true_p_obs_y_m",
+                                           "true_p_obs_z_m") if c in header]
+
+        def empty_cells(lines):
+            for n in range(1, 150):  # t < 1.5 s: before the obstacle flies in
+                cells = lines[n].split(",")
+                for i in blank:
+                    cells[i] = ""
+                lines[n] = ",".join(cells)
+        write_run(self.dir, edit_lines=empty_cells)
+        rc, _, err = run_script(self.dir)
+        self.assertEqual(rc, 0, err)
+        self.assertNotIn("not a number", err)
+
     def test_binary_garbage(self):
         write_run(self.dir)
         with open(os.path.join(self.dir, "telemetry.csv"), "wb") as f:

@@ -165,7 +165,7 @@ def read_telemetry(path):
                 break
             raise InputError("%s:%d: %d fields, the header has %d" % (path, n, len(fields), len(header)))
         try:
-            rows.append([float(v) for v in fields])
+            rows.append([float(v) if v else np.nan for v in fields])  # empty: no value at that instant
         except ValueError:
             bad = next(i for i, v in enumerate(fields) if not _is_float(v))
             if last and cut_short:

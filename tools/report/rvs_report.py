@@ -114,7 +114,7 @@ def read_telemetry(path):
             if len(row) != len(header):
                 continue
             try:
-                values = [float(v) for v in row]
+                values = [float(v) if v else math.nan for v in row]  # empty: no value at that instant
             except ValueError:
                 continue
             for i, v in enumerate(values):
@@ -236,6 +236,7 @@ def measure(summary, tel):
     if throws and "true_p_obs_x_m" in tel:
         e = throws[0]
         d = [_norm(tel["true_p_obs_x_m"][i], tel["true_p_obs_y_m"][i], tel["true_p_obs_z_m"][i]) for i in range(n)]
+        d = [x if math.isfinite(x) else math.inf for x in d]  # no ball in the world yet: empty cells
         seen = tel.get("obstacle_seen", tel.get("obstacle_tracked", [0.0] * n))
         i_seen = next((i for i in range(n) if t[i] >= e["t"] and seen[i] > 0), None)
         if i_seen is not None:

@@ -2,8 +2,10 @@
 // groups, each its names (with units) and the code that writes them from the tick's view.
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "engine/sim/game_loop.hpp"
+#include "engine/sim/telemetry.hpp"
 
 namespace rvs::engine {
 namespace {
@@ -25,6 +27,16 @@ void write_parts(const RobocentricState& x, double* out) {
   for (const Eigen::Vector3d* part : {&x.p, &x.v, &x.g, &x.r, &x.p_obs}) write3(*part, out + 3 * k++);
 }
 
+// A distance that is infinite until there is something to measure it to: no value until then.
+double measured_or_none(double v) { return std::isfinite(v) ? v : no_value(); }
+
+const Eigen::Vector3d kNoVector = Eigen::Vector3d::Constant(no_value());
+
+RobocentricState with_p_obs(RobocentricState x, const Eigen::Vector3d& p_obs) {
+  x.p_obs = p_obs;
+  return x;
+}
+
 const std::vector<ColumnGroup>& column_table() {
   static const std::vector<ColumnGroup> table = {
       {{"t_s"}, [](const TickView& v, double* o) { o[0] = v.t; }},
@@ -41,7 +53,10 @@ const std::vector<ColumnGroup>& column_table() {
        [](const TickView& v, double* o) { write_parts(v.truth, o); }},
       {{"est_p_x_m", "est_p_y_m", "est_p_z_m", "est_v_x_mps", "est_v_y_mps", "est_v_z_mps", "est_g_x_mps2", "est_g_y_mps2",
         "est_g_z_mps2", "est_r_x", "est_r_y", "est_r_z", "est_p_obs_x_m", "est_p_obs_y_m", "est_p_obs_z_m"},
-       [](const TickView& v, double* o) { write_parts(v.onboard->estimate, o); }},
+       [](const TickView& v, double* o) {
+         // Without a tracked ball the filter parks p_obs far ahead (kParkedObstacle): not an estimate.
+         write_parts(v.onboard->obstacle_tracked ? v.onboard->estimate : with_p_obs(v.onboard->estimate, kNoVector), o);
+       }},
       {{"est_cov_trace"}, [](const TickView& v, double* o) { o[0] = v.onboard->covariance_trace; }},
       {{"cmd_rate_x_radps", "cmd_rate_y_radps", "cmd_rate_z_radps", "cmd_thrust_mps2"},
        [](const TickView& v, double* o) {
@@ -51,7 +66,8 @@ const std::vector<ColumnGroup>& column_table() {
       {{"motor_0_N", "motor_1_N", "motor_2_N", "motor_3_N"}, [](const TickView& v, double* o) { std::copy(v.motors.begin(), v.motors.end(), o); }},
       {{"true_position_error_m", "true_direction_error_rad", "clearance_m", "min_clearance_m"},
        [](const TickView& v, double* o) {
-         o[0] = v.position_error, o[1] = v.direction_error, o[2] = v.clearance, o[3] = v.min_clearance;
+         o[0] = v.position_error, o[1] = v.direction_error, o[2] = measured_or_none(v.clearance);
+         o[3] = measured_or_none(v.min_clearance);
        }},
       {{"impc_iterations", "impc_qp_iterations", "impc_cost", "obstacle_tracked"},
        [](const TickView& v, double* o) {
@@ -102,13 +118,15 @@ TickView GameLoop::tick_view() const {
   v.t = time();
   v.quadrotor = world_.quadrotor_state();
   v.truth = true_state();
+  // Before the first throw (or once its ball has left the world) there is no obstacle to see.
+  BallState ball;
+  if (thrown_.empty() || !world_.ball_state(thrown_.back(), &ball)) v.truth.p_obs = kNoVector;
   v.onboard = &onboard_->view();
   v.command = plant_.command();
   v.motors = plant_.motor_thrusts();
   v.position_error = true_position_error();
   v.direction_error = true_direction_error();
-  v.clearance = 1e9;
-  for (const auto& b : collision_.balls()) v.clearance = std::min(v.clearance, b.clearance);
+  v.clearance = clearance();
   v.min_clearance = collision_.min_clearance();
   v.imu_frozen = time() < imu_frozen_until_;
   v.depth_holes = depth_holes_active();

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -108,7 +109,8 @@ TEST(FaultInjection, AFaultyRunReplaysByteForByteAndReportsItsFaults) {
   while (std::getline(csv, row)) {
     std::vector<double> v;
     std::istringstream cells(row);
-    for (std::string cell; std::getline(cells, cell, ',');) v.push_back(std::stod(cell));
+    // An empty cell has no value at that instant (no ball yet): NaN here.
+    for (std::string cell; std::getline(cells, cell, ',');) v.push_back(cell.empty() ? std::nan("") : std::stod(cell));
     frozen_rows += v.at(frozen_column) == 1.0;
     degraded_rows += v.at(mode_column) == 2.0;  // OnboardMode::kDegradedImu
   }

@@ -1,11 +1,14 @@
 // The game loop end to end with oracle perception (camera_loop_test.cpp flies on rendered frames): determinism, the first flights (hover in front
 // of two targets; dodging a 7.4 m/s throw), and the telemetry/summary files.
 #include "engine/sim/simulation.hpp"
+#include "engine/sim/telemetry.hpp"
 #include "dodge_stats.hpp"
 #include "support/temp_files.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -256,6 +259,76 @@ TEST(Simulation, SummaryHasTheDocumentedFields) {
   // 100 Hz rows plus the header.
   const std::string csv = read_file(options.out_dir + "/telemetry.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 101);
+}
+
+// The cells of one CSV line, empty ones included.
+std::vector<std::string> cells(const std::string& line) {
+  std::vector<std::string> out(1);
+  for (const char c : line) {
+    if (c == ',') out.emplace_back();
+    else out.back() += c;
+  }
+  return out;
+}
+
+// A value that does not exist at a row's instant is an empty cell, not a stand-in number that
+// reads like a measurement: no clearance before the first collision check, no ball before the
+// throw, no ball estimate while the filter tracks none.
+TEST(Simulation, TelemetryLeavesACellEmptyWhereThereIsNoValueYet) {
+  RunOptions options;
+  options.out_dir = temp_dir("empty_cells");
+  ScenarioSpec spec = short_avoid();
+  spec.duration = 2.5;
+  run_scenario(spec, options);
+  std::istringstream csv(read_file(options.out_dir + "/telemetry.csv"));
+  std::string line;
+  std::getline(csv, line);
+  const std::vector<std::string> names = cells(line);
+  auto at = [&](const std::vector<std::string>& row, const char* name) {
+    const auto i = static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+    return i < row.size() ? row[i] : std::string("(no such column)");
+  };
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(csv, line)) rows.push_back(cells(line));
+  ASSERT_GT(rows.size(), 240u);
+  const auto& first = rows.front();
+  for (const char* name : {"clearance_m", "min_clearance_m", "true_p_obs_x_m", "true_p_obs_y_m", "true_p_obs_z_m", "est_p_obs_x_m",
+                           "est_p_obs_z_m"}) {
+    EXPECT_EQ(at(first, name), "") << name << " at t = 0";
+  }
+  int tracked = 0;
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.size(), names.size());
+    const double t = std::stod(row.front());
+    for (const auto& cell : row) EXPECT_TRUE(cell != "1e+09" && cell != "inf" && cell != "nan") << cell << " at t = " << t;
+    EXPECT_NE(at(row, "true_p_obs_x_m"), "100") << "the parked obstacle at t = " << t;
+    EXPECT_EQ(at(row, "true_p_obs_x_m").empty(), t <= 2.0) << "a ball from the throw at 2 s on, t = " << t;
+    EXPECT_EQ(at(row, "est_p_obs_x_m").empty(), at(row, "obstacle_tracked") == "0") << "t = " << t;
+    if (t > 0.5) {
+      EXPECT_FALSE(at(row, "clearance_m").empty()) << "the targets are measured from the first check on, t = " << t;
+    }
+    tracked += at(row, "obstacle_tracked") == "1";
+  }
+  EXPECT_GT(tracked, 0) << "the filter tracked the ball: its estimate has cells";
+}
+
+// Only "no value" is an empty cell: a NaN that arithmetic produced still shows, as the bug it is.
+TEST(Telemetry, NoValueIsAnEmptyCellAndAComputedNanIsNot) {
+  const std::string dir = temp_dir("writer");
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/t.csv";
+  {
+    TelemetryWriter w(path, {"a", "b", "c", "d"});
+    const double zero = 0.0;
+    const double row[] = {1.5, no_value(), zero / zero, no_value()};
+    w.write_row(row, 4);
+  }
+  const std::string text = read_file(path);
+  const std::string row = text.substr(text.find('\n') + 1);
+  EXPECT_EQ(row.substr(0, 5), "1.5,,") << row;
+  EXPECT_NE(row.find("nan,\n"), std::string::npos) << row;
+  EXPECT_FALSE(is_no_value(std::nan("")));
+  EXPECT_TRUE(is_no_value(no_value()));
 }
 
 TEST(Simulation, AnInterruptedRunKeepsItsTelemetryAndIsMarkedIncomplete) {
