@@ -8,6 +8,7 @@ add_library(rvs_onboard
   estimation/filter_health.cpp
   control/box_qp.cpp
   control/impc.cpp
+  control/impc_costs.cpp
   control/ibvs.cpp
   perception/blob_detector.cpp
   perception/target_tracker.cpp

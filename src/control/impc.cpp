@@ -98,6 +98,8 @@ std::string ImpcSettings::validate() const {
   else if (u_min[3] < 0.0) err << "u_min thrust = " << u_min[3] << " m/s²: a quadrotor cannot pull (need >= 0)";
   else if (!(safe_distance > 0.0)) err << "safe_distance d = " << safe_distance << " m: must be positive";
   else if (!(obstacle_weight >= 0.0)) err << "obstacle_weight Q_obs = " << obstacle_weight << ": must be non-negative";
+  else if (!(miss_distance >= 0.0 && miss_weight >= 0.0) || !std::isfinite(miss_distance) || !std::isfinite(miss_weight))
+    err << "miss_distance = " << miss_distance << " m, miss_weight = " << miss_weight << ": must be finite and non-negative";
   else if (!R_change.allFinite() || (R_change.array() < 0.0).any())
     err << "R_change = (" << R_change.transpose() << "): input-change weights must be finite and non-negative";
   return err.str();
@@ -233,30 +235,6 @@ void Impc<L>::roll_out(const State& x0) {
   for (int k = 0; k < settings_.horizon; ++k) {
     x_bar_[k + 1] = Model::step(x_bar_[k], body_input_from_command(u_[k]), settings_.dt);
   }
-}
-
-template <class L>
-double Impc<L>::nonlinear_cost() const {
-  const int N = settings_.horizon;
-  double cost = 0.0;
-  for (int k = 0; k <= N; ++k) {
-    const Tangent e = x_bar_[k].boxminus(goal_.x_h);
-    cost += e.dot((k == N ? terminal_ : q_) * e);
-    if (k < N) {
-      const Vec4 du = u_[k] - goal_.u_h;
-      cost += du.dot(settings_.R.cwiseProduct(du));
-      if (k > 0 || has_warm_start_) {
-        const Vec4 change = u_[k] - (k > 0 ? u_[k - 1] : last_command_);
-        cost += change.dot(settings_.R_change.cwiseProduct(change));
-      }
-    }
-    if constexpr (L::has(Part::kPObs)) {
-      const double d = settings_.safe_distance;
-      const double violation = std::max(d * d - x_bar_[k][Part::kPObs].squaredNorm(), 0.0);
-      cost += settings_.obstacle_weight * violation * violation;  // (23)
-    }
-  }
-  return cost;
 }
 
 namespace {
@@ -395,6 +373,7 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
         M_[k].template block<3, 3>(t, t).noalias() += settings_.obstacle_weight * j * j.transpose();
         m_[k].template segment<3>(t) += settings_.obstacle_weight * violation * j;
       }
+      if (k == N && settings_.miss_weight > 0.0) add_miss_cost(terminal_miss(x_bar_[N]), &M_[N], &m_[N]);
     }
   }
   c_[0] = dx0;
@@ -434,30 +413,6 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
   }
   for (int i = 0; i < N; ++i) H_.template block<kM, kM>(kM * i, kM * i).diagonal() += settings_.R;
   if (!settings_.R_change.isZero()) add_input_change_cost();
-}
-
-// Σ_k (u_k − u_{k−1})ᵀ S (u_k − u_{k−1}) in δu around ū: block-tridiagonal in H (S on the diagonal
-// once per term a step appears in, −S below it) and S (Δ̄_k − Δ̄_{k+1}) in h, Δ̄_k = ū_k − ū_{k−1}.
-// u_{−1} is the previous solve's command, fixed; without a warm start there is none, and the
-// first step's change is free.
-template <class L>
-void Impc<L>::add_input_change_cost() {
-  const int N = settings_.horizon;
-  const Vec4& S = settings_.R_change;
-  for (int k = 0; k < N; ++k) {
-    const bool has_before = k > 0 || has_warm_start_;
-    const bool has_after = k + 1 < N;
-    auto diagonal = H_.template block<kM, kM>(kM * k, kM * k).diagonal();
-    if (has_before) {
-      diagonal += S;
-      h_.template segment<kM>(kM * k) += S.cwiseProduct(u_[k] - (k > 0 ? u_[k - 1] : last_command_));
-    }
-    if (has_after) {
-      diagonal += S;
-      h_.template segment<kM>(kM * k) -= S.cwiseProduct(u_[k + 1] - u_[k]);
-      H_.template block<kM, kM>(kM * (k + 1), kM * k).diagonal() -= S;
-    }
-  }
 }
 
 // u ← clamp(u + α δu), rolled out. With the line search, α = 1, ½, ¼, … until the nonlinear cost

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "control/box_qp.hpp"
+#include "control/predicted_miss.hpp"
 #include "interface/onboard_settings.hpp"
 #include "manifold/state.hpp"
 #include "model/robocentric_model.hpp"
@@ -98,6 +99,8 @@ class Impc {
   double nonlinear_cost() const;
   void linearise_and_condense(const Tangent& dx0);
   void add_input_change_cost();
+  PredictedMiss terminal_miss(const State& x) const;
+  void add_miss_cost(const PredictedMiss& miss, MatX* M, Tangent* m) const;
   MatX stage_weights(const TaskWeights& w) const;
   MatX lqr_cost_to_go() const;
   void set_weights();  // q_ and terminal_ for the current goal (the r block depends on r_h)

@@ -123,6 +123,11 @@ struct ImpcSettings {
   Vec4 u_max = Vec4::Zero();
   double safe_distance = 2.0;     ///< d (m), Eq. (23)
   double obstacle_weight = 600.0; ///< Q_obs, Eq. (23)
+  /// Terminal cost on the ball's predicted miss (control/predicted_miss.hpp): miss_weight
+  /// (d_miss − m)² while the straight-line relative motion from the last predicted state passes
+  /// within d_miss of the drone. Not in the paper: 0 there (off).
+  double miss_distance = 0.0;  ///< d_miss (m)
+  double miss_weight = 0.0;
   /// The first linearisation: around the hover point (x_h, u_h), as the paper does for hover
   /// (Sec. III-D), or around the roll-out of the warm start from the current state.
   enum class Reference { kHoverPoint, kRollout } reference = Reference::kRollout;

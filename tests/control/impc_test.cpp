@@ -434,6 +434,60 @@ TEST(Impc, WithTheInputChangeWeightTheSolutionIsALocalOptimumOfItsCost) {
                        [&](const std::vector<Vec4>& u) { return cost_with_changes(next, u, &previous); }, second, s);
 }
 
+TEST(PredictedMiss, ItsDerivativesAreTheFiniteDifferencesOfTheMiss) {
+  const Vec3 g(0.3, -0.2, 9.8);
+  auto residual = [&](const Vec3& p, const Vec3& vo, const Vec3& v) { return predicted_miss(p, vo, v, g, 0.8, 2.0).residual; };
+  const Vec3 p(3.0, 0.2, -0.1), vo(-7.0, 0.3, 0.5), v(0.4, -0.2, 0.1);
+  const PredictedMiss miss = predicted_miss(p, vo, v, g, 0.8, 2.0);
+  ASSERT_TRUE(miss.active);
+  EXPECT_GT(miss.residual, 0.0);
+  const double h = 1e-6;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 e = h * Vec3::Unit(i);
+    EXPECT_NEAR(miss.dr_dp_obs[i], (residual(p + e, vo, v) - residual(p - e, vo, v)) / (2 * h), 1e-6);
+    EXPECT_NEAR(miss.dr_dv_obs[i], (residual(p, vo + e, v) - residual(p, vo - e, v)) / (2 * h), 1e-6);
+    EXPECT_NEAR(miss.dr_dv[i], (residual(p, vo, v + e) - residual(p, vo, v - e)) / (2 * h), 1e-6);
+  }
+  EXPECT_FALSE(predicted_miss(p, -vo, v, g, 0.8, 2.0).active) << "a receding ball misses";
+  EXPECT_FALSE(predicted_miss(Vec3(3.0, 1.0, 0), vo, v, g, 0.8, 2.0).active) << "passes 1 m away";
+  const PredictedMiss head_on = predicted_miss(Vec3(3, 0, 0), Vec3(-7, 0, 0), Vec3::Zero(), Vec3(0, 0, 9.81), 0.8, 2.0);
+  ASSERT_TRUE(head_on.active);
+  EXPECT_NEAR(head_on.residual, 0.8, 1e-12);
+  EXPECT_GT(head_on.dr_dp_obs.z(), 0.99) << "head on, the miss opens upwards (body z is down): the ball lower, the drone higher";
+}
+
+TEST(Impc, WithThePredictedMissTheSolutionIsALocalOptimumOfItsCost) {
+  using L = AvoidLayout;
+  ImpcSettings s = ImpcSettings::paper_avoid();
+  s.horizon = 10;
+  s.max_iterations = 200;
+  s.tolerance = 1e-8;
+  s.terminal = ImpcSettings::Terminal::kWeights;
+  s.miss_distance = 0.8;
+  s.miss_weight = 5000.0;
+  const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  ManifoldState<L> x = goal.x_h;
+  x[Part::kP] = Vec3(2.1, -0.1, 0.05);
+  x[Part::kPObs] = Vec3(3.5, 0.1, -0.05);  // outside d, 0.5 s away: only the miss sees it
+  x[Part::kVObs] = Vec3(-7.0, 0.0, 0.0);
+  auto cost_of = [&](const ManifoldState<L>& from, const std::vector<Vec4>& u) {
+    using M = RobocentricModel<L>;
+    auto xk = from;
+    for (int k = 0; k < s.horizon; ++k) xk = M::step(xk, body_input_from_command(u[k]), s.dt);
+    const PredictedMiss miss = predicted_miss(xk[Part::kPObs], xk[Part::kVObs], xk[Part::kV], xk[Part::kG], s.miss_distance, 2.0);
+    return avoid_cost(from, u, goal, s) + s.miss_weight * miss.residual * miss.residual;
+  };
+  Impc<L> impc(s, goal);
+  const ImpcResult r = impc.solve(x);
+  ASSERT_EQ(r.status, ImpcStatus::kOk) << to_string(r.status);
+  expect_local_optimum(impc.planned_inputs(), [&](const std::vector<Vec4>& u) { return cost_of(x, u); }, r, s);
+  ImpcSettings without = s;
+  without.miss_weight = 0.0;
+  Impc<L> plain(without, goal);
+  plain.solve(x);
+  EXPECT_GT((impc.planned_inputs()[0] - plain.planned_inputs()[0]).norm(), 0.1) << "the miss moves the first command";
+}
+
 TEST(ImpcSettings, ANegativeInputChangeWeightIsNamed) {
   ImpcSettings s = ImpcSettings::paper_avoid();
   s.R_change = Vec4(1, -1, 0, 0);

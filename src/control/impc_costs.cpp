@@ -1,0 +1,96 @@
+// The iMPC's cost terms beyond the QP's tracking part (see impc.hpp): the nonlinear cost (13) +
+// (23) that the line search and the reported cost use, and the two terms rvs adds to the paper's
+// cost, each off by default: the input change between steps and the ball's predicted miss.
+#include <algorithm>
+
+#include "control/impc.hpp"
+#include "control/predicted_miss.hpp"
+
+namespace rvs {
+
+template <class L>
+double Impc<L>::nonlinear_cost() const {
+  const int N = settings_.horizon;
+  double cost = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    const Tangent e = x_bar_[k].boxminus(goal_.x_h);
+    cost += e.dot((k == N ? terminal_ : q_) * e);
+    if (k < N) {
+      const Vec4 du = u_[k] - goal_.u_h;
+      cost += du.dot(settings_.R.cwiseProduct(du));
+      if (k > 0 || has_warm_start_) {
+        const Vec4 change = u_[k] - (k > 0 ? u_[k - 1] : last_command_);
+        cost += change.dot(settings_.R_change.cwiseProduct(change));
+      }
+    }
+    if constexpr (L::has(Part::kPObs)) {
+      const double d = settings_.safe_distance;
+      const double violation = std::max(d * d - x_bar_[k][Part::kPObs].squaredNorm(), 0.0);
+      cost += settings_.obstacle_weight * violation * violation;  // (23)
+      if (k == N && settings_.miss_weight > 0.0) {
+        const PredictedMiss miss = terminal_miss(x_bar_[N]);
+        cost += settings_.miss_weight * miss.residual * miss.residual;
+      }
+    }
+  }
+  return cost;
+}
+
+// Σ_k (u_k − u_{k−1})ᵀ S (u_k − u_{k−1}) in δu around ū: block-tridiagonal in H (S on the diagonal
+// once per term a step appears in, −S below it) and S (Δ̄_k − Δ̄_{k+1}) in h, Δ̄_k = ū_k − ū_{k−1}.
+// u_{−1} is the previous solve's command, fixed; without a warm start there is none, and the
+// first step's change is free.
+template <class L>
+void Impc<L>::add_input_change_cost() {
+  const int N = settings_.horizon;
+  const Vec4& S = settings_.R_change;
+  for (int k = 0; k < N; ++k) {
+    const bool has_before = k > 0 || has_warm_start_;
+    const bool has_after = k + 1 < N;
+    auto diagonal = H_.template block<kM, kM>(kM * k, kM * k).diagonal();
+    if (has_before) {
+      diagonal += S;
+      h_.template segment<kM>(kM * k) += S.cwiseProduct(u_[k] - (k > 0 ? u_[k - 1] : last_command_));
+    }
+    if (has_after) {
+      diagonal += S;
+      h_.template segment<kM>(kM * k) -= S.cwiseProduct(u_[k + 1] - u_[k]);
+      H_.template block<kM, kM>(kM * (k + 1), kM * k).diagonal() -= S;
+    }
+  }
+}
+
+template <class L>
+PredictedMiss Impc<L>::terminal_miss(const State& x) const {
+  if constexpr (L::has(Part::kPObs)) {
+    constexpr double kMaxTime = 2.0;  // s: a closest approach further ahead is no threat yet
+    return predicted_miss(x[Part::kPObs], x[Part::kVObs], x[Part::kV], x[Part::kG], settings_.miss_distance, kMaxTime);
+  }
+  return {};
+}
+
+// Gauss–Newton on miss_weight r²: J = ∂r/∂δx is nonzero in the p_obs, v_obs and v blocks.
+template <class L>
+void Impc<L>::add_miss_cost(const PredictedMiss& miss, MatX* M, Tangent* m) const {
+  if constexpr (L::has(Part::kPObs)) {
+    if (!miss.active) return;
+    Tangent J = Tangent::Zero();
+    J.template segment<3>(L::tangent(Part::kPObs)) = miss.dr_dp_obs;
+    J.template segment<3>(L::tangent(Part::kVObs)) = miss.dr_dv_obs;
+    J.template segment<3>(L::tangent(Part::kV)) = miss.dr_dv;
+    M->noalias() += settings_.miss_weight * J * J.transpose();
+    *m += settings_.miss_weight * miss.residual * J;
+  }
+}
+
+#define RVS_IMPC_COST_TERMS(L)                                                      \
+  template double Impc<L>::nonlinear_cost() const;                                  \
+  template void Impc<L>::add_input_change_cost();                                   \
+  template PredictedMiss Impc<L>::terminal_miss(const State&) const;                \
+  template void Impc<L>::add_miss_cost(const PredictedMiss&, MatX*, Tangent*) const;
+RVS_IMPC_COST_TERMS(HoverOneTargetLayout)
+RVS_IMPC_COST_TERMS(HoverTwoTargetsLayout)
+RVS_IMPC_COST_TERMS(AvoidLayout)
+#undef RVS_IMPC_COST_TERMS
+
+}  // namespace rvs
