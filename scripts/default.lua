@@ -2,10 +2,10 @@
 -- episode 1 (Sec. IV-F). The drone hovers in front of two target balls 2.5 m ahead; a tennis ball
 -- is thrown at it from the front at 7.4 m/s and it must dodge without touching it or the ground.
 -- engine/sim/scenario_spec.hpp keeps the same values as ScenarioSpec's defaults.
--- Measured (camera): seed 7 passes, closest approach 0.042 m. Evaluation seeds 1000-1019: 13 of 20
--- pass (65 %, Wilson 95 % 43-82 %), closest approach median 0.071 m; the seven failures are grazes
--- (-0.005 to 0.003 m), most of them contacts in the physics that the mesh check saw as mm misses
--- (`tools/rvs sweep scripts/default.lua --repeat --runs 20 --base-seed 1000 -j 2`).
+-- Measured (camera): evaluation seeds 1000-1019: 19 of 20 pass (95 %, Wilson 95 % 76-99 %),
+-- closest approach median 0.187 m, 5th percentile 0.036 m
+-- (`tools/rvs sweep scripts/default.lua --repeat --runs 20 --base-seed 1000 -j 2`); 13 of 20
+-- (43-82 %) before the 30 ms actuation-delay default.
 
 scenario{ name = "avoid-backward", duration = 8, seed = 7 }   -- camera perception (the default)
 

@@ -16,9 +16,10 @@
 --   throw (1.64 s after reacting; bound 4.8 s). The dodge (summary.json throws[].dodge) is 0.97 m,
 --   mostly up: body +0.42 forward, -0.37 right, -0.79 down m within 1.5 s - a climb, not the
 --   paper's 1.3 m backward. The throw would hit a drone that stayed put (undisturbed miss
---   -0.001 m). Evaluation seeds 1000-1009: 9 of 10 pass (Wilson 95 % 60-98 %), closest approach
---   median 0.159 m; seed 1002 is grazed (`tools/rvs sweep scripts/paper/avoid_backward.lua
---   --repeat --runs 10 --base-seed 1000 -j 2`).
+--   -0.001 m). The seed-7 figures were measured before the 30 ms actuation-delay default.
+--   Evaluation seeds 1000-1009: 10 of 10 pass (Wilson 95 % 72-100 %), closest approach median
+--   0.274 m (9 of 10 before it) (`tools/rvs sweep scripts/paper/avoid_backward.lua --repeat
+--   --runs 10 --base-seed 1000 -j 2`).
 -- @differs: until the hover iMPC took over once the ball recedes (FlightComputerSettings::recovery)
 --   this episode failed: the avoidance iMPC also flew the return, and with N = 20, the LQR terminal
 --   and the avoidance weights (v: 30, 5, 5; rates +-7 rad/s, thrust down to 2 m/s^2) a 1-2 m error

@@ -13,8 +13,9 @@
 -- @measured: (camera, seed 7) the drone moves forward and down (0.46 m forward, 0.40 m down at
 --   most within 1 s of the throw) but not far enough: the ball touches it in the physics at a mesh
 --   clearance of 4 mm (Bullet's convex hulls are fuller than the mesh); back under 0.3 m 2.04 s
---   after the throw. Evaluation seeds 1000-1009: 0 of 10 without contact (Wilson 95 % 0-28 %),
---   closest approach median -0.001 m; every run recovers within the bound (`tools/rvs sweep
+--   after the throw (seed 7, before the 30 ms actuation-delay default). Evaluation seeds
+--   1000-1009, with it: 0 of 10 without contact (Wilson 95 % 0-28 %), as before; every run
+--   recovers within the bound (`tools/rvs sweep
 --   scripts/paper/avoid_forward.lua --repeat --runs 10 --base-seed 1000 -j 2`).
 -- @known-failing: a throw that would hit grazes the drone (0 of 10 evaluation seeds without contact)
 -- @differs: The throw's geometry is a guess (the paper has it only in its video). The previous aim

@@ -10,8 +10,8 @@
 --   as in episode 1) within 2.68 s of the throw.
 -- @measured: (camera, seed 7) the drone moves 0.85 m left (and 0.23 m back) within 1 s of the throw;
 --   the ball passes 0.167 m from its hull; back under 0.3 m 1.97 s after the throw (bound 2.68 s),
---   no contact. Evaluation seeds 1000-1009: 10 of 10 pass (Wilson 95 % 72-100 %), closest approach
---   median 0.130 m (`tools/rvs sweep scripts/paper/avoid_sideward.lua --repeat --runs 10
+--   no contact (seed 7, before the 30 ms actuation-delay default). Evaluation seeds 1000-1009,
+--   with it: 10 of 10 pass (Wilson 95 % 72-100 %), closest approach median 0.127 m (`tools/rvs sweep scripts/paper/avoid_sideward.lua --repeat --runs 10
 --   --base-seed 1000 -j 2`).
 -- @differs: The throw's geometry is a guess (the paper has it only in its video). The previous aim
 --   (0.35 m to the right) missed a drone that stayed put by 0.157 m: its no-collision verdict could

@@ -5,11 +5,10 @@
 -- run replays alone with `rvs run scripts/sweeps/envelope.lua --seed S`.
 -- Oracle perception keeps a run at ~0.3 s; pass --perception camera for the rendered pipeline.
 -- Measured (oracle, evaluation seeds 1000-1299, 300 runs; a contact in the physics counts):
---   17.7 % (Wilson 95 % 13.8-22.4 %), closest approach median 0.000 m. The elevation decides:
---   level throws (0-15 deg) 40 % (31-50 %; 38 of 55 from within the camera's +-43.5 deg), 15-30
---   deg 9 % (5-17 %), 30-45 deg 2 % (1-7 %): above 28 deg the ball starts outside the camera's
---   vertical field of view and is seen late. Of the 247 failures 166 are contacts with the mesh
---   and 80 contacts in the physics at a mesh clearance of 0-5 mm (counted as dodges before).
+--   17.3 % (Wilson 95 % 13.5-22.0 %), closest approach median 0.000 m. The elevation decides:
+--   level throws (0-15 deg) 36 % (27-45 %), 15-30 deg 15 % (9-24 %), 30-45 deg 0 % (0-4 %):
+--   above 28 deg the ball starts outside the camera's vertical field of view and is seen late.
+--   All 248 failures are contacts. Before the 30 ms actuation-delay default: 17.7 % (13.8-22.4 %).
 --   `tools/rvs sweep scripts/sweeps/envelope.lua --runs 300 --base-seed 1000 -j 2`
 -- While the controller was tuned (seeds 1-300, physics contacts not yet collisions) it read 52 %.
 

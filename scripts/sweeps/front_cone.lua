@@ -6,17 +6,17 @@
 --   rvs plot runs/front_cone                      (success rate against each drawn parameter)
 -- The scatter makes some throws miss a drone that stays put: the sweep counts those apart
 -- ("threats" in summary.json), and the dodge's rate is over the throws that would have hit.
--- Measured (camera, evaluation seeds 1000-1399, 400 runs, of which 282 real threats):
---   71.3 % dodged (Wilson 95 % 65.7-76.2 %), closest approach median 0.091 m; 6-8 m/s 87.0 %
---   (77.0-93.0), 10-12 m/s 59.6 % (46.1-71.8), 12-14 m/s 67.6 % (51.5-80.4); from 20-30 deg right
---   54.5 % (40.1-68.3) against 73.9 % from the left. 78 of the 81 failures are grazes (mesh
---   clearance above -5 mm) and 20 dive below 0.3 m; 17 balls were never measured at all, 8 of them
---   launched inside the view from 3.6-5.4 m: the drone was still yawing (up to +-45 deg) from its goal
---   acquisition when the ball left the hand, and the ball started outside the turned camera's view.
+-- Measured (camera, evaluation seeds 1000-1399, 400 runs, of which 287 real threats):
+--   81.9 % dodged (Wilson 95 % 77.0-85.9 %), closest approach median 0.111 m; 6-8 m/s 92.8 %
+--   (84.1-96.9), 10-12 m/s 81.1 % (68.6-89.4), 12-14 m/s 60.0 % (44.6-73.7); within +-10 deg of
+--   the axis 88 % (80-93), 10-30 deg either side 72-85 %. All 52 failures are contacts; 2 also dive
+--   below 0.3 m; 2 balls were never measured. A contact reads as a mesh clearance of -5 to +5 mm
+--   however straight the hit: the physics stops the ball at the hull (a drone that does not dodge
+--   at all reads -1 mm), so the clearance of a failure says nothing about how near a miss it was.
 --   `tools/rvs sweep scripts/sweeps/front_cone.lua --runs 400 --base-seed 1000 -j 2`
--- With the iMPC started from the estimate predicted through the 30 ms command lag (add
--- `--set controller.actuation_delay=0.03`; chosen on tuning seeds, see the README's defaults table):
---   81.9 % of 287 real threats (77.0-85.9 %), median 0.111 m; never measured 2, below 0.3 m 2.
+-- Before the iMPC started from the estimate predicted through the 30 ms command lag
+-- (controller.actuation_delay, now the default): 71.3 % of 282 (65.7-76.2 %), 17 never measured,
+-- most of them thrown while the hover before the first ball swung +-45 deg in yaw.
 
 scenario{ name = "front-cone", kind = "sweep", duration = 8, seed = 1, perception = "camera" }
 
