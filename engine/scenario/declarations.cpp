@@ -186,7 +186,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   m.u_max = f.vector("u_max", Eigen::VectorXd(m.u_max), "(rad/s, rad/s, rad/s, m/s^2)");
   if ((m.u_min.array() > m.u_max.array()).any()) f.bad("u_min", "must not exceed u_max in any component");
   fc.goal_delay = f.number("goal_delay", fc.goal_delay, Range::kNonNegative, "s");
-  fc.actuation_delay = f.number("actuation_delay", fc.actuation_delay, Range::kNonNegative, "s");
+  m.actuation_delay = f.number_in("actuation_delay", m.actuation_delay, 0.0, 0.2, "s");
   const bool hover_recovers = fc.recovery == FlightComputerSettings::Recovery::kHover;
   const std::string recovery = f.choice("recovery", hover_recovers ? "hover" : "avoid", {"hover", "avoid"});
   fc.recovery = recovery == "hover" ? FlightComputerSettings::Recovery::kHover : FlightComputerSettings::Recovery::kAvoid;

@@ -125,7 +125,7 @@ ScenarioDeclaration declare_controller() {
       {"goal_delay", "s", "the goal is taken this long after the filter initialised (also hover{ delay })",
        [](Spec s, Item) { return number(s.onboard.goal_delay); }},
       {"actuation_delay", "s", "the solve starts from the estimate predicted this far ahead with the command in force (0: off)",
-       [](Spec s, Item) { return number(s.onboard.actuation_delay); }},
+       [](Spec s, Item) { return number(mpc(s).actuation_delay); }, nullptr, true},
       {"recovery", "", "avoid task: who flies while no ball approaches after a dodge, the `\"hover\"` iMPC or the `\"avoid\"` iMPC "
                        "throughout (the paper)",
        [](Spec s, Item) { return word(s.onboard.recovery == FlightComputerSettings::Recovery::kHover ? "hover" : "avoid"); }},

@@ -7,10 +7,9 @@
 --   within 0.07 m of where it was at t = 2.5 s (expect{ max_drift }; camera, seed 7: 0.056 m).
 -- @measured: (camera, seed 7) error under 0.07 m 1.71 s after the goal; from t = 2.5 s the error
 --   stays <= 0.033 m, speed <= 0.04 m/s. The world position stays within 0.038 m and the yaw
---   within 0.4 deg over 17 s: no drift (seed 7, before the 30 ms actuation-delay default).
---   Evaluation seeds 1000-1009, with it: 6 of 10 pass (Wilson 95 % 31-83 %; 7 of 10 before):
---   seeds 1002, 1007 and 1009 hold 0.080, 0.076 and 0.072 m (bound 0.07), seeds 1002 and 1003
---   drift 0.071 and 0.076 m (`tools/rvs report -j 2 --sweep 1000-1009 --only hover_two_targets`).
+--   within 0.4 deg over 17 s: no drift. Evaluation seeds 1000-1009: 7 of 10 pass (Wilson 95 %
+--   40-89 %): seeds 1002 and 1007 hold 0.077 and 0.073 m (bound 0.07), seed 1003 drifts 0.070 m
+--   (`tools/rvs report -j 2 --sweep 1000-1009 --only hover_two_targets`).
 -- @differs: with the paper's heading weight on the chart's tilt coordinate (before TaskWeights'
 --   heading/tilt, see src/control/impc.hpp) the heading weighed 10 and the drone crept 0.079 m
 --   with 2.2 deg of yaw over the same 17 s - over the issue's 0.07 m.

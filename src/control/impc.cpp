@@ -100,6 +100,8 @@ std::string ImpcSettings::validate() const {
   else if (!(obstacle_weight >= 0.0)) err << "obstacle_weight Q_obs = " << obstacle_weight << ": must be non-negative";
   else if (!(miss_distance >= 0.0 && miss_weight >= 0.0) || !std::isfinite(miss_distance) || !std::isfinite(miss_weight))
     err << "miss_distance = " << miss_distance << " m, miss_weight = " << miss_weight << ": must be finite and non-negative";
+  else if (!(actuation_delay >= 0.0 && actuation_delay <= 0.2))
+    err << "actuation_delay = " << actuation_delay << " s: must be in [0, 0.2] s";
   else if (!R_change.allFinite() || (R_change.array() < 0.0).any())
     err << "R_change = (" << R_change.transpose() << "): input-change weights must be finite and non-negative";
   return err.str();

@@ -19,7 +19,6 @@ void paper(FlightComputerSettings* s) {
   s->avoid_mpc = ImpcSettings::paper_avoid();
   s->avoid_mpc.Q.r = s->avoid_mpc.P_N.r = Vec2(40.0, 15.0);
   s->recovery = FlightComputerSettings::Recovery::kAvoid;
-  s->actuation_delay = 0.0;
 }
 
 // rvs's controller, and each deviation from the paper's with its reason (the measurements are in
@@ -35,15 +34,15 @@ void paper(FlightComputerSettings* s) {
 //   avoidance direction weights read as (heading 15, tilt 40), as rvs's avoidance was tuned.
 //   the return after a dodge: flown by a hover iMPC (recovery_mpc_settings) instead of the
 //     avoidance iMPC, which turns a 1-2 m error into bang-bang rate commands with N = 20.
-//   actuation delay: each solve starts from the estimate predicted 30 ms ahead (the motor time
-//     constant) with the command in force; the paper's model assumes the command acts at once,
-//     and that lag drives a yaw limit cycle in the hover before the first ball.
+//   avoidance actuation delay: each solve starts from the estimate predicted 30 ms ahead (the motor
+//     time constant) with the command in force; the paper's model assumes the command acts at
+//     once, and that lag drives a yaw limit cycle in the hover before the first ball. The hover
+//     tasks keep the paper's 0.
 void tuned(FlightComputerSettings* s) {
   const FlightComputerSettings defaults;
   s->hover_mpc = defaults.hover_mpc;
   s->avoid_mpc = defaults.avoid_mpc;
   s->recovery = defaults.recovery;
-  s->actuation_delay = defaults.actuation_delay;
 }
 
 }  // namespace

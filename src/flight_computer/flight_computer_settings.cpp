@@ -20,7 +20,6 @@ std::string FlightComputerSettings::validate() const {
   if (std::string e = avoid_mpc.validate(); !e.empty()) return "controller (avoid): " + e;
   if (!hover_offset.allFinite()) return "hover offset must be finite";
   if (!(goal_delay >= 0.0)) return "goal_delay must be non-negative";
-  if (!(actuation_delay >= 0.0 && actuation_delay <= 0.2)) return "actuation_delay must be in [0, 0.2] s";
   if (!body_p_camera.allFinite() || !body_R_camera.allFinite() ||
       (body_R_camera.transpose() * body_R_camera - Mat3::Identity()).norm() > 1e-6) {
     return "camera extrinsic: body_R_camera must be a rotation";

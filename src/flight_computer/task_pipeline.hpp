@@ -83,7 +83,7 @@ class TaskPipeline final : public FlightComputer::Pipeline {
     if (settings.control_law == ControlLaw::kIbvs) {
       last_command_ = ibvs_command(x, observed, status);
     } else {
-      const ManifoldState<L> x_init = predict(x, settings.actuation_delay);
+      const ManifoldState<L> x_init = predict(x, settings.task_mpc().actuation_delay);
       status->mpc = controllers_.solve(x_init, filter.obstacle_tracked(), settings, status);
       status->last_mpc_status = status->mpc.status;
       last_command_ = status->mpc.command;

@@ -128,6 +128,10 @@ struct ImpcSettings {
   /// within d_miss of the drone. Not in the paper: 0 there (off).
   double miss_distance = 0.0;  ///< d_miss (m)
   double miss_weight = 0.0;
+  /// The model assumes the body rate follows the command at once; the flight controller and the
+  /// motors need tens of milliseconds. The solve therefore starts from the estimate predicted this
+  /// far ahead with the command in force (s; 0: off, the paper).
+  double actuation_delay = 0.0;
   /// The first linearisation: around the hover point (x_h, u_h), as the paper does for hover
   /// (Sec. III-D), or around the roll-out of the warm start from the current state.
   enum class Reference { kHoverPoint, kRollout } reference = Reference::kRollout;
@@ -293,6 +297,11 @@ inline ImpcSettings rvs_avoid_settings() {
   s.terminal = ImpcSettings::Terminal::kLqr;
   s.Q.g = Vec2(640.0, 640.0);
   s.P_N = s.Q;
+  // 30 ms, the motor time constant: without it the hover before the first ball swings in yaw, a
+  // limit cycle of the command lag, and a ball thrown during a swing starts outside the view. The
+  // hover tasks keep 0: there it makes the hover error after 2.5 s worse (README, "Why the
+  // defaults are what they are").
+  s.actuation_delay = 0.03;
   return s;
 }
 
@@ -313,12 +322,6 @@ struct FlightComputerSettings {
   /// The goal is taken from the estimate this long after the filter initialised (s), once the
   /// velocity estimate has settled.
   double goal_delay = 0.3;
-  /// The iMPC's model assumes the body rate follows the command at once; the flight controller and
-  /// the motors need tens of milliseconds. The solve therefore starts from the estimate predicted
-  /// this far ahead with the command in force (0: off). 30 ms, the motor time constant: without it
-  /// the hover before the first ball swings in yaw, a limit cycle of the command lag, and a ball
-  /// thrown during a swing starts outside the view (README, "Why the defaults are what they are").
-  double actuation_delay = 0.03;  ///< s
   /// Avoid task: who flies the return after a dodge. kHover: once the tracked ball moves away from
   /// the drone, the hover iMPC (hover_mpc, on the same estimate and goal) flies until a ball
   /// approaches again; the avoidance iMPC flies the hover before the first ball and every dodge.
