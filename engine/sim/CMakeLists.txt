@@ -1,7 +1,10 @@
 target_sources(rvs_engine PRIVATE
   ballistics.cpp
   run_explanation.cpp
+  chase_view.cpp
+  episode_frame.cpp
   episode_video.cpp
+  video_hud.cpp
   oracle_camera.cpp
   expectations.cpp
   game_loop.cpp

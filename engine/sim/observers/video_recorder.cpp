@@ -27,7 +27,7 @@ VideoState GameLoop::view_state() const {
   for (const auto& t : spec_.targets) v.targets.emplace_back(t.world_p, t.radius);
   for (int id : thrown_) {
     BallState b;
-    if (world_.ball_state(id, &b)) v.balls.emplace_back(b.world_T_ball, ball_radius_.at(id));
+    if (world_.ball_state(id, &b)) v.balls.push_back({id, b.world_T_ball, ball_radius_.at(id)});
   }
   v.clearance = clearance();
   v.position_error = true_position_error();
@@ -36,21 +36,19 @@ VideoState GameLoop::view_state() const {
                               ? " IBVS (moments + attitude cascade)"
                               : " iMPC N=" + std::to_string(spec_.onboard.task_mpc().horizon);
   v.controller = std::string(to_string(spec_.onboard.task)) + law + (st.goal_set ? "" : " (acquiring targets)");
+  v.goal_set = st.goal_set;
   v.obstacle_tracked = st.obstacle_tracked;
+  v.avoidance_engaged = st.avoidance_engaged;
+  v.onboard_mode = to_string(st.mode);
   v.obstacle_distance = st.estimate.p_obs.norm();
   v.safe_distance = spec_.onboard.task == Task::kAvoid ? spec_.onboard.avoid_mpc.safe_distance : 0.0;
   return v;
 }
 
-// Starts the episode video (RunOptions::video): a fixed third-person camera behind, right of and
-// above the drone's start, looking between the drone and the targets.
+// Starts the episode video (RunOptions::video); its camera follows the drone (ChaseCamera).
 void GameLoop::enable_video(const VideoSpec& spec) {
-  Eigen::Vector3d targets = Eigen::Vector3d::Zero();
-  for (const auto& t : spec_.targets) targets += t.world_p / static_cast<double>(spec_.targets.size());
-  const Eigen::Vector3d from = spec_.drone_world_p + Eigen::Vector3d(-1.5, 1.3, -0.5);
-  const Eigen::Vector3d at = 0.7 * spec_.drone_world_p + 0.3 * targets;
   const Model ball = load_asset(resolve("assets/ball/manifest.json")).model;
-  video_ = std::make_unique<EpisodeVideo>(spec, spec_.camera.intrinsics(), asset_.model, ball, from, at);
+  video_ = std::make_unique<EpisodeVideo>(spec, spec_.camera.intrinsics(), asset_.model, ball);
 }
 
 }  // namespace rvs::engine

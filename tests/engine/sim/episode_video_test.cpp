@@ -33,7 +33,7 @@ TEST(EpisodeVideo, OneFramePerPeriodAndSlowMotionAfterTheThrow) {
   EXPECT_NEAR(s.video_frames, 88, 2);
   cv::VideoCapture in(s.video_path, cv::CAP_FFMPEG);
   ASSERT_TRUE(in.isOpened());
-  EXPECT_EQ(static_cast<int>(in.get(cv::CAP_PROP_FRAME_WIDTH)), 640 + spec.camera.width);
+  EXPECT_EQ(static_cast<int>(in.get(cv::CAP_PROP_FRAME_WIDTH)), 640 + EpisodeFrame::kDividerWidth + spec.camera.width);
   cv::Mat frame;
   int frames = 0;
   double onboard_spread = 0.0;
@@ -41,7 +41,7 @@ TEST(EpisodeVideo, OneFramePerPeriodAndSlowMotionAfterTheThrow) {
     if (++frames != 20) continue;
     // The onboard panel (right) shows the scene, not a flat fill: the targets, ground and sky.
     cv::Scalar mean, stddev;
-    cv::meanStdDev(frame(cv::Rect(640, 0, spec.camera.width, spec.camera.height)), mean, stddev);
+    cv::meanStdDev(frame(cv::Rect(640 + EpisodeFrame::kDividerWidth, 0, spec.camera.width, spec.camera.height)), mean, stddev);
     onboard_spread = stddev[0] + stddev[1] + stddev[2];
   }
   EXPECT_EQ(frames, s.video_frames);
