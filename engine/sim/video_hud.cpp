@@ -128,7 +128,7 @@ ModeBanner mode_banner(const VideoState& s) {
   const bool avoid_task = s.safe_distance > 0.0;
   ModeBanner b;
   if (!s.goal_set) {
-    b = {"ACQUIRING", cv::Scalar(220, 220, 220), "looking for the targets"};
+    b = {"ACQUIRING", cv::Scalar(220, 220, 220), "no hover goal yet: the filter starts on the targets"};
   } else if (avoid_task && !s.avoidance_engaged && s.position_error > kRecoveredWithin) {
     b = {"RECOVERING", cv::Scalar(0, 170, 255), format("hover iMPC flies back, %.2f m to go", s.position_error)};
   } else if (avoid_task && s.obstacle_tracked && s.obstacle_distance < s.safe_distance) {
