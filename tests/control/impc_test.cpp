@@ -394,15 +394,21 @@ TEST(Impc, AvoidanceSolutionWithAnObstacleInsideDIsALocalOptimum) {
   expect_local_optimum(plan, cost_of, r, s);
 }
 
+// The avoidance settings solved to convergence (for the local-optimum checks), with diagonal P_N.
+ImpcSettings converged_avoid_settings(int horizon) {
+  ImpcSettings s = ImpcSettings::paper_avoid();
+  s.horizon = horizon;
+  s.max_iterations = 200;
+  s.tolerance = 1e-8;
+  s.terminal = ImpcSettings::Terminal::kWeights;
+  return s;
+}
+
 TEST(Impc, WithTheInputChangeWeightTheSolutionIsALocalOptimumOfItsCost) {
   // The same check with Σ_k ‖u_k − u_{k−1}‖²_S in the cost: on a cold start the first step's change
   // is free; on the next solve u_{−1} is the command the first one returned.
   using L = AvoidLayout;
-  ImpcSettings s = ImpcSettings::paper_avoid();
-  s.horizon = 20;
-  s.max_iterations = 200;
-  s.tolerance = 1e-8;
-  s.terminal = ImpcSettings::Terminal::kWeights;
+  ImpcSettings s = converged_avoid_settings(20);
   s.R_change = Vec4(2.0, 2.0, 1.0, 0.05);
   const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
   ManifoldState<L> x = goal.x_h;
@@ -458,11 +464,7 @@ TEST(PredictedMiss, ItsDerivativesAreTheFiniteDifferencesOfTheMiss) {
 
 TEST(Impc, WithThePredictedMissTheSolutionIsALocalOptimumOfItsCost) {
   using L = AvoidLayout;
-  ImpcSettings s = ImpcSettings::paper_avoid();
-  s.horizon = 10;
-  s.max_iterations = 200;
-  s.tolerance = 1e-8;
-  s.terminal = ImpcSettings::Terminal::kWeights;
+  ImpcSettings s = converged_avoid_settings(10);
   s.miss_distance = 0.8;
   s.miss_weight = 5000.0;
   const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
