@@ -10,6 +10,10 @@ add_dependencies(sweep_test rvs)
 # rvs view's recording and replay, headless (no window).
 rvs_add_test(NAME operator_session_test SOURCES operator_session_test.cpp LIBS rvs_operator rvs_test_support LABELS scenario)
 
+# rvs view's live plots (header only: the ring and its axis).
+rvs_add_test(NAME live_plot_test SOURCES live_plot_test.cpp LABELS unit)
+target_include_directories(live_plot_test PRIVATE ${PROJECT_SOURCE_DIR}/tools/view)
+
 # rvs view's window under xvfb-run (label window; the session test skips, saying why, without
 # xvfb-run): a scripted session, its screenshot, and the saved scenario replayed by rvs run.
 find_package(nlohmann_json REQUIRED)

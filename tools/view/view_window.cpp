@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -30,6 +31,7 @@
 
 #include "engine/assets/asset_manifest.hpp"
 #include "engine/sim/episode_video.hpp"
+#include "live_plot.hpp"
 #include "operator_session.hpp"
 
 namespace rvs::view {
@@ -41,7 +43,6 @@ constexpr int kSceneWidth = 760, kSceneHeight = 500;  // px, the 3D view
 constexpr double kSceneHfovDeg = 70.0;
 constexpr int kOnboardShownWidth = 490;               // px, the onboard image as shown
 constexpr int kPlotEveryTicks = 10;                   // 100 Hz, as the telemetry
-constexpr int kPlotSamples = 1000;                    // 10 s
 constexpr int kPushChunkTicks = 100;                  // a held key pushes in 0.1 s pushes
 constexpr double kThrowRadius = 3.0;                  // m: clicks throw from this far from the drone
 constexpr double kMaxFrameSim = 0.05;                 // s of simulated time per frame at most
@@ -185,21 +186,6 @@ struct OrbitCamera {
   void zoom(double wheel) { distance = std::clamp(distance * std::pow(0.9, wheel), 1.0, 25.0); }
 };
 
-// The last ~10 s of a value, sampled at 100 Hz (preallocated; PlotLines reads it as a ring).
-struct RingPlot {
-  std::array<float, kPlotSamples> values{};
-  int next = 0, count = 0;
-  void add(double v) {
-    values[next] = static_cast<float>(v);
-    next = (next + 1) % kPlotSamples;
-    count = std::min(count + 1, kPlotSamples);
-  }
-  void clear() { next = count = 0; }
-  // The oldest sample's index when full, else 0 (PlotLines' values_offset).
-  int offset() const { return count == kPlotSamples ? next : 0; }
-  float last() const { return count ? values[(next + kPlotSamples - 1) % kPlotSamples] : 0.f; }
-};
-
 // ---- the window -------------------------------------------------------------------------------------
 
 class ViewWindow {
@@ -285,7 +271,8 @@ class ViewWindow {
     std::ostringstream s;
     s << "run " << (summary_.passed ? "PASSED" : (summary_.error.empty() && summary_.complete ? "FAILED" : "ERROR"))
       << ": " << summary_.collisions.size() << " collision" << (summary_.collisions.size() == 1 ? "" : "s")
-      << ", min clearance " << summary_.min_clearance_m << " m; " << summary_.summary_path;
+      << ", min clearance " << std::fixed << std::setprecision(3) << summary_.min_clearance_m << " m; "
+      << summary_.summary_path;
     message_ = s.str();
   }
 
@@ -495,14 +482,16 @@ class ViewWindow {
   }
 
   void draw_plots() {
-    char overlay[64];
-    std::snprintf(overlay, sizeof overlay, "position error %.3f m", error_plot_.last());
-    ImGui::PlotLines("##error", error_plot_.values.data(), error_plot_.count, error_plot_.offset(), overlay, 0.f, 1.f,
-                     ImVec2(kSceneWidth, 110));
-    std::snprintf(overlay, sizeof overlay, "clearance %.3f m", clearance_plot_.last());
+    char overlay[96];
+    const float error_top = axis_top(error_plot_.largest(), 1.f);
+    std::snprintf(overlay, sizeof overlay, "position error %.3f m (axis 0 - %g m)", error_plot_.last(), error_top);
+    ImGui::PlotLines("##error", error_plot_.values.data(), error_plot_.count, error_plot_.offset(), overlay, 0.f,
+                     error_top, ImVec2(kSceneWidth, 110));
+    const float clearance_top = axis_top(clearance_plot_.largest(), 3.f);
+    std::snprintf(overlay, sizeof overlay, "clearance %.3f m (axis 0 - %g m)", clearance_plot_.last(), clearance_top);
     ImGui::PlotLines("##clearance", clearance_plot_.values.data(), clearance_plot_.count, clearance_plot_.offset(), overlay,
-                     0.f, 3.f, ImVec2(kSceneWidth, 110));
-    ImGui::TextDisabled("the last 10 s: true position error (scale 0 - 1 m), clearance to the nearest ball (0 - 3 m)");
+                     0.f, clearance_top, ImVec2(kSceneWidth, 110));
+    ImGui::TextDisabled("the last 10 s: true position error, clearance (hull to the nearest ball or target surface)");
   }
 
   void draw_status(const engine::VideoState& s) {
