@@ -121,7 +121,6 @@ struct RunSummary {
   /// after a dodge (avoid task: the recovery iMPC's settings, when it is the hover iMPC).
   std::string controller_preset, recovery;
   ImpcSettings task_mpc, recovery_mpc;
-  double actuation_delay_s = 0.0;            ///< how far ahead each solve predicts the estimate
   std::vector<Eigen::Vector3d> targets;      ///< target centres (m, W)
   Vec4 u_min = Vec4::Zero(), u_max = Vec4::Zero();  ///< the task's iMPC input bounds
   double safe_distance_m = 0.0;              ///< d of Eq. (23) (avoidance; 0 otherwise)

@@ -79,7 +79,6 @@ LiveRun::LiveRun(const ScenarioSpec& spec, const RunOptions& options) {
   summary.controller = to_string(spec.onboard.control_law);
   summary.controller_preset = to_string(spec.onboard.preset);
   summary.task_mpc = spec.onboard.task_mpc();
-  summary.actuation_delay_s = spec.onboard.task_mpc().actuation_delay;
   if (spec.onboard.task == Task::kAvoid) {
     const bool hover_recovers = spec.onboard.recovery == FlightComputerSettings::Recovery::kHover;
     summary.recovery = hover_recovers ? "hover" : "avoid";

@@ -32,7 +32,7 @@ nlohmann::ordered_json mpc_json(const ImpcSettings& m) {
 
 nlohmann::ordered_json controller_settings_json(const RunSummary& s) {
   nlohmann::ordered_json j = {{"preset", s.controller_preset}, {"task_mpc", mpc_json(s.task_mpc)},
-                                {"actuation_delay_s", s.actuation_delay_s}};
+                                {"actuation_delay_s", s.task_mpc.actuation_delay}};
   if (!s.recovery.empty()) {
     j["recovery"] = s.recovery;
     if (s.recovery == "hover") j["recovery_mpc"] = mpc_json(s.recovery_mpc);
