@@ -93,7 +93,7 @@ struct ExpectClause {
     kPositionError,     ///< true position error < limit (m) from `after` s past the reference on
     kOrientationError,  ///< true direction error ‖r ⊟ r_h‖ < limit (rad) from `after` s on
     kRecovered,         ///< errors below the bounds for good within limit (s) of the reference
-    kMaxSolveTime,      ///< slowest iMPC solve <= limit (ms, wall clock: machine dependent)
+    kMaxSolveTime,      ///< slowest iMPC solve <= limit (ms, the onboard thread's CPU time: machine dependent)
     kReached,           ///< position error first below position_bound within limit (s) of the
                         ///< reference (default: the goal being set, when the controller starts)
     // Faults: the stack survived what was injected, and the injection happened.

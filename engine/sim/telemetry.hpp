@@ -1,6 +1,6 @@
 // Telemetry: telemetry.csv written as the run goes (a crash keeps what was written; flushed every
 // tenth row) and summary.json at the end. Rows are formatted with fixed precision so that the same
-// scenario and seed give byte-identical files; wall-clock quantities (solve times) go to
+// scenario and seed give byte-identical files; machine-dependent quantities (solve times) go to
 // summary.json only. A value that does not exist at a row's instant is an empty cell, not a
 // stand-in number that a plot or a reader could mistake for a measurement.
 #pragma once

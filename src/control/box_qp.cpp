@@ -30,20 +30,40 @@ constexpr double kShortArc = 0.5;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 // In-place lower Cholesky factor of the block's lower triangle; false unless positive definite.
-// This is Eigen's unblocked LLT (llt_inplace::unblocked, one matrix-vector product per column).
-// Eigen::LLT switches to its blocked variant from 32 columns on, which at the MPC's 30–50 free
-// variables is slower than this loop (BM_BoxQp* in tools/benchmarks).
+// Right-looking, four columns at a time: factor a panel of four columns, then subtract its rank-4
+// product from the trailing lower triangle one column at a time, four multiply-adds per element
+// loaded. At the MPC's 40–80 free variables the matrix outgrows the L1 cache, and the left-looking
+// variant (one matrix-vector product over the whole left block per column, Eigen's unblocked LLT)
+// reads it column by column with one multiply-add per element; Eigen's blocked LLT pays for its
+// packing at these sizes.
 bool cholesky_in_place(Eigen::Ref<Eigen::MatrixXd> L) {
   const Eigen::Index m = L.rows();
-  for (Eigen::Index k = 0; k < m; ++k) {
-    const Eigen::Index below = m - k - 1;
-    const double pivot = L(k, k) - L.row(k).head(k).squaredNorm();
-    if (!(pivot > 0.0)) return false;
-    const double diagonal = std::sqrt(pivot);
-    L(k, k) = diagonal;
-    if (below > 0) {
-      L.col(k).tail(below).noalias() -= L.block(k + 1, 0, below, k) * L.row(k).head(k).transpose();
-      L.col(k).tail(below) /= diagonal;
+  const Eigen::Index stride = L.outerStride();
+  double* const a = L.data();
+  auto column = [&](Eigen::Index c) { return a + c * stride; };
+  for (Eigen::Index j = 0; j < m; j += 4) {
+    const Eigen::Index panel_end = std::min<Eigen::Index>(j + 4, m);
+    for (Eigen::Index k = j; k < panel_end; ++k) {
+      double* ck = column(k);
+      if (!(ck[k] > 0.0)) return false;
+      const double diagonal = std::sqrt(ck[k]);
+      ck[k] = diagonal;
+      for (Eigen::Index i = k + 1; i < m; ++i) ck[i] /= diagonal;
+      for (Eigen::Index c = k + 1; c < panel_end; ++c) {
+        double* cc = column(c);
+        const double f = ck[c];
+        for (Eigen::Index i = c; i < m; ++i) cc[i] -= f * ck[i];
+      }
+    }
+    if (panel_end - j < 4) break;  // the last, partial panel has no trailing block
+    const double* p0 = column(j);
+    const double* p1 = column(j + 1);
+    const double* p2 = column(j + 2);
+    const double* p3 = column(j + 3);
+    for (Eigen::Index c = panel_end; c < m; ++c) {
+      double* cc = column(c);
+      const double f0 = p0[c], f1 = p1[c], f2 = p2[c], f3 = p3[c];
+      for (Eigen::Index i = c; i < m; ++i) cc[i] -= f0 * p0[i] + f1 * p1[i] + f2 * p2[i] + f3 * p3[i];
     }
   }
   return true;

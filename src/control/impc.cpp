@@ -1,10 +1,5 @@
-// On-manifold iterative MPC (see impc.hpp). Condensing uses the backward recursions
-//   Λ_N = M_N,  Λ_k = M_k + A_kᵀ Λ_{k+1} A_k,     λ_k = M_k c_k + m_k + A_kᵀ λ_{k+1},
-//   H_ij = B_iᵀ Λ_{i+1} Φ(i+1, j+1) B_j (i ≥ j),   h_j = B_jᵀ λ_{j+1} + R (ū_j - u_h),
-// where c_k is the free response of δx_0 and (M_k, m_k) the Gauss–Newton model of the stage cost.
-// No N·n × N·m prediction matrix. The products with A_k and B_k run over their nonzeros only (A_k
-// is a quarter to a third full), H by block rows (B_iᵀ Λ_{i+1} A_i ⋯ A_{j+1}) B_j: cost
-// O(N n nnz(A) + N² m nnz(A)) instead of O(N n³ + N² n² m); see linearise_and_condense.
+// On-manifold iterative MPC (see impc.hpp): linearisation, the Gauss–Newton stage costs, the QP
+// (condensed in control/condensing.hpp), the step and the warm start.
 #include "control/impc.hpp"
 
 #include <algorithm>
@@ -136,14 +131,8 @@ Impc<L>::Impc(const ImpcSettings& settings, const HoverGoal<L>& goal)
   u_.assign(N, goal_.u_h);
   u_backup_.assign(N, goal_.u_h);
   x_bar_.resize(N + 1);
-  A_.resize(N);
-  B_.resize(N);
-  Lambda_.resize(N + 1);
-  M_.resize(N + 1);
-  m_.resize(N + 1);
-  c_.resize(N + 1);
-  lambda_.resize(N + 1);
-  BtLambda_.resize(N);
+  stages_.resize(N);
+  if constexpr (kDroneDim < kN) drone_stages_.resize(N);
   H_.setZero(kM * N, kM * N);
   h_.setZero(kM * N);
   lower_.setZero(kM * N);
@@ -239,88 +228,17 @@ void Impc<L>::roll_out(const State& x0) {
   }
 }
 
-namespace {
-
-// Where the stage Jacobians A_k (or B_k) can be nonzero: the union of their nonzero entries over the
-// horizon, by column. The robocentric A_k are a quarter to a third full (avoidance: 65 of 256
-// entries — the rotations on the diagonal blocks, the Δt couplings, the gravity columns; hover: 35
-// of 100), B_k about half. At these sizes Eigen's dense products go through its blocked GEMM,
-// packing included, which dominated a solve in the profile (gebp_kernel, gemm_pack); products over
-// this pattern do a third of the arithmetic without it.
-template <int Rows, int Cols = Rows>
-struct Pattern {
-  std::array<std::uint16_t, Cols + 1> start;  // column c's entries are [start[c], start[c + 1])
-  std::array<std::uint8_t, Rows * Cols> row;
-
-  template <class Mat>
-  Pattern(const std::vector<Mat>& A, int stages) {
-    static_assert(Rows <= 255, "row indices are bytes");
-    Eigen::Array<bool, Rows, Cols> used = Eigen::Array<bool, Rows, Cols>::Constant(false);
-    for (int k = 0; k < stages; ++k) used = used || (A[k].array() != 0.0);
-    int count = 0;
-    for (int c = 0; c < Cols; ++c) {
-      start[c] = static_cast<std::uint16_t>(count);
-      for (int r = 0; r < Rows; ++r) {  // branch-free: every entry is written, used ones are kept
-        row[count] = static_cast<std::uint8_t>(r);
-        count += used(r, c);
-      }
-    }
-    start[Cols] = static_cast<std::uint16_t>(count);
-  }
-};
-
-// out = X A with A zero outside the pattern: column c of the product is Σ_r A(r, c) X.col(r),
-// summed in a local column (registers) and stored once. X and out are fixed-size and column-major;
-// X's columns are mapped with their alignment known, so each term is a short run of aligned packet
-// operations without run-time peeling.
-template <class MatX, class MatA, int Rows, int Cols, class Out>
-void times_sparse(const MatX& X, const MatA& A, const Pattern<Rows, Cols>& pattern, Out& out) {
-  constexpr int n = MatX::RowsAtCompileTime;
-  static_assert(n == Out::RowsAtCompileTime && !MatX::IsRowMajor && !Out::IsRowMajor, "column-major, same height");
-  using Column = Eigen::Matrix<double, n, 1>;
-  constexpr int kAlign = n % 2 == 0 ? Eigen::Aligned16 : Eigen::Unaligned;
-  for (int c = 0; c < Cols; ++c) {
-    Column sum = Column::Zero();
-    for (int k = pattern.start[c]; k < pattern.start[c + 1]; ++k) {
-      const int r = pattern.row[k];
-      sum += A(r, c) * Eigen::Map<const Column, kAlign>(X.data() + n * r);
-    }
-    Eigen::Map<Column, kAlign>(out.data() + n * c) = sum;
-  }
-}
-
-// Block rows i0 … i0+K-1 of the condensed Hessian's lower block triangle, H_ij = V_ij B_j (i ≥ j)
-// with V_ii = B_iᵀ Λ_{i+1} and V_i,j-1 = V_ij A_j. W stacks the K rows' V_ij while j sweeps down
-// from the chunk's last row: row i joins at j = i (before that its V is zero, so the blocks written
-// above the diagonal stay zero), and one sparse product per j advances all of them, sharing the
-// per-entry overhead of the sparse products among K rows.
-template <int K, class MatX, class MatU, class MatBL, int kN, int kM>
-void condense_rows(int i0, const std::vector<MatX>& A, const std::vector<MatU>& B, const std::vector<MatBL>& BtLambda,
-                   const Pattern<kN>& a_pattern, const Pattern<kN, kM>& b_pattern, Eigen::MatrixXd& H) {
-  using Stack = Eigen::Matrix<double, kM * K, kN>;
-  Stack W = Stack::Zero(), WA;
-  for (int j = i0 + K - 1; j >= 0; --j) {
-    if (j >= i0) W.template middleRows<kM>(kM * (j - i0)) = BtLambda[j];
-    Eigen::Matrix<double, kM * K, kM> Hj;
-    times_sparse(W, B[j], b_pattern, Hj);
-    H.template block<kM * K, kM>(kM * i0, kM * j) = Hj;
-    if (j == 0) break;
-    times_sparse(W, A[j], a_pattern, WA);
-    W = WA;
-  }
-}
-
-}  // namespace
-
 template <class L>
 void Impc<L>::linearise_and_condense(const Tangent& dx0) {
   const int N = settings_.horizon;
   for (int k = 0; k < N; ++k) {
     typename Model::MatIn F_in;
-    Model::step_jacobians(x_bar_[k], body_input_from_command(u_[k]), settings_.dt, &A_[k], &F_in);
-    B_[k] = Model::command_jacobian(F_in);
+    Model::step_jacobians(x_bar_[k], body_input_from_command(u_[k]), settings_.dt, &stages_.A[k], &F_in);
+    stages_.B[k] = Model::command_jacobian(F_in);
   }
-  const Pattern<kN> pattern(A_, N);
+  std::vector<MatX>& M = stages_.M;
+  std::vector<Tangent>& m = stages_.q;
+  bool ball_outside_cost = true;
 
   // Gauss–Newton stage costs on δx_k (Eq. (18)): e ≈ e0 + E δx. E = ∂e/∂δx is block-diagonal
   // (identity on vectors, the 2×2 chart change on spheres; see boxminus_jacobian), so Eᵀ W E and
@@ -337,30 +255,30 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
         Es[i] = s2::boxminus_jacobian(x_bar_[k][p], goal_.x_h[p]);
         PE.template middleCols<2>(t) = (terminal_.template middleCols<2>(t) * Es[i]).eval();
       }
-      M_[k] = PE;  // Eᵀ (terminal_ E): the sphere rows mix
-      m_[k].noalias() = terminal_ * e0;
+      M[k] = PE;  // Eᵀ (terminal_ E): the sphere rows mix
+      m[k].noalias() = terminal_ * e0;
       for (int i = 0; i < L::kParts; ++i) {
         const Part p = L::kOrder[i];
         if (geometry_of(p) != Geometry::kSphere) continue;
         const int t = L::tangent(p);
-        M_[k].template middleRows<2>(t) = (Es[i].transpose() * PE.template middleRows<2>(t)).eval();
-        m_[k].template segment<2>(t) = (Es[i].transpose() * m_[k].template segment<2>(t)).eval();
+        M[k].template middleRows<2>(t) = (Es[i].transpose() * PE.template middleRows<2>(t)).eval();
+        m[k].template segment<2>(t) = (Es[i].transpose() * m[k].template segment<2>(t)).eval();
       }
     } else {
       // Q is block-diagonal, diagonal on the vector parts: part by part, W_s -> E_sᵀ W_s E_s on
       // the spheres (a dense Q e0 and a copy of Q per stage cost a quarter of a hover solve).
-      M_[k].setZero();
+      M[k].setZero();
       for (Part p : L::kOrder) {
         const int t = L::tangent(p);
         if (geometry_of(p) == Geometry::kSphere) {
           const Mat2 Es = s2::boxminus_jacobian(x_bar_[k][p], goal_.x_h[p]);
           const Mat2 W = q_.template block<2, 2>(t, t);
-          M_[k].template block<2, 2>(t, t).noalias() = Es.transpose() * W * Es;
-          m_[k].template segment<2>(t).noalias() = Es.transpose() * (W * e0.template segment<2>(t));
+          M[k].template block<2, 2>(t, t).noalias() = Es.transpose() * W * Es;
+          m[k].template segment<2>(t).noalias() = Es.transpose() * (W * e0.template segment<2>(t));
         } else {
           const Vec3 w = q_.template block<3, 3>(t, t).diagonal();
-          M_[k].template block<3, 3>(t, t).diagonal() = w;
-          m_[k].template segment<3>(t) = w.cwiseProduct(e0.template segment<3>(t));
+          M[k].template block<3, 3>(t, t).diagonal() = w;
+          m[k].template segment<3>(t) = w.cwiseProduct(e0.template segment<3>(t));
         }
       }
     }
@@ -371,50 +289,55 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
       const double d = settings_.safe_distance;
       const double violation = d * d - p_obs.squaredNorm();
       if (violation > 0.0) {
+        ball_outside_cost = false;
         const Vec3 j = -2.0 * p_obs;
-        M_[k].template block<3, 3>(t, t).noalias() += settings_.obstacle_weight * j * j.transpose();
-        m_[k].template segment<3>(t) += settings_.obstacle_weight * violation * j;
+        M[k].template block<3, 3>(t, t).noalias() += settings_.obstacle_weight * j * j.transpose();
+        m[k].template segment<3>(t) += settings_.obstacle_weight * violation * j;
       }
-      if (k == N && settings_.miss_weight > 0.0) add_miss_cost(terminal_miss(x_bar_[N]), &M_[N], &m_[N]);
+      if (k == N && settings_.miss_weight > 0.0) {
+        const PredictedMiss miss = terminal_miss(x_bar_[N]);
+        ball_outside_cost = ball_outside_cost && !miss.active;
+        add_miss_cost(miss, &M[N], &m[N]);
+      }
     }
   }
-  c_[0] = dx0;
-  for (int k = 0; k < N; ++k) c_[k + 1].noalias() = A_[k] * c_[k];
-  Lambda_[N] = M_[N];
-  lambda_[N].noalias() = M_[N] * c_[N];
-  lambda_[N] += m_[N];
-  for (int k = N - 1; k >= 1; --k) {
-    // Λ_k = M_k + A_kᵀ Λ_{k+1} A_k as ((Λ_{k+1} A_k)ᵀ A_k), Λ symmetric.
-    MatX LA, AtL;
-    times_sparse(Lambda_[k + 1], A_[k], pattern, LA);
-    AtL = LA.transpose();
-    times_sparse(AtL, A_[k], pattern, Lambda_[k]);
-    Lambda_[k] += M_[k];
-    lambda_[k] = m_[k];
-    lambda_[k].noalias() += M_[k] * c_[k];
-    lambda_[k].noalias() += A_[k].transpose() * lambda_[k + 1];
+  stages_.c[0] = dx0;
+  ball_outside_cost_ = kDroneDim < kN && ball_outside_cost;
+  if (ball_outside_cost_) {
+    condense_drone_states();
+  } else {
+    condensing::condense(N, stages_, H_, h_);
   }
-  const Pattern<kN, kM> b_pattern(B_, N);
-  for (int j = 0; j < N; ++j) {
-    Eigen::Matrix<double, kN, kM> LB;  // B_jᵀ Λ_{j+1} = (Λ_{j+1} B_j)ᵀ, Λ symmetric
-    times_sparse(Lambda_[j + 1], B_[j], b_pattern, LB);
-    BtLambda_[j] = LB.transpose();
-    h_.template segment<kM>(kM * j).noalias() = B_[j].transpose() * lambda_[j + 1];
-    h_.template segment<kM>(kM * j) += settings_.R.cwiseProduct(u_[j] - goal_.u_h);
-  }
-  // Lower block triangle: H_ij = V_ij B_j with V_ij = B_iᵀ Λ_{i+1} A_i ⋯ A_{j+1} (V_ii = B_iᵀ Λ_{i+1}),
-  // kChunk block rows at a time (the last chunk takes the remainder).
-  constexpr int kChunk = 4;
-  for (int i0 = 0; i0 < N; i0 += kChunk) {
-    switch (std::min(kChunk, N - i0)) {
-      case 4: condense_rows<4>(i0, A_, B_, BtLambda_, pattern, b_pattern, H_); break;
-      case 3: condense_rows<3>(i0, A_, B_, BtLambda_, pattern, b_pattern, H_); break;
-      case 2: condense_rows<2>(i0, A_, B_, BtLambda_, pattern, b_pattern, H_); break;
-      default: condense_rows<1>(i0, A_, B_, BtLambda_, pattern, b_pattern, H_); break;
-    }
-  }
+  for (int j = 0; j < N; ++j) h_.template segment<kM>(kM * j) += settings_.R.cwiseProduct(u_[j] - goal_.u_h);
   for (int i = 0; i < N; ++i) H_.template block<kM, kM>(kM * i, kM * i).diagonal() += settings_.R;
   if (!settings_.R_change.isZero()) add_input_change_cost();
+}
+
+// The ball's states reach neither the drone's dynamics nor, while ball_outside_cost_, the cost:
+// their rows and columns of every Λ_k and λ_k are zero, and condensing the drone's states alone
+// (in ascending order, so that every sum meets its terms in the same order) gives the same H and h
+// (control/condensing.hpp) for about a third of the arithmetic.
+template <class L>
+void Impc<L>::condense_drone_states() {
+  if constexpr (kDroneDim < kN) {
+    constexpr int n = kDroneDim;
+    constexpr std::array<int, n> index = drone_coordinates();
+    const int N = settings_.horizon;
+    for (int k = 0; k < N; ++k) {
+      for (int c = 0; c < n; ++c) {
+        for (int r = 0; r < n; ++r) drone_stages_.A[k](r, c) = stages_.A[k](index[r], index[c]);
+      }
+      for (int r = 0; r < n; ++r) drone_stages_.B[k].row(r) = stages_.B[k].row(index[r]);
+    }
+    for (int k = 1; k <= N; ++k) {
+      for (int c = 0; c < n; ++c) {
+        for (int r = 0; r < n; ++r) drone_stages_.M[k](r, c) = stages_.M[k](index[r], index[c]);
+        drone_stages_.q[k][c] = stages_.q[k][index[c]];
+      }
+    }
+    for (int r = 0; r < n; ++r) drone_stages_.c[0][r] = stages_.c[0][index[r]];
+    condensing::condense(N, drone_stages_, H_, h_);
+  }
 }
 
 // u ← clamp(u + α δu), rolled out. With the line search, α = 1, ½, ¼, … until the nonlinear cost

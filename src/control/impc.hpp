@@ -5,10 +5,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
 #include "control/box_qp.hpp"
+#include "control/condensing.hpp"
 #include "control/predicted_miss.hpp"
 #include "interface/onboard_settings.hpp"
 #include "manifold/state.hpp"
@@ -98,6 +100,7 @@ class Impc {
   bool take_step(const State& x_init, int iteration, double* step_norm);
   double nonlinear_cost() const;
   void linearise_and_condense(const Tangent& dx0);
+  void condense_drone_states();
   void add_input_change_cost();
   PredictedMiss terminal_miss(const State& x) const;
   void add_miss_cost(const PredictedMiss& miss, MatX* M, Tangent* m) const;
@@ -113,14 +116,28 @@ class Impc {
   bool has_warm_start_ = false;
   Vec4 last_command_ = Vec4::Zero();  // u_{−1} of the input-change cost, while has_warm_start_
 
-  // Trajectory (x̄_k, ū_k) and per-stage linearisation, sized once.
+  // The drone's own states: the tangent coordinates outside the ball's parts (p_obs, v_obs).
+  static constexpr int drone_dim() { return L::has(Part::kPObs) ? kN - 6 : kN; }
+  static constexpr int kDroneDim = drone_dim();
+  static constexpr std::array<int, kDroneDim> drone_coordinates() {
+    std::array<int, kDroneDim> index{};
+    int count = 0;
+    for (Part p : L::kOrder) {
+      if (p == Part::kPObs || p == Part::kVObs) continue;
+      for (int i = 0; i < tangent_size(p); ++i) index[count++] = L::tangent(p) + i;
+    }
+    return index;
+  }
+  /// True when the ball enters no stage's cost of the linearisation in stages_ (outside the safe
+  /// distance at every stage, no predicted-miss term): its states then add only zeros to H and h.
+  bool ball_outside_cost_ = false;
+
+  // Trajectory (x̄_k, ū_k) and per-stage linearisation, sized once: stages_ for the whole state,
+  // drone_stages_ for the drone's states alone, condensed instead while ball_outside_cost_.
   std::vector<Vec4> u_, u_backup_;
   std::vector<State> x_bar_;
-  std::vector<MatX> A_, Lambda_;
-  std::vector<MatU> B_;
-  std::vector<MatX> M_;              // cost Hessian of state k (k = 1..N)
-  std::vector<Tangent> m_, c_, lambda_;
-  std::vector<Eigen::Matrix<double, kM, kN>> BtLambda_;
+  condensing::Stages<kN, kM> stages_;
+  condensing::Stages<kDroneDim, kM> drone_stages_;
   Eigen::MatrixXd H_;
   Eigen::VectorXd h_, lower_, upper_, du_;
 };

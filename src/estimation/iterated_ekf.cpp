@@ -8,6 +8,8 @@
 #include <Eigen/LU>
 #include <cmath>
 
+#include "model/jacobian_products.hpp"
+
 namespace rvs {
 
 const char* to_string(EkfStatus status) {
@@ -117,12 +119,20 @@ void IteratedEkf<TL>::propagate_to(double t) {
     state_ = Model::step_second_order(state_, in, dt);
 
     // Discrete white noise on the held sample has variance σ²/dt; the bias walks σ_b² dt.
-    Covariance next;
-    next.noalias() = F * cov_ * F.transpose();
-    next.noalias() += (q.gyro_noise_density * q.gyro_noise_density / dt) *
-                      (F_in.template leftCols<3>() * F_in.template leftCols<3>().transpose());
-    next.noalias() += (q.accel_noise_density * q.accel_noise_density / dt) *
-                      (F_in.template rightCols<3>() * F_in.template rightCols<3>().transpose());
+    // F P Fᵀ over F's nonzeros (a third of them): Y = P Fᵀ, then Yᵀ Fᵀ = (F P Fᵀ)ᵀ.
+    const Covariance Ft = F.transpose();
+    const jacobian::Pattern<kN> pattern(Ft);
+    Covariance Y, next;
+    jacobian::times_sparse(cov_, Ft, pattern, Y);
+    const Covariance Yt = Y.transpose();
+    jacobian::times_sparse(Yt, Ft, pattern, next);
+    // G Σ Gᵀ as six outer products (Σ diagonal): a 16 × 3 by 3 × 16 product would go through GEMM.
+    const double gyro_variance = q.gyro_noise_density * q.gyro_noise_density / dt;
+    const double accel_variance = q.accel_noise_density * q.accel_noise_density / dt;
+    for (int j = 0; j < 6; ++j) {
+      const auto g = F_in.col(j);
+      next.noalias() += ((j < 3 ? gyro_variance : accel_variance) * g) * g.transpose();
+    }
     next.template block<3, 3>(tg, tg).diagonal().array() += q.gyro_random_walk * q.gyro_random_walk * dt;
     next.template block<3, 3>(ta, ta).diagonal().array() += q.accel_random_walk * q.accel_random_walk * dt;
     cov_ = 0.5 * (next + next.transpose());

@@ -496,10 +496,11 @@ TEST(ImpcSettings, ANegativeInputChangeWeightIsNamed) {
   EXPECT_NE(s.validate().find("R_change"), std::string::npos) << s.validate();
 }
 
-TEST(Impc, CondensedQpEqualsTheExplicitPredictionMatrixForm) {
-  // H = Γᵀ M̄ Γ + R̄ and h = Γᵀ m̄, with Γ's block (k, j) = A_{k-1} ⋯ A_{j+1} B_j (k > j) built
-  // explicitly: the recursion and the sparse products over A_k's pattern must give the same QP.
-  // (The optimality tests cannot see an error in H: the gradient alone fixes the optimum.)
+// H = Γᵀ M̄ Γ + R̄ and h = Γᵀ m̄, with Γ's block (k, j) = A_{k-1} ⋯ A_{j+1} B_j (k > j) built
+// explicitly: the recursion and the sparse products over A_k's pattern must give the same QP.
+// (The optimality tests cannot see an error in H: the gradient alone fixes the optimum.) With the
+// ball inside d the whole state is condensed; outside d on every stage, the drone's states alone.
+void expect_condensed_qp_equals_explicit_form(const Vec3& p_obs0, bool ball_inside_d) {
   using L = AvoidLayout;
   using M = RobocentricModel<L>;
   constexpr int n = L::kTangentDim, m = 4;
@@ -513,7 +514,7 @@ TEST(Impc, CondensedQpEqualsTheExplicitPredictionMatrixForm) {
   x[Part::kP] = Vec3(2.2, -0.3, 0.1);
   x[Part::kV] = Vec3(0.4, -0.2, 0.3);
   x[Part::kG] = Vec3(0.8, -0.6, 9.76).normalized() * 9.81;
-  x[Part::kPObs] = Vec3(1.5, 0.3, -0.2);
+  x[Part::kPObs] = p_obs0;
   x[Part::kVObs] = Vec3(-5.0, -0.4, 0.2);
   Impc<L> impc(s, goal);
   impc.solve(x);  // the first solve linearises around the roll-out of u_h from x
@@ -537,9 +538,12 @@ TEST(Impc, CondensedQpEqualsTheExplicitPredictionMatrixForm) {
     const int t = L::tangent(Part::kPObs);
     const Vec3 p_obs = xs[k][Part::kPObs];
     const double violation = s.safe_distance * s.safe_distance - p_obs.squaredNorm();
-    ASSERT_GT(violation, 0.0) << "the obstacle should be inside d all horizon";
-    Mk.block<3, 3>(t, t) += s.obstacle_weight * 4.0 * p_obs * p_obs.transpose();
-    mk.segment<3>(t) += s.obstacle_weight * violation * -2.0 * p_obs;
+    ASSERT_EQ(violation > 0.0, ball_inside_d) << "the obstacle should be " << (ball_inside_d ? "inside" : "outside")
+                                              << " d all horizon";
+    if (ball_inside_d) {
+      Mk.block<3, 3>(t, t) += s.obstacle_weight * 4.0 * p_obs * p_obs.transpose();
+      mk.segment<3>(t) += s.obstacle_weight * violation * -2.0 * p_obs;
+    }
     Mbar.block<n, n>(n * (k - 1), n * (k - 1)) = Mk;
     mbar.segment<n>(n * (k - 1)) = mk;
     for (int j = 0; j < k; ++j) {
@@ -555,6 +559,14 @@ TEST(Impc, CondensedQpEqualsTheExplicitPredictionMatrixForm) {
   const Eigen::MatrixXd got = impc.condensed_hessian().triangularView<Eigen::Lower>();
   EXPECT_LT((got - H_lower).norm(), 1e-9 * H.norm()) << "max abs difference " << (got - H_lower).cwiseAbs().maxCoeff();
   EXPECT_LT((impc.condensed_gradient() - h).norm(), 1e-9 * h.norm());
+}
+
+TEST(Impc, CondensedQpEqualsTheExplicitPredictionMatrixForm) {
+  expect_condensed_qp_equals_explicit_form(Vec3(1.5, 0.3, -0.2), true);
+}
+
+TEST(Impc, WithTheBallOutsideTheSafeDistanceTheDroneOnlyQpEqualsTheExplicitForm) {
+  expect_condensed_qp_equals_explicit_form(Vec3(4.0, 0.3, -0.2), false);
 }
 
 TEST(ImpcClosedLoop, HoverConvergesFromThePapersDisplacement) {

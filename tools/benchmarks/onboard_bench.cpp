@@ -155,6 +155,36 @@ const ImpcCase<AvoidLayout>& avoid_flown_case() {
   return c;
 }
 
+// The same avoidance iMPC before the first ball (the ball parked, as the filter reports it while
+// none is tracked), recovering from the 30° roll: what it flies from the goal until a throw. The
+// closed loop is flown by the hover-layout iMPC with the same settings; with the ball out of every
+// cost term the two must command the same, which the replay checks.
+ImpcCase<AvoidLayout> make_parked_case() {
+  ImpcCase<AvoidLayout> c;
+  rvs::tools::ModelSimSpec spec;
+  spec.scenario = rvs::tools::ModelSimCase::kHoverRoll;
+  spec.duration = 0.5;
+  spec.settings = rvs::rvs_avoid_settings();
+  const auto run = rvs::tools::run_model_sim(spec);
+  c.settings = run.settings;
+  c.goal.x_h[Part::kP] = run.goal.x_h[Part::kP];
+  c.goal.x_h[Part::kG] = run.goal.x_h[Part::kG];
+  c.goal.x_h[Part::kR] = run.goal.x_h[Part::kR];
+  const auto solves = solves_of(run);
+  c.primer.push_back(solves[0].x);
+  for (std::size_t k = 1; k < solves.size(); ++k) {
+    c.window.push_back(solves[k].x);
+    c.commands.push_back(solves[k].u);
+  }
+  if (c.window.empty()) c.error = "parked case: no warm-started solve";
+  return c;
+}
+
+const ImpcCase<AvoidLayout>& avoid_parked_case() {
+  static const ImpcCase<AvoidLayout> c = make_parked_case();
+  return c;
+}
+
 // The recovery iMPC that flies the return after a dodge (recovery_mpc_settings: N = 12, one
 // iteration at the hover point, avoidance thrust range): the roll case, where the rate bounds bind.
 const ImpcCase<HoverTwoTargetsLayout>& recovery_case() {
@@ -235,9 +265,13 @@ BENCHMARK(BM_ImpcAvoid);
 void BM_ImpcAvoidLongHorizon(benchmark::State& state) { run_impc(state, avoid_long_case(), 25, 3); }
 BENCHMARK(BM_ImpcAvoidLongHorizon);
 
-// What flies: the default avoidance iMPC through the dodge, and the recovery iMPC after it.
+// What flies: the default avoidance iMPC through the dodge and before the first ball, and the
+// recovery iMPC after the dodge.
 void BM_ImpcAvoidFlown(benchmark::State& state) { run_impc(state, avoid_flown_case(), 20, 3); }
 BENCHMARK(BM_ImpcAvoidFlown);
+
+void BM_ImpcAvoidFlownBeforeThrow(benchmark::State& state) { run_impc(state, avoid_parked_case(), 20, 3); }
+BENCHMARK(BM_ImpcAvoidFlownBeforeThrow);
 
 void BM_ImpcHoverRecovery(benchmark::State& state) { run_impc(state, recovery_case(), 12, 1); }
 BENCHMARK(BM_ImpcHoverRecovery);

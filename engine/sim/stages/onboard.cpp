@@ -1,18 +1,29 @@
 // Stage 3, onboard: at the control rate the flight computer turns what it sensed into a command;
-// its wall-clock time is recorded and the command checked (finite, inside the bounds).
+// the CPU time it took is recorded and the command checked (finite, inside the bounds).
 #include "engine/sim/game_loop.hpp"
 
-#include <chrono>
+#include <time.h>
 
 namespace rvs::engine {
+namespace {
+
+// The calling thread's CPU time in µs. A command's cost is what the onboard computer spends on it:
+// the host's wall clock would also count the time the scheduler gives to the render thread, to a
+// sweep's other runs or to anything else on the machine, none of which an onboard computer shares.
+double thread_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
+
+}  // namespace
 
 void GameLoop::onboard_stage(double t) {
   command_due_ = tick_ % control_every_ == 0;
   if (!command_due_) return;
-  const auto start = std::chrono::steady_clock::now();
+  const double start_us = thread_cpu_us();
   pending_command_ = onboard_->compute_command(t);
-  const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
-  record_command_time(us);
+  record_command_time(thread_cpu_us() - start_us);
   monitor_command(pending_command_);
 }
 
@@ -31,7 +42,7 @@ void GameLoop::monitor_command(const RateThrustCommand& cmd) {
   track_estimate_error();
 }
 
-// One command's wall-clock time, counted from the goal on (before it nothing is solved), by the
+// One command's CPU time, counted from the goal on (before it nothing is solved), by the
 // law and the controller that produced it; a command slower than the control period is a miss.
 void GameLoop::record_command_time(double us) {
   const OnboardView& st = onboard_->view();
