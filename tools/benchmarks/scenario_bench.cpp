@@ -1,8 +1,11 @@
-// BM_ScenarioOracle / BM_ScenarioCamera: a 10 s oracle-perception hover run through the whole game loop (Bullet,
-// plant, IMU, oracle camera, FCL, onboard EKF + iMPC), without file output. Reports the
-// real-time factor as a counter.
+// Whole runs through the game loop (Bullet, plant, IMU, camera or oracle, FCL, onboard EKF + iMPC),
+// without file output: BM_ScenarioOracle a 10 s oracle hover, BM_ScenarioOracleAvoid and
+// BM_ScenarioCamera scripts/default.lua as shipped. Each reports the real-time factor.
 #include <benchmark/benchmark.h>
 
+#include <string>
+
+#include "engine/scenario/scenario_script.hpp"
 #include "engine/sim/simulation.hpp"
 
 namespace {
@@ -27,35 +30,57 @@ void BM_ScenarioOracle(benchmark::State& state) {
 }
 BENCHMARK(BM_ScenarioOracle)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_ScenarioOracleAvoid(benchmark::State& state) {
-  rvs::engine::ScenarioSpec spec;  // the default: a 7.4 m/s throw, N = 15 avoidance iMPC
-  spec.perception = rvs::engine::PerceptionMode::kOracle;
-  spec.duration = 10.0;
+// scripts/default.lua as shipped (its throw at 3 s, the default avoidance controller, 8 s), loaded
+// afresh for each run as `rvs run` loads it, without file output; `--perception oracle` for the
+// oracle variant. The counters are the run's own real-time factor and, for the camera, the medians
+// of its render and perception times.
+struct DefaultRun {
+  rvs::engine::RunSummary summary;
+  double duration = 0.0;
+};
+
+DefaultRun run_default_lua(bool oracle) {
+  rvs::engine::ScenarioLoadOptions load;
+  load.seed = 1;
+  auto script = rvs::engine::ScenarioScriptLua::load_file(std::string(RVS_SOURCE_DIR) + "/scripts/default.lua", load);
+  if (oracle) script->spec().perception = rvs::engine::PerceptionMode::kOracle;  // as --perception oracle
   rvs::engine::RunOptions options;
   options.write_files = false;
-  for (auto _ : state) benchmark::DoNotOptimize(rvs::engine::run_scenario(spec, options).min_clearance_m);
-  state.counters["sim_s_per_s"] = benchmark::Counter(10.0 * state.iterations(), benchmark::Counter::kIsRate);
+  options.script = script.get();
+  DefaultRun run;
+  run.duration = script->spec().duration;
+  run.summary = rvs::engine::run_scenario(script->spec(), options);
+  return run;
+}
+
+void BM_ScenarioOracleAvoid(benchmark::State& state) {
+  double rtf = 0.0, simulated = 0.0;
+  for (auto _ : state) {
+    const DefaultRun run = run_default_lua(true);
+    benchmark::DoNotOptimize(run.summary.min_clearance_m);
+    rtf = run.summary.real_time_factor;
+    simulated += run.duration;
+  }
+  state.counters["real_time_factor"] = rtf;
+  state.counters["sim_s_per_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ScenarioOracleAvoid)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The issue-4 bar: a 10 s avoidance run of the default scenario on rendered D455 frames (848 × 480,
-// EGL), onboard blob detection, the filter and the N = 15 iMPC; real-time factor ≥ 10.
+// The camera run: rendered D455 frames (848 × 480, EGL), onboard blob detection, the filter and the
+// avoidance iMPC (N = 20).
 void BM_ScenarioCamera(benchmark::State& state) {
-  rvs::engine::ScenarioSpec spec;  // camera perception is the default
-  spec.duration = 10.0;
-  rvs::engine::RunOptions options;
-  options.write_files = false;
-  double rtf = 0.0, render_ms = 0.0, perception_ms = 0.0;
+  double rtf = 0.0, render_ms = 0.0, perception_ms = 0.0, simulated = 0.0;
   for (auto _ : state) {
-    const auto summary = rvs::engine::run_scenario(spec, options);
-    rtf = summary.real_time_factor;
-    render_ms = summary.render_ms_median;
-    perception_ms = summary.perception_ms_median;
+    const DefaultRun run = run_default_lua(false);
+    rtf = run.summary.real_time_factor;
+    render_ms = run.summary.render_ms_median;
+    perception_ms = run.summary.perception_ms_median;
+    simulated += run.duration;
   }
   state.counters["real_time_factor"] = rtf;
   state.counters["render_ms"] = render_ms;
   state.counters["perception_ms"] = perception_ms;
-  state.counters["sim_s_per_s"] = benchmark::Counter(10.0 * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["sim_s_per_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ScenarioCamera)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
