@@ -27,6 +27,9 @@ nlohmann::ordered_json mpc_json(const ImpcSettings& m) {
   j["safe_distance_m"] = m.safe_distance;
   j["obstacle_weight"] = m.obstacle_weight;
   j["reference"] = m.reference == ImpcSettings::Reference::kRollout ? "rollout" : "hover-point";
+  j["R_change"] = vec4_json(m.R_change);
+  j["miss_distance_m"] = m.miss_distance;
+  j["miss_weight"] = m.miss_weight;
   return j;
 }
 
