@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace rvs::perception {
@@ -71,29 +72,59 @@ struct HsvTables {
 void ball_colour_mask(const cv::Mat& bgr, const BlobDetectorSettings& s, cv::Mat* mask) {
   static const HsvTables tables;
   constexpr int kHalf = 1 << (kHsvShift - 1);
+  // OpenCV's exact test for one pixel. Most pixels (floor, backdrop, the targets' rims) fail on
+  // value or saturation: no hue for them.
+  const auto exact = [&](int b, int g, int r) -> std::uint8_t {
+    const int value = std::max(r, std::max(g, b));
+    const int diff = value - std::min(r, std::min(g, b));
+    if (value < s.value_min) return 0;
+    const int saturation = (diff * tables.saturation[static_cast<std::size_t>(value)] + kHalf) >> kHsvShift;
+    if (saturation < s.saturation_min) return 0;
+    int hue = value == r ? g - b : value == g ? b - r + 2 * diff : r - g + 4 * diff;
+    hue = (hue * tables.hue[static_cast<std::size_t>(diff)] + kHalf) >> kHsvShift;
+    if (hue < 0) hue += 180;
+    return hue >= s.hue_min && hue <= s.hue_max ? 255 : 0;
+  };
   mask->create(bgr.rows, bgr.cols, CV_8U);
+#if CV_SIMD128
+  // A necessary condition, 16 pixels at a time: value ≥ value_min and diff · 255 > (s_min − 1) ·
+  // value. The exact saturation is (diff · T + 2¹¹) >> 12 with T within 0.5 of 255 · 2¹² / value,
+  // so it reaches s_min only where diff · 255 / value > s_min − 0.54. Blocks where no pixel passes
+  // (nearly all of an image: balls are small) are written as zeros; the others take the exact test
+  // pixel by pixel, so the mask stays the same bit for bit. The thresholds are clamped to 8 bits only
+  // in the direction that lets more pixels through to the exact test.
+  const cv::v_uint8x16 value_min = cv::v_setall_u8(static_cast<std::uint8_t>(std::clamp(s.value_min, 0, 255)));
+  const bool test_saturation = s.saturation_min >= 1;
+  const cv::v_uint16x8 sat_k = cv::v_setall_u16(static_cast<std::uint16_t>(std::clamp(s.saturation_min - 1, 0, 255)));
+  const cv::v_uint16x8 k255 = cv::v_setall_u16(255);
+#endif
   for (int v = 0; v < bgr.rows; ++v) {
     const std::uint8_t* px = bgr.ptr<std::uint8_t>(v);
     std::uint8_t* out = mask->ptr<std::uint8_t>(v);
-    for (int u = 0; u < bgr.cols; ++u, px += 3) {
-      const int b = px[0], g = px[1], r = px[2];
-      const int value = std::max(r, std::max(g, b));
-      const int diff = value - std::min(r, std::min(g, b));
-      // Most pixels (floor, backdrop, the targets' rims) fail on value or saturation: no hue for them.
-      if (value < s.value_min) {
-        out[u] = 0;
+    int u = 0;
+#if CV_SIMD128
+    for (; u + 16 <= bgr.cols; u += 16) {
+      cv::v_uint8x16 b, g, r;
+      cv::v_load_deinterleave(px + 3 * u, b, g, r);
+      const cv::v_uint8x16 hi = cv::v_max(r, cv::v_max(g, b));
+      cv::v_uint8x16 candidate = hi >= value_min;
+      if (test_saturation) {
+        const cv::v_uint8x16 diff = hi - cv::v_min(r, cv::v_min(g, b));
+        cv::v_uint16x8 d0, d1, h0, h1;
+        cv::v_expand(diff, d0, d1);
+        cv::v_expand(hi, h0, h1);
+        // Both products stay below 2¹⁶: a wrapping multiply is exact.
+        candidate &= cv::v_pack(cv::v_mul_wrap(d0, k255) > cv::v_mul_wrap(h0, sat_k),
+                                cv::v_mul_wrap(d1, k255) > cv::v_mul_wrap(h1, sat_k));
+      }
+      if (!cv::v_check_any(candidate)) {
+        cv::v_store(out + u, cv::v_setzero_u8());
         continue;
       }
-      const int saturation = (diff * tables.saturation[static_cast<std::size_t>(value)] + kHalf) >> kHsvShift;
-      if (saturation < s.saturation_min) {
-        out[u] = 0;
-        continue;
-      }
-      int hue = value == r ? g - b : value == g ? b - r + 2 * diff : r - g + 4 * diff;
-      hue = (hue * tables.hue[static_cast<std::size_t>(diff)] + kHalf) >> kHsvShift;
-      if (hue < 0) hue += 180;
-      out[u] = hue >= s.hue_min && hue <= s.hue_max ? 255 : 0;
+      for (int i = u; i < u + 16; ++i) out[i] = exact(px[3 * i], px[3 * i + 1], px[3 * i + 2]);
     }
+#endif
+    for (; u < bgr.cols; ++u) out[u] = exact(px[3 * u], px[3 * u + 1], px[3 * u + 2]);
   }
 }
 

@@ -32,24 +32,34 @@ Eigen::Vector2d project(const Eigen::Vector3d& c) {
 }
 
 // The fused mask is OpenCV's HSV conversion and range check, bit for bit, for every 8-bit colour
-// (4096 × 4096 = all 2²⁴ BGR triples) and for the default and a shifted set of thresholds.
+// (4096 × 4096 = all 2²⁴ BGR triples), for the default, shifted and extreme thresholds, and for a
+// view whose rows are not a whole number of the mask's 16-pixel blocks (the tail pixels).
 TEST(BlobDetector, TheColourMaskIsOpenCvsHsvRangeForEveryColour) {
   cv::Mat all(4096, 4096, CV_8UC3);
   for (int i = 0; i < 1 << 24; ++i) {
     auto& px = all.at<cv::Vec3b>(i >> 12, i & 4095);
     px = cv::Vec3b(static_cast<std::uint8_t>(i & 255), static_cast<std::uint8_t>((i >> 8) & 255), static_cast<std::uint8_t>(i >> 16));
   }
-  BlobDetectorSettings shifted;
-  shifted.hue_min = 0, shifted.hue_max = 179, shifted.saturation_min = 1, shifted.value_min = 1;
-  BlobDetectorSettings narrow;
-  narrow.hue_min = 170, narrow.hue_max = 175, narrow.saturation_min = 200, narrow.value_min = 250;
-  for (const BlobDetectorSettings& s : {BlobDetectorSettings{}, shifted, narrow}) {
-    cv::Mat hsv, expected, fused;
-    cv::cvtColor(all, hsv, cv::COLOR_BGR2HSV);
-    cv::inRange(hsv, cv::Scalar(s.hue_min, s.saturation_min, s.value_min), cv::Scalar(s.hue_max, 255, 255), expected);
-    ball_colour_mask(all, s, &fused);
-    EXPECT_EQ(cv::countNonZero(expected != fused), 0) << "hue " << s.hue_min << "-" << s.hue_max;
-    EXPECT_GT(cv::countNonZero(expected), 0);
+  const auto settings = [](int hue_min, int hue_max, int saturation_min, int value_min) {
+    BlobDetectorSettings s;
+    s.hue_min = hue_min, s.hue_max = hue_max, s.saturation_min = saturation_min, s.value_min = value_min;
+    return s;
+  };
+  const BlobDetectorSettings cases[] = {BlobDetectorSettings{}, settings(0, 179, 1, 1), settings(170, 175, 200, 250),
+                                        settings(0, 179, 0, 0),  settings(0, 179, 255, 0), settings(30, 40, 2, 255),
+                                        settings(25, 45, 91, 39), settings(0, 179, -3, -3)};
+  const cv::Mat offset_view = all.colRange(5, 4096);
+  for (const BlobDetectorSettings& s : cases) {
+    for (const cv::Mat& image : {all, offset_view}) {
+      cv::Mat hsv, expected, fused;
+      cv::cvtColor(image, hsv, cv::COLOR_BGR2HSV);
+      cv::inRange(hsv, cv::Scalar(s.hue_min, s.saturation_min, s.value_min), cv::Scalar(s.hue_max, 255, 255), expected);
+      ball_colour_mask(image, s, &fused);
+      EXPECT_EQ(cv::countNonZero(expected != fused), 0)
+          << "hue " << s.hue_min << "-" << s.hue_max << ", saturation " << s.saturation_min << ", value " << s.value_min
+          << ", " << image.cols << " columns";
+      EXPECT_GT(cv::countNonZero(expected), 0);
+    }
   }
 }
 
