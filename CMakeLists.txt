@@ -24,7 +24,7 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(GTest REQUIRED)
 # Perception (src/perception/) and the camera interface use OpenCV; the engine's episode video its
-# videoio (FFmpeg backend, H.264).
+# videoio (FFmpeg backend, H.264), in a module loaded only when a video is written (engine/).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d videoio)
 if(RVS_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

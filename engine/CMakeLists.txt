@@ -19,9 +19,20 @@ add_library(rvs_engine STATIC)
 target_include_directories(rvs_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(rvs_engine PUBLIC rvs_engine_core rvs_onboard PkgConfig::BULLET assimp::assimp fcl
   nlohmann_json::nlohmann_json)
-target_link_libraries(rvs_engine PRIVATE OpenGL::OpenGL OpenGL::EGL opencv_videoio)
+target_link_libraries(rvs_engine PRIVATE OpenGL::OpenGL OpenGL::EGL ${CMAKE_DL_LIBS})
 target_compile_definitions(rvs_engine PUBLIC RVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rvs_target_defaults(rvs_engine)
+
+# The episode video's H.264 encoder: OpenCV's videoio and its ~200 libraries in a module that
+# open_video_encoder() loads on first use, so that processes without video never load them.
+add_library(rvs_video_encoder MODULE sim/video_encoder_module.cpp)
+target_include_directories(rvs_video_encoder PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_include_directories(rvs_video_encoder SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(rvs_video_encoder PRIVATE opencv_core opencv_videoio)
+rvs_target_defaults(rvs_video_encoder)
+add_dependencies(rvs_engine rvs_video_encoder)
+set_source_files_properties(sim/video_encoder.cpp PROPERTIES
+  COMPILE_DEFINITIONS "RVS_VIDEO_ENCODER_MODULE=\"$<TARGET_FILE:rvs_video_encoder>\"")
 
 # Subsystems, each adding its sources with target_sources().
 foreach(sub assets collision world vehicle sensors render sim scenario)

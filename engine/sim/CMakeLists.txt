@@ -4,6 +4,7 @@ target_sources(rvs_engine PRIVATE
   chase_view.cpp
   episode_frame.cpp
   episode_video.cpp
+  video_encoder.cpp
   video_hud.cpp
   oracle_camera.cpp
   expectations.cpp

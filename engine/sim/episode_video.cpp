@@ -5,29 +5,24 @@
 #include <condition_variable>
 #include <deque>
 #include <mutex>
-#include <opencv2/videoio.hpp>
 #include <stdexcept>
 #include <thread>
+
+#include "engine/sim/video_encoder.hpp"
 
 namespace rvs::engine {
 
 // H.264 encoding costs tens of milliseconds a frame: a worker thread does it, so the game loop only
 // copies the frame into a short queue (and waits when the queue is full: no frame is dropped).
 struct EpisodeVideo::Writer {
-  cv::VideoWriter video;
+  std::unique_ptr<VideoEncoder> video;
   std::deque<cv::Mat> queue;
   std::mutex mutex;
   std::condition_variable changed;
   bool closing = false;
   std::thread worker;
 
-  Writer(const std::string& path, double fps, cv::Size size) {
-    video.open(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps, size);
-    if (!video.isOpened()) {
-      throw std::runtime_error("cannot write the video '" + path +
-                               "': OpenCV's FFmpeg backend did not open an H.264 (avc1) writer there "
-                               "(is the folder writable? Debian: libopencv-videoio-dev, ffmpeg)");
-    }
+  Writer(const std::string& path, double fps, cv::Size size) : video(open_video_encoder(path, fps, size)) {
     worker = std::thread([this] { run(); });
   }
   ~Writer() { finish(); }
@@ -46,7 +41,7 @@ struct EpisodeVideo::Writer {
     }
     changed.notify_all();
     if (worker.joinable()) worker.join();
-    video.release();
+    video->release();
   }
 
  private:
@@ -61,7 +56,7 @@ struct EpisodeVideo::Writer {
         queue.pop_front();
       }
       changed.notify_all();
-      video.write(frame);
+      video->write(frame);
     }
   }
 };

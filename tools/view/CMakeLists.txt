@@ -16,6 +16,6 @@ add_library(rvs_view STATIC view_window.cpp)
 target_include_directories(rvs_view PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # ImGui's headers are third-party: SYSTEM, so that -Werror applies to our code only.
 target_include_directories(rvs_view SYSTEM PRIVATE ${IMGUI_INCLUDE_DIRS})
-target_link_libraries(rvs_view PUBLIC rvs_operator PRIVATE PkgConfig::IMGUI glfw OpenGL::OpenGL opencv_imgcodecs
+target_link_libraries(rvs_view PUBLIC rvs_operator PRIVATE PkgConfig::IMGUI glfw OpenGL::OpenGL
   nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 rvs_target_defaults(rvs_view)

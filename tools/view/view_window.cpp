@@ -25,9 +25,10 @@
 #include <fstream>
 #include <iomanip>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
+#include <stb_image_write.h>
+#include <vector>
 
 #include "engine/assets/asset_manifest.hpp"
 #include "engine/sim/episode_video.hpp"
@@ -152,16 +153,20 @@ class Texture {
   int width_ = 0, height_ = 0;
 };
 
-// The window's framebuffer as a PNG (bottom-up in GL, flipped here).
+// The window's framebuffer as a PNG (bottom-up in GL: written from the last row up). Debian's
+// libstb, which Dear ImGui already links, writes it: OpenCV's imgcodecs would load some 100 more
+// shared libraries into every rvs process, run or check, for this one file.
 void write_screenshot(GLFWwindow* window, const std::string& path) {
   int w = 0, h = 0;
   glfwGetFramebufferSize(window, &w, &h);
-  cv::Mat image(h, w, CV_8UC3);
+  std::vector<unsigned char> rgb(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadBuffer(GL_BACK);
-  glReadPixels(0, 0, w, h, GL_BGR, GL_UNSIGNED_BYTE, image.data);
-  cv::flip(image, image, 0);
-  if (!cv::imwrite(path, image)) throw std::runtime_error("cannot write the screenshot '" + path + "'");
+  glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, rgb.data());
+  const int stride = 3 * w;
+  const unsigned char* last_row = rgb.data() + static_cast<std::ptrdiff_t>(h - 1) * stride;
+  if (w <= 0 || h <= 0 || !stbi_write_png(path.c_str(), w, h, 3, last_row, -stride))
+    throw std::runtime_error("cannot write the screenshot '" + path + "'");
 }
 
 std::string glfw_error;
