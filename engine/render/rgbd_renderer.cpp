@@ -388,6 +388,11 @@ int RgbdRenderer::add_model(const Model& model) {
 }
 
 void RgbdRenderer::render(const SceneSnapshot& scene, cv::Mat* bgr, cv::Mat* depth) {
+  render_rgba(scene, bgr ? &impl_->rgba : nullptr, depth);
+  if (bgr) rgba_to_bgr(impl_->rgba, bgr);
+}
+
+void RgbdRenderer::render_rgba(const SceneSnapshot& scene, cv::Mat* rgba, cv::Mat* depth) {
   Impl& r = *impl_;
   for (const SceneItem& item : scene.items)
     if (item.visible && (item.model < 0 || item.model >= static_cast<int>(r.models.size())))
@@ -395,16 +400,15 @@ void RgbdRenderer::render(const SceneSnapshot& scene, cv::Mat* bgr, cv::Mat* dep
   r.egl.make_current();
   r.draw_scene(scene);
   // Rows are already top-down (see pinhole_projection.hpp). Colour comes back as RGBA, the
-  // attachment's own layout, which Mesa copies with memcpy, then OpenCV's SIMD shuffle packs it to
-  // BGR: 0.17 ms at 848 × 480 on llvmpipe, against 0.31 ms for glReadPixels(GL_BGR), whose
-  // per-pixel format conversion runs inside Mesa.
-  if (bgr) {
-    r.read_attachment(GL_COLOR_ATTACHMENT0, GL_RGBA, GL_UNSIGNED_BYTE, CV_8UC4, &r.rgba);
-    cv::cvtColor(r.rgba, *bgr, cv::COLOR_RGBA2BGR);
-  }
+  // attachment's own layout, which Mesa copies with memcpy; OpenCV's SIMD shuffle then packs it to
+  // BGR (rgba_to_bgr), which is faster than glReadPixels(GL_BGR), whose per-pixel format
+  // conversion runs inside Mesa.
+  if (rgba) r.read_attachment(GL_COLOR_ATTACHMENT0, GL_RGBA, GL_UNSIGNED_BYTE, CV_8UC4, rgba);
   if (depth) r.read_attachment(GL_COLOR_ATTACHMENT1, GL_RED, GL_FLOAT, CV_32F, depth);
   check_gl("rendering a frame");
 }
+
+void RgbdRenderer::rgba_to_bgr(const cv::Mat& rgba, cv::Mat* bgr) { cv::cvtColor(rgba, *bgr, cv::COLOR_RGBA2BGR); }
 
 void RgbdRenderer::release_context() { impl_->egl.release(); }
 

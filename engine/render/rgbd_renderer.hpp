@@ -61,6 +61,15 @@ class RgbdRenderer {
   /// Throws RenderError for an unknown model handle or a GL error.
   void render(const SceneSnapshot& scene, cv::Mat* bgr, cv::Mat* depth);
 
+  /// As render(), but colour comes back as the colour attachment's own RGBA (CV_8UC4), unpacked,
+  /// so that a caller may pack it to BGR later and on another thread (rgba_to_bgr()), off the one
+  /// that holds the GL context.
+  void render_rgba(const SceneSnapshot& scene, cv::Mat* rgba, cv::Mat* depth);
+
+  /// Packs a render_rgba() image to the BGR image render() gives (the same pixels; bgr's buffer is
+  /// reused when its size and type are right).
+  static void rgba_to_bgr(const cv::Mat& rgba, cv::Mat* bgr);
+
   /// Detaches the GL context from the calling thread (a GL context is current on one thread at a
   /// time), so that another thread may render next. A no-op where it is not current.
   void release_context();

@@ -42,12 +42,16 @@ RgbdCamera::RgbdCamera(const CameraSpec& spec, const Eigen::Isometry3d& body_T_c
       renderer_(renderer_settings(spec, platform)), noise_(noise_spec(spec), rng), platform_(renderer_.platform_description()) {
   const int in_flight = static_cast<int>(std::ceil(spec.latency * spec.rate_hz)) + 2;
   queue_.resize(static_cast<std::size_t>(in_flight));
+  rgba_.resize(queue_.size());
+  holes_.resize(queue_.size());
   render_ms_.assign(queue_.size(), 0.0);
-  rendered_.assign(queue_.size(), false);
-  for (RgbdFrame& f : queue_) {
+  rendered_.assign(queue_.size(), 0);
+  for (std::size_t i = 0; i < queue_.size(); ++i) {
+    RgbdFrame& f = queue_[i];
     f.intrinsics = intrinsics_;
     f.bgr.create(intrinsics_.height, intrinsics_.width, CV_8UC3);
     f.depth.create(intrinsics_.height, intrinsics_.width, CV_32F);
+    rgba_[i].create(intrinsics_.height, intrinsics_.width, CV_8UC4);
   }
   // The renderer leaves its GL context free after construction: from here on only the camera
   // thread touches it.
@@ -77,9 +81,7 @@ void RgbdCamera::run() {
       } else {
         RgbdFrame& f = queue_[job_slot_];
         const auto start = std::chrono::steady_clock::now();
-        renderer_.render(job_scene_, &f.bgr, &f.depth);
-        noise_.apply(&f.depth);
-        if (job_holes_.fraction > 0.0) punch_depth_holes(&f.depth, job_holes_, &hole_rng_);
+        renderer_.render_rgba(job_scene_, &rgba_[job_slot_], &f.depth);
         render_ms_[job_slot_] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
       }
     } catch (...) {
@@ -88,7 +90,7 @@ void RgbdCamera::run() {
       lock.unlock();
     }
     lock.lock();
-    if (job == Job::kRender) rendered_[job_slot_] = true;
+    if (job == Job::kRender) rendered_[job_slot_] = 1;
     job_ = Job::kNone;
     lock.unlock();
     changed_.notify_all();
@@ -143,9 +145,9 @@ void RgbdCamera::capture(double t, const Eigen::Isometry3d& world_T_body, SceneS
   job_scene_.items = scene->items;  // reuses its capacity
   job_scene_.ground = scene->ground;
   job_scene_.backdrop = scene->backdrop;
-  job_holes_ = holes;
+  holes_[slot] = holes;
   queue_[slot].t_capture = t;
-  rendered_[slot] = false;
+  rendered_[slot] = 0;
   job_slot_ = slot;
   ++size_;
   post(Job::kRender);
@@ -154,14 +156,28 @@ void RgbdCamera::capture(double t, const Eigen::Isometry3d& world_T_body, SceneS
 const RgbdFrame* RgbdCamera::deliver(double t) {
   release_delivered();
   if (size_ == 0 || queue_[head_].t_capture + spec_.latency > t + 1e-9) return nullptr;
+  bool rendered = false;
   {
     std::unique_lock<std::mutex> lock(mutex_);
     changed_.wait(lock, [&] { return rendered_[head_] || error_; });
+    rendered = rendered_[head_];
   }
-  if (!rendered_[head_]) wait_idle();  // rethrows the thread's error
-  last_render_ms_ = render_ms_[head_];
+  if (!rendered) wait_idle();  // rethrows the thread's error
+  finish(head_);
   delivered_pending_ = true;
   return &queue_[head_];
+}
+
+// Each frame is delivered once, in capture order: the noise and hole generators see the frames in
+// the order the camera thread used to apply them in.
+void RgbdCamera::finish(int slot) {
+  const auto start = std::chrono::steady_clock::now();
+  RgbdFrame& f = queue_[slot];
+  RgbdRenderer::rgba_to_bgr(rgba_[slot], &f.bgr);
+  noise_.apply(&f.depth);
+  if (holes_[slot].fraction > 0.0) punch_depth_holes(&f.depth, holes_[slot], &hole_rng_);
+  last_render_ms_ =
+      render_ms_[slot] + std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace rvs::engine

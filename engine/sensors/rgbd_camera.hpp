@@ -4,8 +4,12 @@
 //
 // Rendering runs on the camera's own thread, as on the real drone the camera works while the
 // flight computer computes: capture() hands the scene over and returns; deliver() waits only if
-// that frame is not finished yet. Frames depend only on their scene snapshot and the noise
-// generator, which the thread uses in capture order, so runs stay byte-identical.
+// that frame is not rendered yet. The camera thread only draws and reads the frame back; deliver()
+// finishes it (packs the colour to BGR, adds the depth noise and holes) on the caller's thread,
+// while the camera thread already renders the next frame: the game loop waits for the renderer
+// in capture(), so work taken off the camera thread shortens every frame. Frames depend only on
+// their scene snapshot and the noise generators, which deliver() uses in capture order (frames are
+// delivered in that order), so runs stay byte-identical.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -40,8 +44,7 @@ class RgbdCamera {
 
   /// Captures a frame at time t from the drone pose: scene->world_T_camera is set here, the items
   /// are the caller's. The frame waits `latency` before deliver() hands it out. `holes`: a fault,
-  /// blocks of its depth image lost (drawn from the fault stream, on the camera thread, in
-  /// capture order).
+  /// blocks of its depth image lost (drawn from the fault stream at delivery, in capture order).
   void capture(double t, const Eigen::Isometry3d& world_T_body, SceneSnapshot* scene, const DepthHoles& holes = {});
 
   /// The fault stream (depth holes); set before the first capture. Default: a fixed seed.
@@ -52,7 +55,8 @@ class RgbdCamera {
 
   std::string platform_description() const { return platform_; }
   const CameraIntrinsics& intrinsics() const { return intrinsics_; }
-  /// Render + noise time of the last delivered frame (ms, on the camera thread).
+  /// Render time of the last delivered frame (ms): drawing and read-back on the camera thread plus
+  /// the packing and noise at delivery.
   double last_render_ms() const { return last_render_ms_; }
 
  private:
@@ -61,6 +65,7 @@ class RgbdCamera {
   void post(Job job);           // waits for the thread to be idle, then hands it the job
   void wait_idle();             // rethrows what the thread threw
   void release_delivered();
+  void finish(int slot);        // BGR packing, noise and holes of a rendered frame (caller's thread)
 
   CameraSpec spec_;
   CameraIntrinsics intrinsics_;
@@ -71,8 +76,10 @@ class RgbdCamera {
   std::string platform_;
   // Frames in flight: at most ⌈latency · rate⌉ + 1; their pixel buffers are allocated once.
   std::vector<RgbdFrame> queue_;
-  std::vector<double> render_ms_;  // per queue slot
-  std::vector<bool> rendered_;     // per queue slot: the camera thread has finished it
+  std::vector<cv::Mat> rgba_;       // per queue slot: the colour as read back, before packing
+  std::vector<DepthHoles> holes_;   // per queue slot: the holes to punch at delivery
+  std::vector<double> render_ms_;   // per queue slot
+  std::vector<char> rendered_;      // per queue slot: the camera thread has finished it (guarded)
   int head_ = 0, size_ = 0;
   bool delivered_pending_ = false;  // the head was handed out and is released on the next call
   double last_render_ms_ = 0.0;
@@ -82,7 +89,6 @@ class RgbdCamera {
   std::condition_variable changed_;
   Job job_ = Job::kNone;
   SceneSnapshot job_scene_;
-  DepthHoles job_holes_;
   int job_slot_ = -1;
   const Model* job_model_ = nullptr;
   int job_handle_ = -1;
