@@ -23,7 +23,7 @@ target_link_libraries(rvs_engine PRIVATE OpenGL::OpenGL OpenGL::EGL ${CMAKE_DL_L
 target_compile_definitions(rvs_engine PUBLIC RVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rvs_target_defaults(rvs_engine)
 
-# The episode video's H.264 encoder: OpenCV's videoio and its ~200 libraries in a module that
+# The episode video's H.264 encoder: OpenCV's videoio and its dependency tree in a module that
 # open_video_encoder() loads on first use, so that processes without video never load them.
 add_library(rvs_video_encoder MODULE sim/video_encoder_module.cpp)
 target_include_directories(rvs_video_encoder PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)

@@ -1,8 +1,8 @@
 // The H.264 encoder behind the episode video, loaded on first use. OpenCV's videoio and what it
-// pulls in (FFmpeg's codecs, and through them GDAL, DICOM, HEVC … some 200 shared libraries) live
-// in a module of their own (video_encoder_module.cpp), so that the many processes that write no
-// video — `rvs run --no-video`, `rvs check`, every sweep worker, the tests — do not load them and
-// resolve their symbols at start-up.
+// pulls in (FFmpeg's codecs, and through them GDAL, DICOM, HEVC decoders: most of the shared
+// libraries rvs would otherwise load) live in a module of their own (video_encoder_module.cpp), so
+// that the many processes that write no video — `rvs run --no-video`, `rvs check`, every sweep
+// worker, the tests — neither load them nor resolve their symbols at start-up.
 #pragma once
 
 #include <memory>

@@ -9,7 +9,8 @@ namespace {
 class OpenCvEncoder final : public rvs::engine::VideoEncoder {
  public:
   bool open(const char* path, double fps, cv::Size size) {
-    return video_.open(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps, size) && video_.isOpened();
+    const int h264 = cv::VideoWriter::fourcc('a', 'v', 'c', '1');
+    return video_.open(path, cv::CAP_FFMPEG, h264, fps, size) && video_.isOpened();
   }
   void write(const cv::Mat& bgr) override { video_.write(bgr); }
   void release() override { video_.release(); }

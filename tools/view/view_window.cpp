@@ -154,8 +154,8 @@ class Texture {
 };
 
 // The window's framebuffer as a PNG (bottom-up in GL: written from the last row up). Debian's
-// libstb, which Dear ImGui already links, writes it: OpenCV's imgcodecs would load some 100 more
-// shared libraries into every rvs process, run or check, for this one file.
+// libstb, which Dear ImGui already links, writes it: OpenCV's imgcodecs would load its long list
+// of codec libraries into every rvs process, run or check, for this one file.
 void write_screenshot(GLFWwindow* window, const std::string& path) {
   int w = 0, h = 0;
   glfwGetFramebufferSize(window, &w, &h);
