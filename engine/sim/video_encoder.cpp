@@ -3,13 +3,30 @@
 
 #include <dlfcn.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <mutex>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace rvs::engine {
 namespace {
 
 using OpenFn = VideoEncoder* (*)(const char*, double, int, int);
+
+// Where the module may be: $RVS_VIDEO_ENCODER_MODULE, beside the executable (a copied or installed
+// rvs with the module next to it), then where the build put it.
+std::vector<std::string> module_candidates() {
+  std::vector<std::string> paths;
+  if (const char* env = std::getenv("RVS_VIDEO_ENCODER_MODULE"); env && *env) paths.emplace_back(env);
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::filesystem::path built(RVS_VIDEO_ENCODER_MODULE);
+  if (!ec) paths.push_back((exe.parent_path() / built.filename()).string());
+  paths.push_back(built.string());
+  return paths;
+}
 
 // Loaded once and never unloaded: encoders and the codec threads FFmpeg starts outlive any one
 // video, and unloading a module that started threads is unsafe.
@@ -18,15 +35,20 @@ OpenFn load_module(std::string* error) {
   static OpenFn open = nullptr;
   static std::string why;
   std::call_once(once, [] {
-    void* module = dlopen(RVS_VIDEO_ENCODER_MODULE, RTLD_NOW | RTLD_LOCAL);
-    if (!module) {
-      const char* e = dlerror();
-      why = std::string("the encoder module " RVS_VIDEO_ENCODER_MODULE " does not load (") + (e ? e : "?") +
-            "; rebuild rvs)";
+    std::string tried;
+    for (const std::string& path : module_candidates()) {
+      void* module = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (!module) {
+        const char* e = dlerror();
+        tried += (tried.empty() ? "" : "; ") + path + ": " + (e ? e : "?");
+        continue;
+      }
+      open = reinterpret_cast<OpenFn>(dlsym(module, "rvs_open_video_encoder"));
+      if (!open) why = "the encoder module " + path + " has no entry point rvs_open_video_encoder";
       return;
     }
-    open = reinterpret_cast<OpenFn>(dlsym(module, "rvs_open_video_encoder"));
-    if (!open) why = "the encoder module " RVS_VIDEO_ENCODER_MODULE " has no entry point rvs_open_video_encoder";
+    why = "the encoder module does not load (" + tried +
+          "); rebuild rvs, or set RVS_VIDEO_ENCODER_MODULE to librvs_video_encoder.so";
   });
   *error = why;
   return open;
