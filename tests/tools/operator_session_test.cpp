@@ -112,11 +112,11 @@ TEST(OperatorSession, TicksWithoutActionsAllocateNothing) {
   EXPECT_EQ(scope.allocations(), 0u);
 }
 
-TEST(OperatorSession, ClicksThrowFromTheSphereAroundTheDrone) {
+TEST(OperatorSession, ClicksThrowFromTheFarSideOfTheSphereAroundTheDrone) {
   const Eigen::Vector3d drone(0.0, 0.0, -1.5), eye(-5.0, 0.0, -1.5);
-  // Straight at the drone: the near side of the sphere.
+  // Straight at the drone: the sphere's far side, beyond the drone as the viewer sees it.
   const Eigen::Vector3d hit = throw_origin(eye, drone - eye, drone, 3.0);
-  EXPECT_TRUE(hit.isApprox(Eigen::Vector3d(-3.0, 0.0, -1.5), 1e-12)) << hit.transpose();
+  EXPECT_TRUE(hit.isApprox(Eigen::Vector3d(3.0, 0.0, -1.5), 1e-12)) << hit.transpose();
   // Past it: the sphere's point nearest the ray.
   const Eigen::Vector3d miss = throw_origin(eye, Eigen::Vector3d(1.0, 1.0, 0.0), drone, 1.0);
   EXPECT_NEAR((miss - drone).norm(), 1.0, 1e-12);

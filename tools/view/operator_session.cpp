@@ -132,9 +132,8 @@ Eigen::Vector3d throw_origin(const Eigen::Vector3d& world_eye, const Eigen::Vect
   const double disc = b * b - c;
   Eigen::Vector3d p;
   if (disc >= 0.0) {
-    const double s_in = -b - std::sqrt(disc), s_out = -b + std::sqrt(disc);
-    const double s = s_in > 0.0 ? s_in : s_out;
-    p = s > 0.0 ? Eigen::Vector3d(world_eye + s * d) : Eigen::Vector3d(world_drone + radius * (-d));
+    const double s_out = -b + std::sqrt(disc);  // where the ray leaves the sphere
+    p = s_out > 0.0 ? Eigen::Vector3d(world_eye + s_out * d) : Eigen::Vector3d(world_drone + radius * (-d));
   } else {
     const Eigen::Vector3d nearest = world_eye + std::max(0.0, -b) * d;  // on the ray, nearest the drone
     p = world_drone + radius * (nearest - world_drone).normalized();

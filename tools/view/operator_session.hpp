@@ -59,9 +59,11 @@ class OperatorScript final : public engine::ScenarioScript {
 std::string session_scenario(const std::string& original_text, const std::string& original_path,
                              const std::vector<OperatorAction>& actions);
 
-/// Where a click throws from: the point where the ray (m, W; direction need not be unit) first
-/// enters a sphere of `radius` around the drone — its exit when the eye is inside — or, when the ray
-/// misses it, the sphere's point nearest the ray. Kept at least 0.1 m above the ground.
+/// Where a click throws from: the point where the ray (direction need not be unit) leaves a sphere
+/// of `radius` around the drone — its far side, so that a click on the drone throws from beyond it,
+/// towards the viewer: the chase view looks over the drone's shoulder, and a ball from the near
+/// side would come from behind the drone's camera — or, when the ray misses the sphere, the
+/// sphere's point nearest the ray. Kept at least 0.1 m above the ground.
 Eigen::Vector3d throw_origin(const Eigen::Vector3d& world_eye, const Eigen::Vector3d& world_ray,
                              const Eigen::Vector3d& world_drone, double radius);
 
