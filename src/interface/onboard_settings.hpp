@@ -302,12 +302,6 @@ inline ImpcSettings rvs_avoid_settings() {
   // hover tasks keep 0: there it makes the hover error after 2.5 s worse (README, "Why the
   // defaults are what they are").
   s.actuation_delay = 0.03;
-  // The predicted miss (control/predicted_miss.hpp): a ball headed straight at the drone pulls the
-  // paper's distance cost (23) equally in every direction across its path, and over a short
-  // horizon the cheapest answer is to back away along it. A terminal cost on where the ball will
-  // pass, 1 m at weight 10⁴, opens the miss instead (README, "Why the defaults are what they are").
-  s.miss_distance = 1.0;
-  s.miss_weight = 1e4;
   return s;
 }
 
