@@ -9,8 +9,9 @@
 //
 // Every product here is an ordered sum over the pattern's rows, so a state block that neither the
 // cost nor the drone's dynamics reach (the ball's, while it is outside the safe distance) adds only
-// exact zeros: condensing the leading block alone gives the same H and h, which is what lets the
-// avoidance iMPC condense ten states instead of sixteen while no ball is near (impc.cpp).
+// exact zeros: condensing the other states alone, kept in ascending order, gives the same H and h,
+// which is what lets the avoidance iMPC condense ten states instead of sixteen while no ball is
+// near (Impc::condense_drone_states).
 #pragma once
 
 #include <Eigen/Core>
