@@ -16,6 +16,8 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
+#include <cstddef>
 #include <vector>
 
 #include "model/jacobian_products.hpp"
@@ -49,6 +51,25 @@ struct Stages {
     lambda.resize(N + 1);
   }
 };
+
+// `to` = the stages of `from` restricted to the tangent coordinates `index` (ascending, so every
+// sum of condense() meets its terms in the same order): A, B, M, q for a horizon of N and c_0.
+template <std::size_t kept, int full, int m>
+void restrict_to(int N, const Stages<full, m>& from, const std::array<int, kept>& index,
+                 Stages<static_cast<int>(kept), m>& to) {
+  constexpr int n = static_cast<int>(kept);
+  for (int k = 0; k <= N; ++k) {
+    for (int c = 0; c < n; ++c) {
+      for (int r = 0; r < n; ++r) {
+        if (k < N) to.A[k](r, c) = from.A[k](index[r], index[c]);
+        if (k > 0) to.M[k](r, c) = from.M[k](index[r], index[c]);
+      }
+      if (k < N) to.B[k].row(c) = from.B[k].row(index[c]);
+      if (k > 0) to.q[k][c] = from.q[k][index[c]];
+    }
+  }
+  for (int r = 0; r < n; ++r) to.c[0][r] = from.c[0][index[r]];
+}
 
 // Block rows i0 … i0+K-1 of the condensed Hessian's lower block triangle, H_ij = V_ij B_j (i ≥ j)
 // with V_ii = B_iᵀ Λ_{i+1} and V_i,j-1 = V_ij A_j. W stacks the K rows' V_ij while j sweeps down

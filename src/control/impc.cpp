@@ -302,8 +302,7 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
     }
   }
   stages_.c[0] = dx0;
-  ball_outside_cost_ = kDroneDim < kN && ball_outside_cost;
-  if (ball_outside_cost_) {
+  if (kDroneDim < kN && ball_outside_cost) {
     condense_drone_states();
   } else {
     condensing::condense(N, stages_, H_, h_);
@@ -313,30 +312,15 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
   if (!settings_.R_change.isZero()) add_input_change_cost();
 }
 
-// The ball's states reach neither the drone's dynamics nor, while ball_outside_cost_, the cost:
+// The ball's states reach neither the drone's dynamics nor, while it is in no stage's cost, the cost:
 // their rows and columns of every Λ_k and λ_k are zero, and condensing the drone's states alone
 // (in ascending order, so that every sum meets its terms in the same order) gives the same H and h
 // (control/condensing.hpp) for about a third of the arithmetic.
 template <class L>
 void Impc<L>::condense_drone_states() {
   if constexpr (kDroneDim < kN) {
-    constexpr int n = kDroneDim;
-    constexpr std::array<int, n> index = drone_coordinates();
-    const int N = settings_.horizon;
-    for (int k = 0; k < N; ++k) {
-      for (int c = 0; c < n; ++c) {
-        for (int r = 0; r < n; ++r) drone_stages_.A[k](r, c) = stages_.A[k](index[r], index[c]);
-      }
-      for (int r = 0; r < n; ++r) drone_stages_.B[k].row(r) = stages_.B[k].row(index[r]);
-    }
-    for (int k = 1; k <= N; ++k) {
-      for (int c = 0; c < n; ++c) {
-        for (int r = 0; r < n; ++r) drone_stages_.M[k](r, c) = stages_.M[k](index[r], index[c]);
-        drone_stages_.q[k][c] = stages_.q[k][index[c]];
-      }
-    }
-    for (int r = 0; r < n; ++r) drone_stages_.c[0][r] = stages_.c[0][index[r]];
-    condensing::condense(N, drone_stages_, H_, h_);
+    condensing::restrict_to(settings_.horizon, stages_, drone_coordinates(), drone_stages_);
+    condensing::condense(settings_.horizon, drone_stages_, H_, h_);
   }
 }
 

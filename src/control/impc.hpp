@@ -128,12 +128,10 @@ class Impc {
     }
     return index;
   }
-  /// True when the ball enters no stage's cost of the linearisation in stages_ (outside the safe
-  /// distance at every stage, no predicted-miss term): its states then add only zeros to H and h.
-  bool ball_outside_cost_ = false;
 
   // Trajectory (x̄_k, ū_k) and per-stage linearisation, sized once: stages_ for the whole state,
-  // drone_stages_ for the drone's states alone, condensed instead while ball_outside_cost_.
+  // drone_stages_ for the drone's states alone, condensed instead while the ball is in no stage's
+  // cost (outside the safe distance at every stage, no predicted-miss term).
   std::vector<Vec4> u_, u_backup_;
   std::vector<State> x_bar_;
   condensing::Stages<kN, kM> stages_;

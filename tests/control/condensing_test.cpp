@@ -65,17 +65,7 @@ condensing::Stages<kKept, kInputs> without_ball(const condensing::Stages<kFull, 
   }
   condensing::Stages<kKept, kInputs> s;
   s.resize(kHorizon);
-  for (int k = 0; k <= kHorizon; ++k) {
-    for (int c = 0; c < kKept; ++c) {
-      for (int r = 0; r < kKept; ++r) {
-        if (k < kHorizon) s.A[k](r, c) = full.A[k](index[r], index[c]);
-        if (k > 0) s.M[k](r, c) = full.M[k](index[r], index[c]);
-      }
-      if (k < kHorizon) s.B[k].row(c) = full.B[k].row(index[c]);
-      if (k > 0) s.q[k][c] = full.q[k][index[c]];
-    }
-  }
-  for (int r = 0; r < kKept; ++r) s.c[0][r] = full.c[0][index[r]];
+  condensing::restrict_to(kHorizon, full, index, s);
   return s;
 }
 
