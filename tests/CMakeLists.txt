@@ -39,6 +39,12 @@ set_tests_properties(golden.telemetry_hashes PROPERTIES LABELS scenario TIMEOUT 
 add_test(NAME architecture.layers COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(architecture.layers PROPERTIES LABELS unit TIMEOUT 60)
 
+# Every shipped scenario (scripts/: paper experiments, faults, sweeps, the default) loads and its
+# events fire without a mistake in a dry run: a sweep script is never run by the suite otherwise.
+file(GLOB_RECURSE RVS_SHIPPED_SCRIPTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/*.lua)
+add_test(NAME scripts.check_all COMMAND $<TARGET_FILE:rvs> check ${RVS_SHIPPED_SCRIPTS})
+set_tests_properties(scripts.check_all PROPERTIES LABELS unit TIMEOUT 120)
+
 # The README's table of scenario keys is generated from the loader's key table (rvs check
 # --schema-markdown) and must equal it; the message says how to refresh it. A self-test first
 # shows that the comparison can fail.

@@ -111,6 +111,17 @@ void apply_imu(Impl& self, Fields& f) {
   apply_imu_faults(m, f);
 }
 
+// The flight controller's body-rate PID (engine/vehicle/rate_controller.hpp), per axis {roll, pitch,
+// yaw}: how fast the rate loop follows the iMPC's commands.
+void apply_rate_gains(RateGains& g, Fields& f) {
+  g.kp = f.vec3("rate_kp", g.kp, "{roll, pitch, yaw} (1/s)");
+  g.ki = f.vec3("rate_ki", g.ki, "{roll, pitch, yaw} (1/s^2)");
+  g.kd = f.vec3("rate_kd", g.kd, "{roll, pitch, yaw}");
+  if ((g.kp.array() <= 0.0).any()) f.bad("rate_kp", "must be positive on every axis");
+  if ((g.ki.array() < 0.0).any()) f.bad("rate_ki", "must not be negative");
+  if ((g.kd.array() < 0.0).any()) f.bad("rate_kd", "must not be negative");
+}
+
 void apply_airframe(Impl& self, Fields& f) {
   QuadrotorParams& a = self.spec.airframe;
   a.motor.time_constant = f.number("motor_time_constant", a.motor.time_constant, Range::kPositive, "s");
@@ -119,6 +130,7 @@ void apply_airframe(Impl& self, Fields& f) {
   a.linear_drag = f.vec3("linear_drag", a.linear_drag, "{x, y, z} (N per m/s, body)");
   if ((a.linear_drag.array() < 0.0).any()) f.bad("linear_drag", "must not be negative");
   a.controller_gyro_noise = f.number("controller_gyro_noise", a.controller_gyro_noise, Range::kNonNegative, "rad/s");
+  apply_rate_gains(a.rate, f);
 }
 
 void apply_controller(Impl& self, Fields& f, lua_State* L) {

@@ -206,6 +206,11 @@ ScenarioDeclaration declare_airframe() {
       {"linear_drag", "N per m/s", "drag {x, y, z} in the body", [](Spec s, Item) { return list(s.airframe.linear_drag); }},
       {"controller_gyro_noise", "rad/s", "noise on the gyro the flight controller's rate loop reads",
        [](Spec s, Item) { return number(s.airframe.controller_gyro_noise); }},
+      {"rate_kp", "1/s", "rate loop (PID on the body rate, 1 kHz) proportional gain {roll, pitch, yaw}: angular acceleration per rad/s of rate error",
+       [](Spec s, Item) { return list(s.airframe.rate.kp); }},
+      {"rate_ki", "1/s^2", "rate loop integral gain {roll, pitch, yaw}", [](Spec s, Item) { return list(s.airframe.rate.ki); }},
+      {"rate_kd", "", "rate loop derivative gain on the measured angular acceleration {roll, pitch, yaw}",
+       [](Spec s, Item) { return list(s.airframe.rate.kd); }},
   }};
 }
 

@@ -27,6 +27,13 @@
 -- flight_computer.hpp): the paper's weights, limits, d = 2 m and Q_obs = 600, N_iter = 3, with a
 -- longer horizon and the LQR terminal cost (the paper's N = 4 tumbles the full simulation); while no
 -- ball approaches, the hover iMPC flies (controller{ recovery = "hover" }, the default).
+-- @paper-preset: P_N = Q over the 80 ms horizon: the avoidance iMPC dodges but has no cost-to-go to
+--   fly back with, and the drone falls to the ground (0 of 10; on the model alone it tumbles, 134 m
+--   from the hover point 6 s after the throw: `rvs model-sim avoid --preset paper`). No plant,
+--   camera or estimator parameter changes it (scripts/sweeps/paper_plant.lua: 0 of 800). With the
+--   LQR terminal 3 of 10 pass, with it and N = 20 1, with it and the 30 ms command-lag prediction
+--   4: the N = 4 iMPC's high gain against a real rate loop and motors (its hover alone stays up on
+--   6 of 10 seeds). Oracle, seeds 1000-1009 (README, "The paper's controller as published").
 
 scenario{ name = "avoid-sideward", duration = 12, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }

@@ -18,6 +18,10 @@
 --   baseline is similar (rvs: IBVS 1.3x slower at its best gains, paper 1.5x). The paper's iMPC
 --   ran with the paper's hover weights as well; its simulation details (supplementary Sec. V) are
 --   not available here.
+-- @paper-preset: P_N = Q from a start metres from the goal: the hover iMPC has too little cost-to-
+--   go and the drone ends on the ground (0 of 10; final error 16 m, median). With the LQR terminal
+--   as the only change 7 of 10 pass. Oracle, seeds 1000-1009 (README, "The paper's controller as
+--   published").
 
 scenario{ name = "compare-impc", duration = 10, seed = 7 }
 drone{ position = {-1, -0.6, -3} }

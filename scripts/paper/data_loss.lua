@@ -12,6 +12,12 @@
 --   bound again as soon as the targets are back (0 s).
 -- @differs: a hover is easy to bridge: the paper's gap was during hand-held motion (Fig. 7). The 2
 --   s of IMU-only prediction cost 0.02 m here, with the simulated IMU's noise and biases.
+-- @paper-preset: the hover iMPC's P_N = Q returns as slowly as in the hover experiments (on the
+--   model alone the 0.5 m hover displacement decays with a 9 s time constant): 0 of 10 back under
+--   0.07 m within 2 s of the gap (0.30 m from 5 s, median). With the LQR terminal as the only
+--   change 10 of 10 pass. No plant, sensor or estimator parameter changes it (README, "The paper's
+--   controller as published"; oracle, seeds 1000-1009: `tools/rvs sweep scripts/paper/data_loss.lua
+--   --repeat --runs 10 --base-seed 1000 -j 2 --perception oracle --set controller.preset=paper`).
 
 scenario{ name = "data-loss", duration = 14, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }

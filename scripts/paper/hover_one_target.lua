@@ -16,6 +16,13 @@
 --   paper's Fig. 10 (there right to left within 6 s): in rvs only a small steady yaw-rate command
 --   (~-0.005 rad/s) turns it, which nothing corrects since with one target the heading is neither
 --   observed nor penalised; the real drone also had air currents.
+-- @paper-preset: P_N = Q over the 0.24 s horizon leaves too little cost-to-go: on the model alone
+--   (`rvs model-sim hover --preset paper --terminal weights`) the 0.5 m displacement decays with a
+--   9 s time constant (0.25 m left after 6 s); in the simulation 0.39 m after 2.5 s (median; 0 of
+--   10 pass). With the LQR terminal as the only change 5 of 10 pass, the others 0.07-0.11 m. No
+--   plant, sensor or estimator parameter changes it (README, "The paper's controller as published";
+--   oracle, seeds 1000-1009: `tools/rvs sweep scripts/paper/hover_one_target.lua --repeat --runs 10
+--   --base- seed 1000 -j 2 --perception oracle --set controller.preset=paper`).
 
 scenario{ name = "hover-one-target", duration = 25, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }

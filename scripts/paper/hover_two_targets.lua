@@ -13,6 +13,13 @@
 -- @differs: with the paper's heading weight on the chart's tilt coordinate (before TaskWeights'
 --   heading/tilt, see src/control/impc.hpp) the heading weighed 10 and the drone crept 0.079 m
 --   with 2.2 deg of yaw over the same 17 s - over the issue's 0.07 m.
+-- @paper-preset: P_N = Q over the 0.24 s horizon leaves too little cost-to-go: on the model alone
+--   (`rvs model-sim hover --preset paper --terminal weights`) the 0.5 m displacement decays with a
+--   9 s time constant (0.25 m left after 6 s); in the simulation 0.38 m after 2.5 s (median; 0 of
+--   10 pass). With the LQR terminal as the only change 6 of 10 pass, the others 0.071-0.093 m. No
+--   plant, sensor or estimator parameter changes it (README, "The paper's controller as published";
+--   oracle, seeds 1000-1009: `tools/rvs sweep scripts/paper/hover_two_targets.lua --repeat --runs
+--   10 --base- seed 1000 -j 2 --perception oracle --set controller.preset=paper`).
 
 scenario{ name = "hover-two-targets", duration = 20, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }

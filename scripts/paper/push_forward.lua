@@ -14,6 +14,12 @@
 --   impc.hpp, TaskWeights), the paper's heading weight of 180 sat on the tilt for this layout; the
 --   iMPC then answered the push with a steady yaw (target i hangs 0.25 m off the axis, so a yaw
 --   rate moves p_x by w_z p_y): 0.16 rad at the release and 4.25 s to recover.
+-- @paper-preset: the hover iMPC's P_N = Q returns as slowly as in the hover experiments (on the
+--   model alone the 0.5 m hover displacement decays with a 9 s time constant): 0 of 10 recover
+--   within 1.9 s. With the LQR terminal as the only change 10 of 10 pass. No plant, sensor or
+--   estimator parameter changes it (README, "The paper's controller as published"; oracle, seeds
+--   1000-1009: `tools/rvs sweep scripts/paper/push_forward.lua --repeat --runs 10 --base-seed 1000
+--   -j 2 --perception oracle --set controller.preset=paper`).
 
 scenario{ name = "push-forward", duration = 16, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }

@@ -17,6 +17,12 @@
 --   heading then took 10.72 s to come back along the slow circle mode. With 180 on the heading the
 --   peak direction error (0.34 rad) is the paper's 0.28 rad plus the slightly larger push; the
 --   paper's slower return suggests its drone drifted more along that circle than rvs's does.
+-- @paper-preset: the hover iMPC's P_N = Q returns as slowly as in the hover experiments (on the
+--   model alone the 0.5 m hover displacement decays with a 9 s time constant): 0 of 10 recover
+--   within 8.6 s. With the LQR terminal as the only change 10 of 10 pass. No plant, sensor or
+--   estimator parameter changes it (README, "The paper's controller as published"; oracle, seeds
+--   1000-1009: `tools/rvs sweep scripts/paper/push_lateral.lua --repeat --runs 10 --base-seed 1000
+--   -j 2 --perception oracle --set controller.preset=paper`).
 
 scenario{ name = "push-lateral", duration = 25, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }

@@ -13,6 +13,12 @@
 --   sideways and the real rate loop had to catch a tumbling airframe. With oracle perception, yaw
 --   3.0 / 3.8 / 5.0 rad/s gave peaks of 0.86 / 1.34 / 2.18 m and recoveries of 0.73 / 1.17 / 6.83
 --   s; adding 1 rad/s of roll to 3.8 gives 1.41 m / 0.70 rad, recovered in 1.51 s.
+-- @paper-preset: the hover iMPC's P_N = Q returns as slowly as in the hover experiments (on the
+--   model alone the 0.5 m hover displacement decays with a 9 s time constant): 1 of 10 recovers
+--   within 6.1 s (median 8.3 s). With the LQR terminal as the only change 10 of 10 pass. No plant,
+--   sensor or estimator parameter changes it (README, "The paper's controller as published";
+--   oracle, seeds 1000-1009: `tools/rvs sweep scripts/paper/sudden_rotation.lua --repeat --runs 10
+--   --base- seed 1000 -j 2 --perception oracle --set controller.preset=paper`).
 
 scenario{ name = "sudden-rotation", duration = 16, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }

@@ -622,6 +622,48 @@ TEST(ImpcClosedLoop, HoverControllerAloneIsHitByTheSameThrow) {
   EXPECT_LT(r.min_obstacle_distance, kBallRadius + kDroneRadius);
 }
 
+// The paper's avoidance iMPC as published (N = 4, N_iter = 3, P_N = Q) on its own model, with the
+// exact state and no simulator: it dodges, but cannot fly back; the LQR cost-to-go as its only
+// change brings it back. README, "The paper's controller as published", builds on this: the
+// failure needs no plant, sensor or estimator to explain it.
+TEST(ImpcClosedLoop, ThePapersAvoidanceWithPNEqualsQDodgesButNeverReturns) {
+  ModelSimSpec spec;
+  spec.scenario = ModelSimCase::kAvoidThrow;
+  spec.duration = 6.0;
+  spec.settings = ImpcSettings::paper_avoid();
+  ASSERT_EQ(spec.settings->terminal, ImpcSettings::Terminal::kWeights);
+  const auto r = tools::run_model_sim(spec);
+  EXPECT_GT(r.min_obstacle_distance, kBallRadius + kDroneRadius);
+  EXPECT_GT(r.samples.back().position_error, 1.0);
+  std::printf("paper avoidance, P_N = Q: closest approach %.3f m, %.1f m from the hover point after 6 s\n",
+              r.min_obstacle_distance, r.samples.back().position_error);
+}
+
+TEST(ImpcClosedLoop, ThePapersAvoidanceWithTheLqrTerminalDodgesAndReturns) {
+  ModelSimSpec spec;
+  spec.scenario = ModelSimCase::kAvoidThrow;
+  spec.duration = 6.0;
+  spec.settings = ImpcSettings::paper_avoid();
+  spec.settings->terminal = ImpcSettings::Terminal::kLqr;
+  const auto r = tools::run_model_sim(spec);
+  EXPECT_GT(r.min_obstacle_distance, kBallRadius + kDroneRadius);
+  EXPECT_LT(r.samples.back().position_error, 0.01);
+}
+
+// The paper's hover iMPC (N = 12, N_iter = 1) with P_N = Q after the paper's 0.5 m displacement:
+// still far outside the paper's 0.07 m after 6 s (the paper: within it after 2.5 s), where the LQR
+// terminal (HoverConvergesFromThePapersDisplacement) is within it in under 2.5 s.
+TEST(ImpcClosedLoop, ThePapersHoverWithPNEqualsQIsStillOffItsGoalAfterSixSeconds) {
+  ModelSimSpec spec;
+  spec.scenario = ModelSimCase::kHoverDisplacement;
+  spec.duration = 6.0;
+  spec.settings = ImpcSettings::paper_hover();
+  spec.settings->terminal = ImpcSettings::Terminal::kWeights;
+  const auto r = tools::run_model_sim(spec);
+  EXPECT_GT(r.samples.back().position_error, 0.07);
+  std::printf("paper hover, P_N = Q: %.3f m from the goal after 6 s\n", r.samples.back().position_error);
+}
+
 TEST(Impc, SolveDoesNotAllocate) {
   ModelSimSpec spec;
   spec.scenario = ModelSimCase::kAvoidThrow;

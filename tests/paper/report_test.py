@@ -40,6 +40,8 @@ PUSH_SCRIPT = """\
 -- @differs: the heading returns slowly
 --   (measured 3.0 s).
 -- @known-failing: recovery 3.0 s > 1.9 s
+-- @paper-preset: P_N = Q converges
+--   too slowly.
 
 scenario{ name = "synthetic-push", duration = 6 }
 -- @title: not part of the header
@@ -345,6 +347,9 @@ class RunTest(unittest.TestCase):
             self.assertIn("| rvs, paper's controller | verdict | rvs, its own controller | verdict |", md)
             self.assertIn("**passes 1 of 2.**", md)
             self.assertIn("- **The paper's controller: FAIL.**", md)
+            # The failing experiment says why, from its header; the passing one says nothing.
+            self.assertIn("    - **Why, as measured:** P_N = Q converges too slowly.", md)
+            self.assertEqual(md.count("**Why, as measured:**"), 1)
             p = run_report("--rvs", fake, "--scripts", s.scripts, "--out", os.path.join(tmp, "again"), "--only", "push",
                            "--no-paper-preset")
             self.assertFalse(os.path.exists(os.path.join(tmp, "again", "push.paper-preset")))

@@ -244,6 +244,46 @@ class PlotTest(unittest.TestCase):
         self.assertEqual(self.module.wilson(5, 10)[0], 0.5)
         self.assertAlmostEqual(self.module.wilson(90, 100)[1], 0.8256, places=4)
 
+    def test_a_sweep_that_varies_one_cause_per_run(self):
+        # scripts/sweeps/paper_plant.lua: "_cause" picks which parameter a run draws; each panel bins
+        # the runs that drew it, and the rate of each kind of expectation is drawn beside success.
+        expectations = lambda hit, back: [
+            {"text": "the throw 'ball' would have hit a drone that stayed put (undisturbed miss <= 0 m)", "passed": True},
+            {"text": "no collision", "passed": not hit},
+            {"text": "recovered (position error < 0.3 m) within 4.8 s of event 1 (throw 'ball' at 4 s)", "passed": back}]
+        records = []
+        with open(os.path.join(self.dir, "runs-1-of-1.jsonl"), "w") as f:
+            for k in range(100):
+                cause = 1 + k % 5
+                value = (k // 5) / 19
+                r = {"index": k, "seed": k + 1, "error": False, "threat": True, "passed": value > 0.5,
+                     "expectations": expectations(value < 0.3, value > 0.5),
+                     "parameters": {"_cause": cause, "_speed_mps": 7.4, "cause_%d" % cause: value}}
+                records.append(r)
+                f.write(json.dumps(r) + "\n")
+        self.assertEqual(self.module.plotted_parameters(records), ["cause_%d" % c for c in range(1, 6)])
+        self.assertEqual(self.module.expectation_labels(records), ["no collision", "recovered"])
+        self.assertEqual(self.module._expectation_rate(records[:10], "no collision"), 100.0 * sum(
+            1 for r in records[:10] if r["expectations"][1]["passed"]) / 10)
+        rc, out, err = run_script(self.dir)
+        self.assertEqual(rc, 0, err)
+        path = out.split()[0]
+        w, h = png_size(path)
+        width, height = self.module.SIZES["success"]
+        self.assertEqual((w, h), (round(width * self.module.DPI), round(2 * height * self.module.DPI)),
+                         "five parameters: two rows of at most four panels")
+
+    def test_a_sweep_bin_at_0_or_100_percent_has_no_negative_error_bar(self):
+        # 0 of 9 and 12 of 12 are such bins: their Wilson bound is off the rate by -3e-17 and -1e-16.
+        self.assertLess(self.module.wilson(0, 9)[0] - self.module.wilson(0, 9)[1], 0.0)
+        with open(os.path.join(self.dir, "runs-1-of-1.jsonl"), "w") as f:
+            for k in range(72):  # eight bins of nine runs: four with none passed, four with all
+                f.write(json.dumps({"index": k, "seed": k + 1, "passed": k >= 36, "error": False,
+                                    "parameters": {"speed_mps": k}}) + "\n")
+        rc, out, err = run_script(self.dir)
+        self.assertEqual(rc, 0, err)
+        self.assertNotIn("Traceback", err)
+
     def test_a_sweep_counts_only_throws_that_would_have_hit(self):
         records = [{"passed": True, "error": False, "threat": False, "parameters": {"speed_mps": 5}},
                    {"passed": False, "error": False, "threat": True, "parameters": {"speed_mps": 5}},

@@ -27,6 +27,7 @@
 #include "engine/scenario/scenario_script.hpp"
 #include "engine/sim/run_explanation.hpp"
 #include "engine/sim/simulation.hpp"
+#include "flight_computer/flight_computer.hpp"
 #include "model_sim.hpp"
 #include "child_pool.hpp"
 #include "scenario_tests.hpp"
@@ -479,6 +480,25 @@ int sweep_command(const std::string& exe, ScenarioArgs args, int runs, int jobs,
   return g_stop.load() ? kExitInterrupted : kExitOk;
 }
 
+// The controller model-sim flies: a preset's settings for the case's task (the avoidance iMPC for
+// the avoid case, the hover iMPC otherwise) or the paper's per-case defaults, then the options.
+std::optional<rvs::ImpcSettings> model_sim_settings(rvs::tools::ModelSimCase c, const std::string& preset,
+                                                    const std::string& terminal, double dt) {
+  if (preset.empty() && terminal.empty() && dt <= 0.0) return std::nullopt;
+  const bool avoid = c == rvs::tools::ModelSimCase::kAvoidThrow;
+  rvs::ImpcSettings s = avoid ? rvs::ImpcSettings::paper_avoid() : rvs::ImpcSettings::paper_hover();
+  if (!preset.empty()) {
+    rvs::FlightComputerSettings fc;
+    rvs::apply_controller_preset(preset == "paper" ? rvs::ControllerPreset::kPaper : rvs::ControllerPreset::kRvs, &fc);
+    s = avoid ? fc.avoid_mpc : fc.hover_mpc;
+  }
+  if (!terminal.empty()) s.terminal = terminal == "lqr" ? rvs::ImpcSettings::Terminal::kLqr : rvs::ImpcSettings::Terminal::kWeights;
+  if (dt > 0.0) s.dt = dt;
+  const std::string problem = s.validate();
+  if (!problem.empty()) throw std::invalid_argument("model-sim: " + problem);
+  return s;
+}
+
 int run_model_sim_command(const rvs::tools::ModelSimSpec& spec, const std::string& out_path, int stride) {
   const rvs::tools::ModelSimResult result = rvs::tools::run_model_sim(spec);
   if (out_path.empty() || out_path == "-") {
@@ -559,6 +579,14 @@ int main(int argc, char** argv) {
   model_sim->add_option("--horizon", spec.horizon, "MPC horizon N (0: the paper's)")->capture_default_str()->check(CLI::NonNegativeNumber);
   model_sim->add_option("--roll-deg", spec.roll_deg, "Initial roll for the roll case (deg)")->capture_default_str();
   model_sim->add_option("--ball-speed", spec.ball_speed, "Relative ball speed (m/s)")->capture_default_str()->check(CLI::PositiveNumber);
+  model_sim->add_option("--ball-start", spec.ball_start, "How far ahead the ball is launched (m)")->capture_default_str()->check(CLI::PositiveNumber);
+  std::string model_preset, model_terminal;
+  double model_dt = 0.0;
+  model_sim->add_option("--preset", model_preset, "The controller preset's settings for the case's task: paper | rvs (default: "
+                                                  "ImpcSettings::paper_hover / paper_avoid)")
+      ->check(CLI::IsMember({"paper", "rvs"}));
+  model_sim->add_option("--terminal", model_terminal, "Terminal cost: weights (P_N) | lqr")->check(CLI::IsMember({"weights", "lqr"}));
+  model_sim->add_option("--dt", model_dt, "MPC sampling interval (s, whole ms; default: the settings')")->check(CLI::PositiveNumber);
   model_sim->add_option("--out", out_path, "CSV file (default: standard output)");
   model_sim->add_option("--stride", stride, "Write every n-th 1 kHz step")->capture_default_str()->check(CLI::PositiveNumber);
 
@@ -678,6 +706,7 @@ int main(int argc, char** argv) {
   try {
     if (*model_sim) {
       spec.scenario = rvs::tools::parse_model_sim_case(case_name);
+      spec.settings = model_sim_settings(spec.scenario, model_preset, model_terminal, model_dt);
       return run_model_sim_command(spec, out_path, stride);
     }
     if (*run) {

@@ -1246,25 +1246,67 @@ def wilson(k, n, z=1.959963985):
     return p, max(0.0, centre - half), min(1.0, centre + half)
 
 
-def _success_by(ax, records, name, edges, xlabel):
-    """Success rate per bin of one drawn parameter, with 95 % Wilson intervals and run counts."""
-    xs, rates, lo, hi, counts = [], [], [], [], []
+def _bins(records, name, edges):
+    """(bin centre, the records whose parameter `name` falls in the bin) for the non-empty bins."""
+    out = []
     for a, b in zip(edges[:-1], edges[1:]):
         inside = [r for r in records if a <= r["parameters"][name] < b]
-        if not inside:
-            continue
+        if inside:
+            out.append((0.5 * (a + b), inside))
+    return out
+
+
+def expectation_label(text):
+    """An expectation's short name: its text up to the first detail in brackets ("recovered (position
+    error < 0.3 m) within 4.8 s ..." -> "recovered")."""
+    return text.split(" (")[0].strip()
+
+
+def expectation_labels(records):
+    """The kinds of expectation a sweep's runs report, in the order the script states them, less the
+    throw-threat check (dodge_records has already kept only the throws that would have hit)."""
+    labels = []
+    for r in records:
+        for e in r.get("expectations") or []:
+            label = expectation_label(e.get("text", ""))
+            if label and not label.startswith("the throw") and label not in labels:
+                labels.append(label)
+    return labels
+
+
+def _expectation_rate(inside, label):
+    """Percentage of the runs in `inside` that met every expectation called `label`."""
+    met = [all(e.get("passed") for e in r.get("expectations") or [] if expectation_label(e.get("text", "")) == label)
+           for r in inside]
+    return 100.0 * sum(met) / len(met)
+
+
+EXPECTATION_COLOURS = ["#2e8b57", "#d35400", "#8e44ad", "#7f8c8d", "#c0392b"]
+
+
+def _success_by(ax, records, name, edges, xlabel, labels=()):
+    """Success rate per bin of one drawn parameter, with 95 % Wilson intervals and run counts; with
+    `labels`, the rate of each kind of expectation as well (e.g. how many recovered)."""
+    bins = _bins(records, name, edges)
+    xs, rates, lo, hi, counts = [], [], [], [], []
+    for x, inside in bins:
         p, l, h = wilson(sum(1 for r in inside if r.get("passed")), len(inside))
-        xs.append(0.5 * (a + b)), rates.append(100 * p), lo.append(100 * (p - l)), hi.append(100 * (h - p))
+        # At 0 % or 100 % the bound and the rate agree up to roundoff, which must not read as a
+        # negative error bar.
+        xs.append(x), rates.append(100 * p), lo.append(max(0.0, 100 * (p - l))), hi.append(max(0.0, 100 * (h - p)))
         counts.append(len(inside))
     ax.errorbar(xs, rates, yerr=[lo, hi], fmt="o-", color="#1f4e9c", ecolor="#8aa4d6", capsize=3,
-                label="success rate (95 % Wilson interval)")
+                label="success: every expectation (95 % Wilson interval)")
+    for label, colour in zip(labels, EXPECTATION_COLOURS):
+        ax.plot(xs, [_expectation_rate(inside, label) for _, inside in bins], "--", marker=".", lw=1.1,
+                color=colour, label=label)
     for x, r, c in zip(xs, rates, counts):
         ax.annotate("%d" % c, (x, r), textcoords="offset points", xytext=(0, 7), ha="center", fontsize=7,
                     color="#555555")
-    ax.axhline(90, color="#c0392b", lw=1, ls="--", label="90 %")
+    ax.axhline(90, color="#c0392b", lw=1, ls=":", label="90 %")
     ax.set_ylim(-5, 108)
     ax.set_xlabel(xlabel)
-    ax.set_ylabel("runs without contact, airborne (%)")
+    ax.set_ylabel("runs (%)")
     ax.grid(alpha=0.3)
 
 
@@ -1276,28 +1318,47 @@ def dodge_records(records):
     return threats, len(done) - len(threats)
 
 
+def plotted_parameters(records):
+    """The drawn parameters a sweep plots: every named draw except those whose name starts with "_"
+    (a draw that picks something, e.g. which cause a run varies, rather than a measured parameter)."""
+    return sorted({k for r in records for k in r["parameters"] if not k.startswith("_")})
+
+
+SWEEP_COLUMNS = 4
+
+
 def plot_sweep(folder, records, out_dir):
     """success.png: success rate against each drawn parameter (e.g. speed and direction), over the
     runs whose throws were real threats (a throw that would have missed a drone staying put says
-    nothing about the dodge)."""
+    nothing about the dodge), and the rate of each kind of expectation when there are several. A
+    parameter drawn in only some runs (a sweep that varies one cause per run) is binned over those."""
     records, missed = dodge_records(records)
-    names = sorted({k for r in records for k in r["parameters"]})
+    names = plotted_parameters(records)
     if not records or not names:
         sys.stderr.write("rvs_plot: %s: no completed runs with drawn parameters to plot\n" % folder)
         return []
-    fig, axes = plt.subplots(1, len(names), figsize=SIZES["success"], squeeze=False)
-    for ax, name in zip(axes[0], names):
-        values = [r["parameters"][name] for r in records if name in r["parameters"]]
+    labels = expectation_labels(records)
+    labels = labels if len(labels) > 1 else []
+    columns = min(len(names), SWEEP_COLUMNS)
+    rows = (len(names) + columns - 1) // columns
+    width, height = SIZES["success"]
+    fig, axes = plt.subplots(rows, columns, figsize=(width, height * rows), squeeze=False)
+    for ax, name in zip(axes.flat, names):
+        varied = [r for r in records if name in r["parameters"]]
+        values = [r["parameters"][name] for r in varied]
         lo, hi = min(values), max(values)
         edges = [lo + (hi - lo) * i / 8 for i in range(9)]
         edges[-1] += 1e-9
-        _success_by(ax, [r for r in records if name in r["parameters"]], name, edges, name)
+        _success_by(ax, varied, name, edges, name + (" (%d runs)" % len(varied) if len(varied) < len(records) else ""), labels)
+    for ax in list(axes.flat)[len(names):]:
+        ax.set_visible(False)
     total = len(records)
     p, l, h = wilson(sum(1 for r in records if r.get("passed")), total)
     left_out = " (%d throws that would have missed left out)" % missed if missed else ""
-    fig.suptitle("Avoidance envelope: %d runs, %.1f %% success (95 %% CI %.1f–%.1f %%)%s" % (total, 100 * p, 100 * l, 100 * h, left_out),
+    title = os.path.basename(os.path.normpath(folder))
+    fig.suptitle("Sweep %s: %d runs, %.1f %% success (95 %% CI %.1f–%.1f %%)%s" % (title, total, 100 * p, 100 * l, 100 * h, left_out),
                  fontweight="bold")
-    axes[0][0].legend(loc="lower left", fontsize=8)
+    axes[0][0].legend(loc="lower left", fontsize=7)
     fig.tight_layout()
     os.makedirs(out_dir, exist_ok=True)
     path = os.path.join(out_dir, "success.png")

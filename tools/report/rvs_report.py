@@ -35,6 +35,8 @@ with continuation lines `--   more text` (indented by two or more spaces):
     @differs    what differs from the paper and why (fed into the report's last section)
     @known-failing  present when rvs does not meet the paper's bound: the reason (the CTest test
                 carries the label paper-known-failing instead of scenario; tests/paper/)
+    @paper-preset  why the paper's controller as published (controller{ preset = "paper" }) fails
+                this experiment, as measured: shown beside its verdict when it fails
 
 Python 3 standard library only. `rvs report` execs this script with its arguments.
 """
@@ -53,7 +55,7 @@ import time
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 DEFAULT_SCRIPTS = os.path.join(ROOT, "scripts", "paper")
 PLOT_SCRIPT = os.path.join(ROOT, "tools", "plot", "rvs_plot.py")
-TAGS = ("title", "paper", "figure", "setup", "bounds", "measured", "differs", "known-failing")
+TAGS = ("title", "paper", "figure", "setup", "bounds", "measured", "differs", "known-failing", "paper-preset")
 
 # The paper's solve times (Sec. IV-E and IV-F, i7-8550U @ 1.8 GHz).
 PAPER_SOLVE = {
@@ -528,7 +530,8 @@ def write_report(runs, out_dir, argv_note, sweep=None, figures_note=None):
         lines.append("**The paper's controller as published** (`--set controller.preset=paper`: N = 4 for the "
                      "dodge and the return, N = 12 for hover, P_N = Q; src/flight_computer/controller_presets.cpp) "
                      "**passes %d of %d.** Its failures are measurements, not hidden: the same scripts, bounds and "
-                     "seeds, flown by the published numbers (CTest label paper-preset)." % (n_preset, len(with_preset)))
+                     "seeds, flown by the published numbers (CTest label paper-preset); each failing experiment "
+                     "below says why, as measured (README, \"The paper's controller as published\")." % (n_preset, len(with_preset)))
     lines += ["", "## Experiments", ""]
     if with_preset:
         lines += ["| experiment | paper | rvs, paper's controller | verdict | rvs, its own controller | verdict |",
@@ -560,6 +563,9 @@ def write_report(runs, out_dir, argv_note, sweep=None, figures_note=None):
             lines.append("- **The paper's controller: %s.** %s" % (preset_verdict(p), rvs_figure(p["measures"], p.get("summary") or {})))
             for e in expectation_lines(p.get("summary") or {}):
                 lines.append("    - %s" % e)
+            if preset_verdict(p) != "PASS":
+                lines.append("    - **Why, as measured:** %s" % (h.get("paper-preset") or
+                             "not measured yet (the script's header has no @paper-preset field)"))
         for png in r.get("plots", []):
             lines.append("")
             lines.append("![%s](%s)" % (os.path.splitext(os.path.basename(png))[0], os.path.relpath(png, out_dir)))

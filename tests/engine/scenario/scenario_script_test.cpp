@@ -126,6 +126,19 @@ TEST(ScenarioDsl, DeclarationsFillTheSpec) {
   EXPECT_TRUE(s.throws.empty()) << "a script's events are its own";
 }
 
+// The flight controller's rate loop is part of the plant a scenario can vary (the rate loop's
+// bandwidth is one of the causes scripts/sweeps/paper_plant.lua sweeps).
+TEST(ScenarioDsl, AirframeSetsTheRateLoopsGainsAndRefusesImpossibleOnes) {
+  const auto s = load(R"(airframe{ rate_kp = {70, 70, 20}, rate_ki = {12, 12, 5}, rate_kd = {0.3, 0.3, 0} })")->spec();
+  EXPECT_TRUE(s.airframe.rate.kp.isApprox(Eigen::Vector3d(70, 70, 20)));
+  EXPECT_TRUE(s.airframe.rate.ki.isApprox(Eigen::Vector3d(12, 12, 5)));
+  EXPECT_TRUE(s.airframe.rate.kd.isApprox(Eigen::Vector3d(0.3, 0.3, 0)));
+  EXPECT_NE(load_error("airframe{ rate_kp = {35, 0, 20} }").find("rate_kp must be positive on every axis"), std::string::npos)
+      << load_error("airframe{ rate_kp = {35, 0, 20} }");
+  EXPECT_NE(load_error("airframe{ rate_ki = {-1, 6, 5} }").find("rate_ki must not be negative"), std::string::npos);
+  EXPECT_NE(load_error("airframe{ rate_kd = {0.6, 0.6} }").find("rate_kd"), std::string::npos);
+}
+
 TEST(ScenarioDsl, ControllerParametersGoToTheTasksOwnSettings) {
   const auto s = load(R"(controller{ task = "hover", horizon = 20, Q = { p = {1, 2, 3} } })")->spec();
   EXPECT_EQ(s.onboard.task, Task::kHoverTwoTargets);
