@@ -109,6 +109,127 @@ void append_hover_words(std::string* out, const ScenarioSpec& spec) {
   *out += "-- From the start pose target i is " + metres(p0.norm()) + " away; it is held at " + metres((p0 + offset).norm()) + ".\n";
 }
 
+// ---- expect{} ------------------------------------------------------------------------------------
+
+std::string lua_string(const std::string& text) { return "\"" + text + "\""; }
+
+// after_event as the loader read it: a name, a number, or nothing (a comment saying what then).
+Line event_line(const ExpectClause& c, const std::string& indent, const char* unset) {
+  const char* meaning = "the event it is measured from, by name or number (a push ends when its force stops)";
+  if (!c.after_event_name.empty()) return {indent + "after_event = " + lua_string(c.after_event_name) + ",", meaning};
+  if (c.after_event > 0) return {indent + "after_event = " + std::to_string(c.after_event) + ",", meaning};
+  return {indent + "-- after_event: not set", std::string(unset)};
+}
+
+// A bound that is not checked (< 0) is printed as a comment, as a key not in force is above.
+Line bound_line(const char* key, double bound, const std::string& indent, const std::string& comment) {
+  if (bound < 0.0) return {indent + "-- " + key + ": not set", "not checked"};
+  return {indent + key + " = " + lua_number(bound) + ",", comment};
+}
+
+// expect{ key = value }: the clauses that are one value.
+void append_expect_value(std::string* out, const std::string& key, const std::string& value, const std::string& comment) {
+  const std::string code = "expect{ " + key + " = " + value + " }";
+  *out += code + std::string(code.size() < 44 ? 44 - code.size() : 0, ' ') + "  -- " + comment + "\n";
+}
+
+// expect{ key = {below = …, after = …, after_event = …} }: a bound over a window of the run.
+void append_expect_window(std::string* out, const ExpectClause& c, const char* key, const char* unit, const char* what) {
+  append_block(out, std::string("expect{ ") + key + " = {",
+               {{"  below = " + lua_number(c.limit) + ",", std::string(unit) + ": " + what + " stays below this"},
+                {"  after = " + lua_number(c.after) + ",", "s: from this long after the event (or time zero) on; never before the goal is set"},
+                event_line(c, "  ", "measured from time zero")},
+               "} }");
+}
+
+void append_expect_clause(std::string* out, const ExpectClause& c) {
+  using Kind = ExpectClause::Kind;
+  switch (c.kind) {
+    case Kind::kNoCollision: append_expect_value(out, "no_collision", "true", "no contact with any ball or target"); break;
+    case Kind::kMinClearance:
+      append_expect_value(out, "min_clearance", lua_number(c.limit), "m: the closest approach, hull to a ball's or target's surface, at least this");
+      break;
+    case Kind::kMinAltitude:
+      append_expect_value(out, "min_altitude", lua_number(c.limit), "m: the drone stays this high above the ground all run");
+      break;
+    case Kind::kMaxSolveTime:
+      append_expect_value(out, "max_solve_ms", lua_number(c.limit), "ms: the slowest iMPC solve (CPU time of the onboard thread)");
+      break;
+    case Kind::kPositionError: append_expect_window(out, c, "position_error", "m", "the true position error"); break;
+    case Kind::kOrientationError:
+      append_expect_window(out, c, "orientation_error", "rad", "the true direction error ||r [-] r_h||");
+      break;
+    case Kind::kMaxEstimateError:
+      append_expect_window(out, c, "max_estimate_error", "m", "the estimate's error ||p^ - p|| against the truth");
+      break;
+    case Kind::kMaxSpeed: append_expect_window(out, c, "max_speed", "m/s", "the speed ||v|| (from the goal on)"); break;
+    case Kind::kMaxDrift:
+      append_expect_window(out, c, "max_drift", "m", "the horizontal distance from the window's first position");
+      break;
+    case Kind::kRecovered:
+      append_block(out, "expect{ recovered = {",
+                   {bound_line("position_error", c.position_bound, "  ", "m: the errors stay below these for good ..."),
+                    bound_line("orientation_error", c.orientation_bound, "  ", "rad: ... (direction error ||r [-] r_h||)"),
+                    {"  within = " + lua_number(c.limit) + ",", "s: ... at most this long after the end of the event"},
+                    event_line(c, "  ", "the last event")},
+                   "} }");
+      break;
+    case Kind::kReached:
+      append_block(out, "expect{ reached = {",
+                   {bound_line("position_error", c.position_bound, "  ", "m: the position error first falls below this ..."),
+                    {"  within = " + lua_number(c.limit) + ",", "s: ... at most this long after the goal is set (or the event)"},
+                    event_line(c, "  ", "the goal being set (control starts)")},
+                   "} }");
+      break;
+    case Kind::kWouldHit:
+      if (c.after_event_name.empty()) {
+        append_expect_value(out, "would_hit", "true", "every throw would have hit a drone that stayed put (a real threat)");
+      } else {
+        append_expect_value(out, "would_hit", lua_string(c.after_event_name),
+                            "the throw of that name would have hit a drone that stayed put (a real threat)");
+      }
+      break;
+    case Kind::kCommandsBounded:
+      append_expect_value(out, "commands_bounded", "true", "every command finite and inside the task's [u_min, u_max]");
+      break;
+    case Kind::kMaxFilterResets:
+      append_expect_value(out, "max_filter_resets", lua_number(c.limit), "filter re-initialisations at most this many");
+      break;
+    case Kind::kMinFilterResets:
+      append_expect_value(out, "min_filter_resets", lua_number(c.limit), "filter re-initialisations at least this many (the fault was detected)");
+      break;
+    case Kind::kMinCollisions:
+      append_expect_value(out, "min_collisions", lua_number(c.limit), "contacts at least this many (a ball that must hit did hit)");
+      break;
+    case Kind::kMinImuRejected:
+      append_expect_value(out, "min_imu_rejected", lua_number(c.limit), "IMU samples the flight computer distrusted, at least this many");
+      break;
+  }
+}
+
+// The verdict as loaded: the built-in expectations a spec without a script keeps, then each
+// expect{} clause in the file's order, one per expect{} (a file may group several in one call).
+void append_expectations(std::string* out, const ScenarioSpec& spec) {
+  const ExpectationSpec& ex = spec.expect;
+  *out += "\n-- expect{}: the verdict, each clause as loaded (defaults filled in)\n";
+  ExpectClause builtin;
+  if (ex.no_collision) append_expect_clause(out, builtin);
+  if (ex.min_altitude >= 0.0) {
+    builtin.kind = ExpectClause::Kind::kMinAltitude;
+    builtin.limit = ex.min_altitude;
+    append_expect_clause(out, builtin);
+  }
+  if (ex.min_clearance >= 0.0) {
+    builtin.kind = ExpectClause::Kind::kMinClearance;
+    builtin.limit = ex.min_clearance;
+    append_expect_clause(out, builtin);
+  }
+  for (const ExpectClause& c : ex.clauses) append_expect_clause(out, c);
+  if (ex.clauses.empty() && !ex.no_collision && ex.min_altitude < 0.0 && ex.min_clearance < 0.0) {
+    *out += "-- none: the run checks nothing (add one, e.g. expect{ no_collision = true })\n";
+  }
+}
+
 // One row of the README's table: the declaration (on its first key only), key, default, unit, meaning.
 std::string escape_cell(std::string text) {
   for (std::size_t i = 0; (i = text.find('|', i)) != std::string::npos; i += 2) text.insert(i, "\\");
@@ -153,8 +274,8 @@ std::string print_scenario(const ScenarioSpec& spec) {
     append_block(&out, std::string(d.name) + "{", key_lines(d, spec, "  "), "}");
     if (std::string(d.name) == "hover") append_hover_words(&out, spec);
   }
-  out += "\n-- expect{} (" + std::to_string(spec.expect.clauses.size()) + " clause" + (spec.expect.clauses.size() == 1 ? "" : "s") +
-         ") and the events (at, every, when) are the file's own: see " + spec.source + ".\n";
+  append_expectations(&out, spec);
+  out += "\n-- The events (at, every, when) are the file's own: see " + spec.source + ".\n";
   return out;
 }
 

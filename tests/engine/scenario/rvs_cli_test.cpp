@@ -95,7 +95,9 @@ TEST(RvsCli, CheckPrintShowsTheScenarioAsLoadedAndTheHoverOffsetInWords) {
   const Result r = rvs("check --print " + kGood + "hover_push_passes.lua --set camera.rate_hz=30", "check_print");
   EXPECT_EQ(r.code, 0) << r.output;
   for (const char* text : {"camera{\n", "  rate_hz = 30,", "-- Hz: frames per second", "  width = 848,", "hover{\n",
-                           "offset in words: it hovers ", "p is target i as seen from the drone", "ok    "}) {
+                           "offset in words: it hovers ", "p is target i as seen from the drone", "ok    ",
+                           "-- expect{}: the verdict, each clause as loaded", "expect{ recovered = {\n",
+                           "are the file's own: see "}) {
     EXPECT_NE(r.output.find(text), std::string::npos) << text << "\n" << r.output;
   }
   const Result table = rvs("check --schema-markdown", "check_schema");

@@ -100,7 +100,8 @@ void expect_print_round_trips(const std::string& file) {
 
 TEST(ScenarioKeys, PrintShowsEveryKeyAndLoadsBackToTheSameScenario) {
   for (const char* file : {"scripts/default.lua", "scripts/paper/hover_two_targets.lua", "scripts/paper/compare_ibvs.lua",
-                           "scripts/paper/hover_one_target.lua", "scripts/faults/imu_spikes.lua"}) {
+                           "scripts/paper/hover_one_target.lua", "scripts/faults/imu_spikes.lua", "scripts/paper/push_lateral.lua",
+                           "scripts/faults/ball_bounce.lua"}) {
     expect_print_round_trips(file);
   }
 }
@@ -116,6 +117,44 @@ TEST(ScenarioKeys, PrintGivesValuesUnitsAndMeanings) {
   EXPECT_NE(printed.find("  horizon = 12,"), std::string::npos) << "the hover task's controller\n" << printed;
   EXPECT_NE(printed.find("  width = 848,"), std::string::npos) << "defaults filled in\n" << printed;
   EXPECT_NE(printed.find("  -- description: not set"), std::string::npos) << printed;
+}
+
+// Each expect{} clause as the loader read it, every default filled in, with its unit: what the
+// verdict of the file will check, without reading the file.
+TEST(ScenarioKeys, PrintShowsEachExpectClauseWithItsDefaultsAndUnits) {
+  const std::string by_default = print_scenario(ScenarioScriptLua::load_file(kSource + "scripts/default.lua")->spec());
+  const std::string expected_default =
+      "expect{ would_hit = \"ball\" }                  -- the throw of that name would have hit a drone that stayed put (a real threat)\n"
+      "expect{ no_collision = true }                 -- no contact with any ball or target\n"
+      "expect{ min_altitude = 0.3 }                  -- m: the drone stays this high above the ground all run\n";
+  EXPECT_NE(by_default.find("-- expect{}: the verdict, each clause as loaded (defaults filled in)\n" + expected_default), std::string::npos)
+      << by_default;
+
+  const std::string push = print_scenario(ScenarioScriptLua::load_file(kSource + "scripts/paper/push_lateral.lua")->spec());
+  for (const char* line : {"expect{ no_collision = true }", "expect{ min_altitude = 0.3 }", "expect{ recovered = {\n",
+                           "  position_error = 0.15,", "  -- m: the errors stay below these for good",
+                           "  orientation_error = 0.05,", "  -- rad: ", "  within = 8.6,", "  -- s: ... at most this long after the end of the event",
+                           "  after_event = \"push\",", "\n} }\n"}) {
+    EXPECT_NE(push.find(line), std::string::npos) << line << " missing from\n" << push;
+  }
+
+  // The defaults a clause leaves out: the window from time zero, the last event, no orientation bound.
+  const std::string windows = print_scenario(
+      ScenarioScriptLua::load_string("scenario{ name = \"w\" }\nexpect{ position_error = 0.2 }\n"
+                                     "expect{ recovered = {position_error = 0.1, within = 2} }\n",
+                                     "w.lua")
+          ->spec());
+  for (const char* line : {"expect{ position_error = {\n  below = 0.2,", "  -- m: the true position error stays below this",
+                           "  after = 0,", "  -- after_event: not set", "-- measured from time zero",
+                           "  -- orientation_error: not set", "-- the last event"}) {
+    EXPECT_NE(windows.find(line), std::string::npos) << line << " missing from\n" << windows;
+  }
+  EXPECT_EQ(windows.find("no_collision"), std::string::npos) << "a script checks only its own clauses\n" << windows;
+
+  const std::string none = print_scenario(ScenarioScriptLua::load_string("scenario{ name = \"n\" }\n", "n.lua")->spec());
+  EXPECT_NE(none.find("-- none: the run checks nothing"), std::string::npos) << none;
+  EXPECT_NE(print_scenario(ScenarioSpec{}).find("expect{ no_collision = true }"), std::string::npos)
+      << "the built-in default's own expectations";
 }
 
 TEST(ScenarioKeys, TheHoverOffsetIsSaidInWords) {
