@@ -162,6 +162,12 @@ const cv::Mat& LiveRun::onboard_image() const { return s_->sim.onboard_image(); 
 const std::vector<VideoDetection>& LiveRun::onboard_detections() const { return s_->sim.onboard_detections(); }
 double LiveRun::position_error() const { return s_->sim.position_error(); }
 const Model& LiveRun::drone_model() const { return s_->sim.drone_model(); }
+const std::vector<EventRecord>& LiveRun::events() const { return s_->sim.events(); }
+std::size_t LiveRun::contact_episodes() const {
+  return s_->sim.collision().events().size() + s_->sim.physics_contacts().size();
+}
+std::vector<CollisionRecord> LiveRun::collisions() const { return collision_records(s_->sim); }
+double LiveRun::min_clearance() const { return s_->sim.collision().min_clearance(); }
 
 RunSummary LiveRun::finish() {
   GameLoop& sim = s_->sim;

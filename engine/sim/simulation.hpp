@@ -117,6 +117,18 @@ class LiveRun {
   /// The quadrotor's mesh as loaded for this run (to draw it).
   const Model& drone_model() const;
 
+  // What the run has produced so far (the operator window marks them on its plots).
+  /// The events fired so far, the script's and an operator's, in firing order; no allocation.
+  const std::vector<EventRecord>& events() const;
+  /// Contact episodes seen so far by the mesh check and by the physics (a hit seen by both counts
+  /// twice): a cheap test of whether collisions() has anything new; no allocation.
+  std::size_t contact_episodes() const;
+  /// The collisions so far, as finish() will report them (allocates: call when contact_episodes()
+  /// has grown).
+  std::vector<CollisionRecord> collisions() const;
+  /// m, the smallest hull-to-surface clearance so far (+inf before the first check; negative: contact).
+  double min_clearance() const;
+
   /// Evaluates the expectations, writes summary.json (options.write_files) and returns the summary.
   /// Call once, after the last step.
   RunSummary finish();

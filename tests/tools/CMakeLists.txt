@@ -10,9 +10,14 @@ add_dependencies(sweep_test rvs)
 # rvs view's recording and replay, headless (no window).
 rvs_add_test(NAME operator_session_test SOURCES operator_session_test.cpp LIBS rvs_operator rvs_test_support LABELS scenario)
 
-# rvs view's live plots (header only: the ring and its axis).
-rvs_add_test(NAME live_plot_test SOURCES live_plot_test.cpp LABELS unit)
+# rvs view's live plots (header only: the ring, the axes, the event marks and the numbers' texts;
+# rvs_engine for the event and collision records' headers).
+rvs_add_test(NAME live_plot_test SOURCES live_plot_test.cpp LIBS rvs_engine LABELS unit)
 target_include_directories(live_plot_test PRIVATE ${PROJECT_SOURCE_DIR}/tools/view)
+
+# rvs view's camera: the chase pose and the operator's orbit and zoom from it (header only).
+rvs_add_test(NAME view_camera_test SOURCES view_camera_test.cpp LIBS rvs_engine LABELS unit)
+target_include_directories(view_camera_test PRIVATE ${PROJECT_SOURCE_DIR}/tools/view)
 
 # rvs view's window under xvfb-run (label window; the session test skips, saying why, without
 # xvfb-run): a scripted session, its screenshot, and the saved scenario replayed by rvs run.

@@ -513,7 +513,14 @@ int view_command(rvs::view::ViewOptions options) {
   options.stop = &g_stop;  // Ctrl-C closes the window as its close button does: summary written
   const rvs::view::ViewResult r = rvs::view::run_view(options);
   print_summary(*r.script, r.summary);
-  std::printf("window     %d frames in %.2f s (%.1f frames/s)\n", r.frames, r.wall_s, r.wall_s > 0.0 ? r.frames / r.wall_s : 0.0);
+  std::printf("window     %d frames in %.2f s (%.1f frames/s): %.2f s simulated, %.2f× real time\n", r.frames, r.wall_s,
+              r.wall_s > 0.0 ? r.frames / r.wall_s : 0.0, r.sim_s, r.wall_s > 0.0 ? r.sim_s / r.wall_s : 0.0);
+  if (r.frames > 0) {
+    const rvs::view::FrameSplit& f = r.split;
+    const double ms = 1e3 / r.frames;
+    std::printf("frame      %.1f ms: simulation %.1f, 3D view %.1f, onboard panel %.1f, upload %.1f, ImGui and swap %.1f ms\n",
+                r.wall_s * ms, f.simulation_s * ms, f.scene_s * ms, f.onboard_s * ms, f.upload_s * ms, f.ui_s * ms);
+  }
   if (!options.screenshot_path.empty()) std::printf("screenshot %s\n", options.screenshot_path.c_str());
   if (!options.save_scenario_path.empty()) std::printf("scenario   %s\n", options.save_scenario_path.c_str());
   const rvs::engine::RunSummary& s = r.summary;
@@ -651,8 +658,9 @@ int main(int argc, char** argv) {
   rvs::view::ViewOptions view_options;
   CLI::App* view = app.add_subcommand(
       "view", "Open the operator window: the scene, the onboard image, live plots; throw, push, record, save as scenario");
-  view->footer("Controls: left click the 3D view throws a ball at the drone (speed slider), right drag orbits, the\n"
-               "wheel zooms, WASD / arrow keys push the drone; pause, step, speed 0.1-1x, reset, reload, Save as scenario.\n"
+  view->footer("Controls: left click the 3D view throws a ball at the drone (speed slider), right drag orbits and the\n"
+               "wheel zooms from the chase view (C: the chase view again), WASD / arrow keys push the drone; pause, step,\n"
+               "speed 0.1-1x, reset, reload, Save as scenario.\n"
                "Examples:\n  rvs view scripts/default.lua\n"
                "  xvfb-run -a -s \"-screen 0 1280x800x24\" rvs view --actions a.json --exit-after 8 \\\n"
                "      --screenshot shot.png --save-scenario session.lua   # no screen: a virtual X server\n"

@@ -34,6 +34,7 @@
 #include "engine/sim/episode_video.hpp"
 #include "live_plot.hpp"
 #include "operator_session.hpp"
+#include "view_camera.hpp"
 
 namespace rvs::view {
 namespace {
@@ -41,12 +42,19 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 constexpr int kSceneWidth = 760, kSceneHeight = 500;  // px, the 3D view
-constexpr double kSceneHfovDeg = 70.0;
+// Wider than the episode video's 45°: from the same chase placement the window's wider-than-tall
+// view still shows the horizon and sky above the drone, and a ball coming in from the side.
+constexpr double kSceneHfovDeg = 60.0;
+constexpr int kPlotHeight = 110;                      // px, each live plot with its time axis
+constexpr float kPlotAxisWidth = 58.f;                // px, the value labels left of a plot
 constexpr int kOnboardShownWidth = 490;               // px, the onboard image as shown
 constexpr int kPlotEveryTicks = 10;                   // 100 Hz, as the telemetry
 constexpr int kPushChunkTicks = 100;                  // a held key pushes in 0.1 s pushes
 constexpr double kThrowRadius = 3.0;                  // m: clicks throw from this far from the drone
-constexpr double kMaxFrameSim = 0.05;                 // s of simulated time per frame at most
+// s of simulated time per frame at most: a frame held up by a busy host (a few tens of ms) is
+// made up in the next, while a machine too slow for the scene runs slower instead of falling ever
+// further behind.
+constexpr double kMaxFrameSim = 0.1;
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -172,25 +180,6 @@ void write_screenshot(GLFWwindow* window, const std::string& path) {
 std::string glfw_error;
 extern "C" void on_glfw_error(int, const char* description) { glfw_error = description ? description : "?"; }
 
-// ---- the orbit camera -----------------------------------------------------------------------------
-
-// Around a pivot (the drone), NED: yaw about the down axis, pitch above the horizon.
-struct OrbitCamera {
-  double yaw = 160.0 * M_PI / 180.0;  // behind the drone (it faces +x), a little to its right
-  double pitch = 18.0 * M_PI / 180.0;
-  double distance = 4.5;              // m
-
-  Eigen::Isometry3d world_T_camera(const Eigen::Vector3d& pivot) const {
-    const Eigen::Vector3d offset(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), -std::sin(pitch));
-    return engine::look_at(pivot + distance * offset, pivot);
-  }
-  void orbit(double dx_px, double dy_px) {
-    yaw -= 0.008 * dx_px;
-    pitch = std::clamp(pitch + 0.008 * dy_px, -0.15, 1.45);
-  }
-  void zoom(double wheel) { distance = std::clamp(distance * std::pow(0.9, wheel), 1.0, 25.0); }
-};
-
 // ---- the window -------------------------------------------------------------------------------------
 
 class ViewWindow {
@@ -221,12 +210,17 @@ class ViewWindow {
   ViewResult run() {
     const auto open = Clock::now();
     auto last = open;
+    pace_ = {open, run_->time(), 0.0};
     while (!glfwWindowShouldClose(window_) && !(options_.stop && options_.stop->load())) {
       glfwPollEvents();
       const auto now = Clock::now();
-      const double wall_dt = std::chrono::duration<double>(now - last).count();
+      const double wall_dt = seconds(last, now);
       last = now;
+      const double sim_before = run_->time();
       advance(wall_dt);
+      split_.simulation_s += seconds(now, Clock::now());
+      sim_advanced_ += run_->time() - sim_before;
+      update_pace(now);
       if (run_->done() && !finished_) finish_session();
       const bool last_frame = should_exit();
       draw_frame(last_frame);
@@ -242,7 +236,9 @@ class ViewWindow {
     result.summary = summary_;
     result.script = std::move(script_);
     result.frames = frames_;
-    result.wall_s = std::chrono::duration<double>(Clock::now() - open).count();
+    result.wall_s = seconds(open, Clock::now());
+    result.sim_s = sim_advanced_;
+    result.split = split_;
     return result;
   }
 
@@ -267,6 +263,11 @@ class ViewWindow {
     driver_hold_until_.fill(-1);
     error_plot_.clear();
     clearance_plot_.clear();
+    collisions_.clear();
+    contact_episodes_ = 0;
+    drawn_t_ = -1.0;
+    onboard_period_ = -1;
+    if (chase_) chase_camera_ = std::make_unique<engine::ChaseCamera>(chase_->intrinsics());  // snaps to the new start
   }
 
   void finish_session() {
@@ -276,7 +277,7 @@ class ViewWindow {
     std::ostringstream s;
     s << "run " << (summary_.passed ? "PASSED" : (summary_.error.empty() && summary_.complete ? "FAILED" : "ERROR"))
       << ": " << summary_.collisions.size() << " collision" << (summary_.collisions.size() == 1 ? "" : "s")
-      << ", min clearance " << std::fixed << std::setprecision(3) << summary_.min_clearance_m << " m; "
+      << ", min clearance " << format_length(summary_.min_clearance_m).c_str() << "; "
       << summary_.summary_path;
     message_ = s.str();
   }
@@ -321,6 +322,7 @@ class ViewWindow {
     const engine::Model ball = engine::load_asset(std::string(RVS_SOURCE_DIR) + "/assets/ball/manifest.json").model;
     chase_ = std::make_unique<engine::ChaseView>(kSceneWidth, kSceneHeight, kSceneHfovDeg, run_->drone_model(), ball);
     chase_->release_context();
+    chase_camera_ = std::make_unique<engine::ChaseCamera>(chase_->intrinsics());
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
     glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
@@ -344,6 +346,15 @@ class ViewWindow {
   }
 
   // ---- stepping ----
+
+  // The status line's real-time factor, over the last second or so of wall time.
+  void update_pace(Clock::time_point now) {
+    const double wall = seconds(pace_.wall, now);
+    if (wall < 1.0) return;
+    pace_.factor = (run_->time() - pace_.sim) / wall;
+    pace_.wall = now;
+    pace_.sim = run_->time();
+  }
 
   // Steps the simulated time this frame owes: wall time × speed (at most kMaxFrameSim, so a slow
   // machine runs slower than real time instead of falling ever further behind), or the requested
@@ -372,8 +383,8 @@ class ViewWindow {
       const int stepped = run_->step_ticks(static_cast<int>(std::max<std::int64_t>(1, k)));
       budget -= std::max(stepped, 1);
       if (run_->tick() % kPlotEveryTicks == 0) {
-        error_plot_.add(run_->position_error());
-        clearance_plot_.add(run_->control().clearance());
+        error_plot_.add(run_->time(), run_->position_error());
+        clearance_plot_.add(run_->time(), run_->control().clearance());
       }
     }
   }
@@ -384,9 +395,13 @@ class ViewWindow {
       const DriverAction& d = driver_[driver_next_++];
       if (d.click) {
         if (d.speed > 0.0) throw_speed_ = d.speed;
-        // Seen around the drone where it is now, not as last drawn: the same click at the same
-        // tick makes the same throw however fast the frames come.
-        throw_from_pixel(d.x * kSceneWidth, d.y * kSceneHeight, run_->control().drone_position());
+        // Seen from where the chase camera settles for the drone as it is now (unsmoothed), not as
+        // last drawn: the same click at the same tick makes the same throw however fast the frames
+        // come (view_state() allocates, but only here, once per click).
+        const engine::VideoState now = run_->view_state();
+        const Eigen::Vector3d camera = chase_camera_->desired_position(now);
+        const Eigen::Isometry3d chase = engine::look_at(camera, chase_camera_->desired_aim(now, camera));
+        throw_from_pixel(d.x * kSceneWidth, d.y * kSceneHeight, offset_view(chase, now.world_T_body.translation(), offset_));
       } else {
         driver_hold_until_[direction_slot(d.body_x, d.body_y)] = tick + d.hold_ticks;
       }
@@ -412,11 +427,10 @@ class ViewWindow {
     }
   }
 
-  // A click on the 3D view at pixel (u, v) of the image drawn with the orbit camera around `pivot`:
-  // a ball from the sphere around the drone, at it.
-  void throw_from_pixel(double u, double v, const Eigen::Vector3d& pivot) {
+  // A click on the 3D view at pixel (u, v) of the image seen from camera pose T: a ball from the
+  // sphere around the drone, at it.
+  void throw_from_pixel(double u, double v, const Eigen::Isometry3d& T) {
     const CameraIntrinsics& k = chase_->intrinsics();
-    const Eigen::Isometry3d T = orbit_.world_T_camera(pivot);
     const Eigen::Vector3d ray = T.linear() * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
     const Eigen::Vector3d from = throw_origin(T.translation(), ray, run_->control().drone_position(), kThrowRadius);
     operator_->request_throw(from, throw_speed_);
@@ -425,19 +439,32 @@ class ViewWindow {
   // ---- drawing ----
 
   void draw_frame(bool last_frame) {
+    const auto t0 = Clock::now();
     const engine::VideoState state = run_->view_state();
-    pivot_ = state.world_T_body.translation();
-    glfwMakeContextCurrent(nullptr);  // one current context per thread: the renderer's now
-    chase_->render(state, orbit_.world_T_camera(pivot_), &scene_bgr_);
-    chase_->release_context();
-    const CameraIntrinsics& onboard = run_->spec().camera.intrinsics();
-    onboard_bgr_.create(onboard.height, onboard.width, CV_8UC3);
-    onboard_bgr_.setTo(cv::Scalar(24, 24, 24));
-    engine::draw_onboard_panel(onboard_bgr_, run_->onboard_image(), run_->onboard_detections(), state);
+    const Eigen::Isometry3d camera = offset_view(chase_camera_->update(state), state.world_T_body.translation(), offset_);
+    // Paused and not orbiting, the 3D view is the same picture: not rendered or uploaded again.
+    const bool scene_new = scene_bgr_.empty() || state.t != drawn_t_ || camera.matrix() != drawn_T_camera_.matrix();
+    drawn_T_camera_ = camera;
+    drawn_t_ = state.t;
+    if (scene_new) {
+      glfwMakeContextCurrent(nullptr);  // one current context per thread: the renderer's now
+      chase_->render(state, drawn_T_camera_, &scene_bgr_);
+      chase_->release_context();
+    }
+    const auto t1 = Clock::now();
+    const bool onboard_new = draw_onboard(state);
+    const auto t2 = Clock::now();
     glfwMakeContextCurrent(window_);
-    scene_tex_->upload(scene_bgr_);
-    onboard_tex_->upload(onboard_bgr_);
+    if (scene_new) scene_tex_->upload(scene_bgr_);
+    if (onboard_new) onboard_tex_->upload(onboard_bgr_);
+    const auto t3 = Clock::now();
 
+    if (run_->contact_episodes() != contact_episodes_) {  // a new collision: the only allocation here
+      collisions_ = run_->collisions();
+      contact_episodes_ = run_->contact_episodes();
+    }
+    window_s_ = time_window(run_->time());
+    collect_marks(run_->events(), collisions_, window_s_, &marks_);
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
@@ -446,11 +473,36 @@ class ViewWindow {
     int w = 0, h = 0;
     glfwGetFramebufferSize(window_, &w, &h);
     glViewport(0, 0, w, h);
-    glClearColor(0.09f, 0.09f, 0.1f, 1.f);
+    // The clear is the window's background: ImGui's full-window background quad, blended over it,
+    // cost llvmpipe as much as the rest of the UI together.
+    const ImVec4 background = ImGui::GetStyle().Colors[ImGuiCol_WindowBg];
+    glClearColor(background.x, background.y, background.z, 1.f);
     glClear(GL_COLOR_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     if (last_frame && !options_.screenshot_path.empty()) write_screenshot(window_, options_.screenshot_path);
     glfwSwapBuffers(window_);
+    const auto t4 = Clock::now();
+    split_.scene_s += seconds(t0, t1);
+    split_.onboard_s += seconds(t1, t2);
+    split_.upload_s += seconds(t2, t3);
+    split_.ui_s += seconds(t3, t4);
+  }
+
+  static double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+  // The onboard panel is redrawn (and uploaded) only when it can differ: a new camera frame, new
+  // detections or a new mode banner come with the camera's frames, at most once per frame period
+  // of simulated time, while the window draws several times as often.
+  bool draw_onboard(const engine::VideoState& state) {
+    const engine::CameraSpec& camera = run_->spec().camera;
+    const std::int64_t period = camera.rate_hz > 0.0 ? std::llround(run_->time() * camera.rate_hz) : run_->tick();
+    if (period == onboard_period_ && !onboard_bgr_.empty()) return false;
+    onboard_period_ = period;
+    const CameraIntrinsics& onboard = camera.intrinsics();
+    onboard_bgr_.create(onboard.height, onboard.width, CV_8UC3);
+    onboard_bgr_.setTo(cv::Scalar(24, 24, 24));
+    engine::draw_onboard_panel(onboard_bgr_, run_->onboard_image(), run_->onboard_detections(), state);
+    return true;
   }
 
   void draw_ui(const engine::VideoState& state) {
@@ -458,7 +510,8 @@ class ViewWindow {
     ImGui::SetNextWindowPos(ImVec2(0, 0));
     ImGui::SetNextWindowSize(io.DisplaySize);
     ImGui::Begin("rvs view", nullptr,
-                 ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoBringToFrontOnFocus);
+                 ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoBringToFrontOnFocus |
+                     ImGuiWindowFlags_NoBackground);  // the clear is the background (draw_frame)
     ImGui::BeginGroup();
     draw_scene_view();
     draw_plots();
@@ -473,37 +526,105 @@ class ViewWindow {
     ImGui::End();
   }
 
-  // The 3D view: left click throws, right drag orbits, the wheel zooms.
+  // The 3D view: left click throws, right drag orbits, the wheel zooms, C is the chase view again.
   void draw_scene_view() {
     const ImVec2 origin = ImGui::GetCursorScreenPos();
     ImGui::Image(scene_tex_->id(), ImVec2(kSceneWidth, kSceneHeight));
-    if (!ImGui::IsItemHovered()) return;
-    const ImGuiIO& io = ImGui::GetIO();
-    if (ImGui::IsMouseClicked(ImGuiMouseButton_Left) && !run_->done()) {
-      throw_from_pixel(io.MousePos.x - origin.x, io.MousePos.y - origin.y, pivot_);  // as the operator saw it
+    if (!offset_.is_chase()) {
+      ImGui::GetWindowDrawList()->AddText(ImVec2(origin.x + 8, origin.y + 6), IM_COL32(20, 20, 30, 255),
+                                          "orbit view (C or Chase view: back to the chase camera)");
     }
-    if (ImGui::IsMouseDragging(ImGuiMouseButton_Right)) orbit_.orbit(io.MouseDelta.x, io.MouseDelta.y);
-    if (io.MouseWheel != 0.f) orbit_.zoom(io.MouseWheel);
+    const ImGuiIO& io = ImGui::GetIO();
+    if (!io.WantCaptureKeyboard && glfwGetKey(window_, GLFW_KEY_C) == GLFW_PRESS) offset_ = {};
+    if (!ImGui::IsItemHovered()) return;
+    if (ImGui::IsMouseClicked(ImGuiMouseButton_Left) && !run_->done()) {
+      throw_from_pixel(io.MousePos.x - origin.x, io.MousePos.y - origin.y, drawn_T_camera_);  // as the operator saw it
+    }
+    if (ImGui::IsMouseDragging(ImGuiMouseButton_Right)) offset_.orbit(io.MouseDelta.x, io.MouseDelta.y);
+    if (io.MouseWheel != 0.f) offset_.zoom_by(io.MouseWheel);
   }
 
+  // The two live plots, then what their marks mean.
   void draw_plots() {
-    char overlay[96];
-    const float error_top = axis_top(error_plot_.largest(), 1.f);
-    std::snprintf(overlay, sizeof overlay, "position error %.3f m (axis 0 - %g m)", error_plot_.last(), error_top);
-    ImGui::PlotLines("##error", error_plot_.values.data(), error_plot_.count, error_plot_.offset(), overlay, 0.f,
-                     error_top, ImVec2(kSceneWidth, 110));
-    const float clearance_top = axis_top(clearance_plot_.largest(), 3.f);
-    std::snprintf(overlay, sizeof overlay, "clearance %.3f m (axis 0 - %g m)", clearance_plot_.last(), clearance_top);
-    ImGui::PlotLines("##clearance", clearance_plot_.values.data(), clearance_plot_.count, clearance_plot_.offset(), overlay,
-                     0.f, clearance_top, ImVec2(kSceneWidth, 110));
-    ImGui::TextDisabled("the last 10 s: true position error, clearance (hull to the nearest ball or target surface)");
+    draw_plot("position error", error_plot_, 1.f, IM_COL32(235, 235, 235, 255));
+    draw_plot("clearance", clearance_plot_, 3.f, IM_COL32(120, 220, 255, 255));
+    ImGui::TextDisabled("the last 10 s of simulated time; clearance: hull to the nearest ball or target surface;");
+    ImGui::TextColored(ImVec4(1.f, 0.65f, 0.2f, 1.f), "| throw");
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(0.45f, 0.6f, 1.f, 1.f), "[ ] push");
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(1.f, 0.3f, 0.3f, 1.f), "| collision");
+    ImGui::SameLine();
+    ImGui::TextDisabled("| other event");
+  }
+
+  // One plot, kSceneWidth x kPlotHeight px: the value's ticks (1-2-5, with units) on the left, the
+  // seconds of simulated time under it, the events and collisions as marks, and the trace.
+  void draw_plot(const char* name, const RingPlot& ring, float floor, ImU32 colour) {
+    const ImVec2 corner = ImGui::GetCursorScreenPos();
+    ImGui::Dummy(ImVec2(kSceneWidth, kPlotHeight));
+    ImDrawList* draw = ImGui::GetWindowDrawList();
+    const float line = ImGui::GetTextLineHeight();
+    const ImVec2 p0(corner.x + kPlotAxisWidth, corner.y + 0.5f * line), p1(corner.x + kSceneWidth, corner.y + kPlotHeight - line - 2.f);
+    const ImU32 grid = IM_COL32(70, 80, 100, 255), text = IM_COL32(170, 170, 180, 255);
+    draw->AddRectFilled(p0, p1, IM_COL32(28, 36, 56, 255));
+    const double top = axis_top(ring.largest(), floor);
+    auto x_at = [&](double fraction) { return p0.x + (p1.x - p0.x) * static_cast<float>(std::clamp(fraction, 0.0, 1.0)); };
+    auto y_at = [&](double value) { return p1.y - (p1.y - p0.y) * static_cast<float>(std::clamp(value / top, 0.0, 1.0)); };
+
+    const AxisTicks values = value_ticks(top, "m");
+    for (int i = 0; i < values.count; ++i) {
+      const AxisTick& tick = values.items[i];
+      const float y = y_at(tick.value);
+      draw->AddLine(ImVec2(p0.x, y), ImVec2(p1.x, y), grid);
+      const ImVec2 size = ImGui::CalcTextSize(tick.label.c_str());
+      draw->AddText(ImVec2(p0.x - 4.f - size.x, y - 0.5f * line), text, tick.label.c_str());
+    }
+    const AxisTicks times = time_ticks(window_s_);
+    for (int i = 0; i < times.count; ++i) {
+      const AxisTick& tick = times.items[i];
+      const float x = x_at(tick.fraction);
+      draw->AddLine(ImVec2(x, p0.y), ImVec2(x, p1.y + 3.f), grid);
+      const ImVec2 size = ImGui::CalcTextSize(tick.label.c_str());
+      draw->AddText(ImVec2(std::min(x - 0.5f * size.x, p1.x - size.x), p1.y + 2.f), text, tick.label.c_str());
+    }
+    for (int i = 0; i < marks_.count; ++i) draw_mark(draw, marks_.items[i], p0, p1);
+
+    // The trace, broken where a value does not exist (no ball or target to measure clearance to).
+    int n = 0;
+    for (int i = 0; i <= ring.count; ++i) {
+      const bool point = i < ring.count && std::isfinite(ring.at(i)) && window_fraction(ring.time_at(i), window_s_) >= 0.0;
+      if (point) trace_[n++] = ImVec2(x_at(window_fraction(ring.time_at(i), window_s_)), y_at(ring.at(i)));
+      if (!point || i == ring.count) {
+        if (n > 1) draw->AddPolyline(trace_.data(), n, colour, 0, 1.5f);
+        n = 0;
+      }
+    }
+    char title[64];
+    std::snprintf(title, sizeof title, "%s %s", name, format_length(ring.last()).c_str());
+    draw->AddText(ImVec2(p0.x + 6.f, p0.y + 2.f), colour, title);
+  }
+
+  void draw_mark(ImDrawList* draw, const PlotMark& m, const ImVec2& p0, const ImVec2& p1) const {
+    const float x0 = p0.x + (p1.x - p0.x) * static_cast<float>(std::clamp(window_fraction(m.t, window_s_), 0.0, 1.0));
+    switch (m.kind) {
+      case MarkKind::kPush: {
+        const float x1 = p0.x + (p1.x - p0.x) * static_cast<float>(std::clamp(window_fraction(m.t_end, window_s_), 0.0, 1.0));
+        draw->AddRectFilled(ImVec2(x0, p0.y), ImVec2(std::max(x1, x0 + 2.f), p1.y), IM_COL32(115, 150, 255, 70));
+        break;
+      }
+      case MarkKind::kThrow: draw->AddLine(ImVec2(x0, p0.y), ImVec2(x0, p1.y), IM_COL32(255, 165, 50, 255), 2.f); break;
+      case MarkKind::kCollision: draw->AddLine(ImVec2(x0, p0.y), ImVec2(x0, p1.y), IM_COL32(255, 75, 75, 255), 2.f); break;
+      case MarkKind::kOther: draw->AddLine(ImVec2(x0, p0.y), ImVec2(x0, p1.y), IM_COL32(150, 150, 150, 255), 1.f); break;
+    }
   }
 
   void draw_status(const engine::VideoState& s) {
-    ImGui::Text("t %.3f / %.1f s   %s%s", run_->time(), run_->spec().duration, paused_ ? "PAUSED" : "running",
-                run_->done() ? " (ended)" : "");
+    ImGui::Text("t %.3f / %.1f s   %s%s   %.2fx real time", run_->time(), run_->spec().duration, paused_ ? "PAUSED" : "running",
+                run_->done() ? " (ended)" : "", pace_.factor);
     ImGui::Text("%s", s.controller.c_str());
-    ImGui::Text("clearance %.3f m   position error %.3f m", s.clearance, s.position_error);
+    ImGui::Text("clearance %s (min %s)   position error %s", format_length(s.clearance).c_str(),
+                format_length(run_->min_clearance()).c_str(), format_length(s.position_error).c_str());
     ImGui::Text("operator actions recorded: %zu", operator_->recorded().size());
     if (!operator_->last_rejection().empty()) ImGui::TextColored(ImVec4(1, 0.5f, 0.3f, 1), "%s", operator_->last_rejection().c_str());
     if (!run_->error().empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", run_->error().c_str());
@@ -520,10 +641,12 @@ class ViewWindow {
     char label[48];
     std::snprintf(label, sizeof label, "Step %d ms (control)", run_->control_period_ticks());
     if (ImGui::Button(label)) step_request_ += run_->control_period_ticks();
+    ImGui::SameLine();
+    if (ImGui::Button("Chase view")) offset_ = {};
     ImGui::SliderFloat("speed", &speed_, 0.1f, 1.f, "%.2f x");
     ImGui::SliderFloat("throw speed", &throw_speed_, 2.f, 15.f, "%.1f m/s");
     ImGui::SliderFloat("push force", &push_force_, 0.5f, 6.f, "%.1f N");
-    ImGui::TextDisabled("left click the 3D view: throw; right drag: orbit; wheel: zoom;\nWASD / arrows: push the drone");
+    ImGui::TextDisabled("left click the 3D view: throw; right drag: orbit; wheel: zoom;\nC: the chase view again; WASD / arrows: push the drone");
     if (ImGui::Button("Reset")) restart(false);
     ImGui::SameLine();
     if (ImGui::Button("Reload script")) restart(true);
@@ -553,9 +676,24 @@ class ViewWindow {
   GLFWwindow* window_ = nullptr;
   std::unique_ptr<Texture> scene_tex_, onboard_tex_;
   cv::Mat scene_bgr_, onboard_bgr_;
-  OrbitCamera orbit_;
-  Eigen::Vector3d pivot_ = Eigen::Vector3d::Zero();
+  std::unique_ptr<engine::ChaseCamera> chase_camera_;  // the episode video's, low-passed per drawn frame
+  ViewOffset offset_;                                   // the operator's orbit and zoom from it
+  Eigen::Isometry3d drawn_T_camera_ = Eigen::Isometry3d::Identity();  // the 3D view as last drawn
+  double drawn_t_ = -1.0;                               // s, the simulated time it shows
+  std::int64_t onboard_period_ = -1;                    // the camera frame period last drawn
   RingPlot error_plot_, clearance_plot_;
+  std::array<ImVec2, kPlotSamples> trace_{};            // a plot's points, reused every frame
+  std::vector<engine::CollisionRecord> collisions_;     // as of contact_episodes_
+  std::size_t contact_episodes_ = 0;
+  TimeWindow window_s_;                                 // the plots' stretch of simulated time
+  PlotMarks marks_;
+  FrameSplit split_;
+  double sim_advanced_ = 0.0;                           // s stepped in all sessions of this window
+  // The real-time factor shown: simulated over wall time, over the last second or so.
+  struct Pace {
+    Clock::time_point wall;
+    double sim = 0.0, factor = 0.0;
+  } pace_;
   bool paused_ = false;
   float speed_ = 1.f, throw_speed_ = 7.f, push_force_ = 3.f;
   double debt_s_ = 0.0;

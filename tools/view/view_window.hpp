@@ -1,7 +1,8 @@
 // `rvs view`: the interactive operator window (GLFW + Dear ImGui). It steps a LiveRun at the
-// chosen speed in fixed 1 kHz ticks, draws the scene from an orbit camera, the onboard image with
-// its detections and live plots, and lets the operator throw balls and push the drone; every action
-// is recorded and can be saved as a scenario that replays the session headless (operator_session.hpp).
+// chosen speed in fixed 1 kHz ticks, draws the scene from the episode video's chase camera (which
+// the operator may orbit), the onboard image with its detections and live plots, and lets the
+// operator throw balls and push the drone; every action is recorded and can be saved as a scenario
+// that replays the session headless (operator_session.hpp).
 #pragma once
 
 #include <atomic>
@@ -37,12 +38,23 @@ struct ViewOptions {
   const std::atomic<bool>* stop = nullptr;  ///< set (e.g. by SIGINT) to close as if by the window
 };
 
+/// Where a window's frames spent their wall time, in total over the session (s).
+struct FrameSplit {
+  double simulation_s = 0.0;  ///< stepping the run (physics, the onboard camera's renders, perception, iMPC)
+  double scene_s = 0.0;       ///< rendering the 3D view (EGL, llvmpipe) and reading it back
+  double onboard_s = 0.0;     ///< drawing the onboard panel (image, detections, banner)
+  double upload_s = 0.0;      ///< uploading both images as textures to the window's context
+  double ui_s = 0.0;          ///< ImGui's frame, its draw and the buffer swap
+};
+
 /// What a view session ends with: the last run's summary, and the script it ran.
 struct ViewResult {
   engine::RunSummary summary;
   std::unique_ptr<engine::ScenarioScriptLua> script;
   int frames = 0;            ///< window frames drawn
   double wall_s = 0.0;       ///< s, the window was open
+  double sim_s = 0.0;        ///< s of simulated time stepped while it was open
+  FrameSplit split;
 };
 
 /// Loads the scenario (ScenarioError / std::runtime_error as `rvs run`), opens the window
