@@ -45,7 +45,10 @@ TEST(ViewCamera, AnOrbitSwingsAboutTheDroneAndKeepsLookingAtIt) {
   EXPECT_GT(elevation(raised), elevation(chase_pose()) + 0.5);
   EXPECT_NEAR(off_axis(raised), 0.0, 1e-9);
   up.orbit(0.0, 1000.0);
-  EXPECT_LE(elevation(offset_view(chase_pose(), kDrone, up)), 1.45 + 1e-12) << "never straight overhead";
+  const Eigen::Isometry3d top = offset_view(chase_pose(), kDrone, up);
+  EXPECT_LE(elevation(top), 1.45 + 1e-12) << "never straight overhead";
+  EXPECT_GT((top.translation() - kDrone).head<2>().dot((chase_pose().translation() - kDrone).head<2>()), 0.0)
+      << "nor over the top to the other side";
 }
 
 TEST(ViewCamera, TheWheelZoomsTowardsTheDrone) {
