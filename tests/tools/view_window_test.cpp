@@ -35,7 +35,7 @@ TEST(ViewWindow, ScriptedSessionScreenshotAndReplayUnderXvfb) {
   fs::create_directories(dir);
   const std::string actions = dir + "/actions.json", shot = dir + "/shot.png", saved = dir + "/saved.lua";
   // A push to the right for 0.25 s at 0.5 s, then, at 3.0 s, a click just above the 3D view's
-  // centre (the drone): a ball from behind it, where its camera does not look.
+  // centre (the drone, as the chase camera sees it from behind): a ball from beyond it, in front.
   std::ofstream(actions) << R"([{"t": 0.5, "key": "right", "hold": 0.25}, {"t": 3.0, "click": [0.5, 0.47], "speed": 7.4}])";
   // -f: our own authority file, so that xvfb-run has no temporary folder of its own to remove (its
   // cleanup once failed with exit 5 after rvs had finished); -e: the X server's messages.
@@ -92,6 +92,16 @@ TEST(ViewWindow, ScriptedSessionScreenshotAndReplayUnderXvfb) {
   EXPECT_EQ(operator_pushes, 3) << "0.25 s held: three 0.1 s pushes";
   const std::string text = read_file(saved);
   EXPECT_NE(text.find("at(3.000, function() throw{"), std::string::npos) << text;
+  // The click threw from the far side of the sphere, in front of the drone (it hovers near x = 0.5
+  // m, facing +x), and at it: flown past a drone staying put, the ball would hit.
+  const std::size_t from = text.find("throw{ from = {");
+  ASSERT_NE(from, std::string::npos) << text;
+  EXPECT_GT(std::stod(text.substr(from + std::string("throw{ from = {").size())), 2.0) << text;
+  int threats = 0;
+  for (const auto& t : live["throws"]) {
+    threats += t["name"] == "operator throw" && t["undisturbed_miss_m"].get<double>() <= 0.0;
+  }
+  EXPECT_EQ(threats, 1) << live["throws"].dump();
 
   // Headless replay: the same outcome.
   const std::string run = std::string(RVS_BINARY) + " run " + saved + " --no-video --out " + dir + "/replay > " + dir +
