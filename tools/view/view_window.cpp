@@ -23,7 +23,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -267,6 +266,7 @@ class ViewWindow {
     contact_episodes_ = 0;
     drawn_t_ = -1.0;
     onboard_period_ = -1;
+    pace_ = {Clock::now(), 0.0, 0.0};  // a reset's jump back to t = 0 is no pace
     if (chase_) chase_camera_ = std::make_unique<engine::ChaseCamera>(chase_->intrinsics());  // snaps to the new start
   }
 
