@@ -12,7 +12,7 @@ rvs_add_test(NAME operator_session_test SOURCES operator_session_test.cpp LIBS r
 
 # rvs view's live plots (header only: the ring, the axes, the event marks and the numbers' texts;
 # rvs_engine for the event and collision records' headers).
-rvs_add_test(NAME live_plot_test SOURCES live_plot_test.cpp LIBS rvs_engine LABELS unit)
+rvs_add_test(NAME live_plot_test SOURCES live_plot_test.cpp LIBS rvs_engine rvs_test_support LABELS unit)
 target_include_directories(live_plot_test PRIVATE ${PROJECT_SOURCE_DIR}/tools/view)
 
 # rvs view's camera: the chase pose and the operator's orbit and zoom from it (header only).

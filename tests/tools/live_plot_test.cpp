@@ -7,6 +7,8 @@
 #include <limits>
 #include <string>
 
+#include "support/allocation_counter.hpp"
+
 namespace rvs::view {
 namespace {
 
@@ -127,6 +129,28 @@ TEST(LivePlot, LengthsReadInThreeSignificantDigitsAndMillimetresBelowAMetre) {
   EXPECT_STREQ(format_length(0.99996).c_str(), "1.00 m") << "rounded before the unit is chosen";
   EXPECT_STREQ(format_length(0.0).c_str(), "0 mm");
   EXPECT_STREQ(format_length(std::numeric_limits<double>::infinity()).c_str(), "none");
+}
+
+// The window calls these every frame, for the whole session: they must not touch the heap.
+TEST(LivePlot, AFramesAxesMarksAndNumbersAllocateNothing) {
+  std::vector<engine::EventRecord> events;
+  for (int i = 0; i < 200; ++i) events.push_back(event(i % 3 ? "push" : "throw", 0.1 * i, 0.1 * i + 0.1));
+  std::vector<engine::CollisionRecord> collisions(3);
+  RingPlot ring;
+  PlotMarks marks;
+  const rvs::testing::AllocationScope scope;
+  std::size_t characters = 0;
+  for (int frame = 0; frame < 100; ++frame) {
+    ring.add(0.01 * frame, 0.5);
+    const TimeWindow w = time_window(12.0 + 0.01 * frame);
+    collect_marks(events, collisions, w, &marks);
+    const AxisTicks values = value_ticks(axis_top(ring.largest(), 1.f), "m"), times = time_ticks(w);
+    characters += std::char_traits<char>::length(values.items[1].label.c_str()) +
+                  std::char_traits<char>::length(times.items[1].label.c_str()) +
+                  std::char_traits<char>::length(format_length(ring.last()).c_str());
+  }
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_GT(characters, 0u);
 }
 
 }  // namespace
