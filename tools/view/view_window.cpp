@@ -473,8 +473,8 @@ class ViewWindow {
     int w = 0, h = 0;
     glfwGetFramebufferSize(window_, &w, &h);
     glViewport(0, 0, w, h);
-    // The clear is the window's background: ImGui's full-window background quad, blended over it,
-    // cost llvmpipe as much as the rest of the UI together.
+    // The clear is the window's background: ImGui's own full-window background quad, blended over
+    // it, costs llvmpipe about as much as the rest of the UI together.
     const ImVec4 background = ImGui::GetStyle().Colors[ImGuiCol_WindowBg];
     glClearColor(background.x, background.y, background.z, 1.f);
     glClear(GL_COLOR_BUFFER_BIT);
