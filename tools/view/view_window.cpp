@@ -608,8 +608,9 @@ class ViewWindow {
   void draw_mark(ImDrawList* draw, const PlotMark& m, const ImVec2& p0, const ImVec2& p1) const {
     const float x0 = p0.x + (p1.x - p0.x) * static_cast<float>(std::clamp(window_fraction(m.t, window_s_), 0.0, 1.0));
     switch (m.kind) {
-      case MarkKind::kPush: {
-        const float x1 = p0.x + (p1.x - p0.x) * static_cast<float>(std::clamp(window_fraction(m.t_end, window_s_), 0.0, 1.0));
+      case MarkKind::kPush: {  // the band ends now while the push still acts: the rest has not happened
+        const double end = std::min(m.t_end, run_->time());
+        const float x1 = p0.x + (p1.x - p0.x) * static_cast<float>(std::clamp(window_fraction(end, window_s_), 0.0, 1.0));
         draw->AddRectFilled(ImVec2(x0, p0.y), ImVec2(std::max(x1, x0 + 2.f), p1.y), IM_COL32(115, 150, 255, 70));
         break;
       }
