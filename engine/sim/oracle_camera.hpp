@@ -32,6 +32,7 @@ class OracleCamera {
   /// Whether a camera-frame point is inside the field of view and depth range.
   bool visible(const Eigen::Vector3d& camera_p) const;
   double focal_px() const { return focal_px_; }
+  const Eigen::Isometry3d& body_T_camera() const { return body_T_camera_; }
   double period() const { return 1.0 / spec_.rate_hz; }
 
  private:

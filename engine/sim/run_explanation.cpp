@@ -1,7 +1,11 @@
 #include "engine/sim/run_explanation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <utility>
+#include <vector>
 
 namespace rvs::engine {
 namespace {
@@ -28,22 +32,48 @@ const CollisionRecord* first_hit(const RunSummary& s, const ThrowRecord& t) {
   return nullptr;
 }
 
+// Where the throw came from as the camera saw its launch point: "38° left, 4° above the optical axis".
+std::string launch_bearing(const ThrowRecord& t) {
+  return format("launched %.0f° %s and %.0f° %s the optical axis", std::fabs(t.launch_azimuth_deg),
+                t.launch_azimuth_deg < 0.0 ? "left" : "right", std::fabs(t.launch_elevation_deg),
+                t.launch_elevation_deg < 0.0 ? "below" : "above");
+}
+
+// The throw's moments in the order they happened (a ball that hits before it is seen reads
+// "hit, then seen", not the other way round).
 std::string throw_moments(const RunSummary& s, const ThrowRecord& t) {
   std::string line = format("%.3f s thrown (event %d%s, %.1f m/s, %s)", t.t, t.event, t.name.empty() ? "" : (" '" + t.name + "'").c_str(),
                             t.speed_mps, t.undisturbed_miss_m <= 0.0 ? "would have hit a drone staying put" : "would have missed anyway");
-  if (t.first_seen_t >= 0.0) line += format(" · %.3f s seen %.2f m away", t.first_seen_t, t.first_seen_distance_m);
-  else line += " · never seen";
-  if (t.tracked_t >= 0.0) line += format(" · %.3f s tracked", t.tracked_t);
-  const CollisionRecord* hit = first_hit(s, t);
-  if (hit) line += format(" · %.3f s hit", hit->t);
+  std::vector<std::pair<double, std::string>> moments;
+  if (t.in_view_t >= 0.0) moments.emplace_back(t.in_view_t, format("%.3f s in the camera's view", t.in_view_t));
+  if (t.first_seen_t >= 0.0) moments.emplace_back(t.first_seen_t, format("%.3f s seen %.2f m away", t.first_seen_t, t.first_seen_distance_m));
+  if (t.tracked_t >= 0.0) moments.emplace_back(t.tracked_t, format("%.3f s tracked", t.tracked_t));
+  if (const CollisionRecord* hit = first_hit(s, t)) moments.emplace_back(hit->t, format("%.3f s hit", hit->t));
+  std::stable_sort(moments.begin(), moments.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& m : moments) line += " · " + m.second;
+  if (t.first_seen_t < 0.0) line += " · never seen";
+  return line;
+}
+
+// Why the drone could not dodge a ball it never measured before the hit (or at all): the ball was
+// outside the camera's view or range, or in view but not detected.
+std::string unseen_reading(const ThrowRecord& t, const CollisionRecord* hit) {
+  const double until = hit ? hit->t : std::numeric_limits<double>::infinity();
+  std::string line = hit ? "hit before any frame had measured the ball: " : "no frame ever measured the ball: ";
+  if (t.in_view_t < 0.0 || t.in_view_t >= until) {
+    line += "it was outside the camera's view or depth range " + std::string(hit ? "until the hit" : "all the way") + " (" +
+            launch_bearing(t) + "), so there was nothing to dodge";
+  } else {
+    line += format("it was inside the camera's view from %.3f s (%.2f s %s) but no blob was detected", t.in_view_t,
+                   until - t.in_view_t, hit ? "before the hit" : "after the throw");
+  }
+  if (hit && t.first_seen_t >= 0.0) line += format("; first seen %.2f s after the hit", t.first_seen_t - hit->t);
   return line;
 }
 
 std::string throw_reading(const RunSummary& s, const ThrowRecord& t) {
   const CollisionRecord* hit = first_hit(s, t);
-  if (t.first_seen_t < 0.0) {
-    return "no frame ever measured the ball: it was outside the camera's view or range, so there was nothing to dodge";
-  }
+  if (t.first_seen_t < 0.0 || (hit && t.first_seen_t > hit->t)) return unseen_reading(t, hit);
   std::string line;
   if (hit) line = format("seen %.2f s before it hit", hit->t - t.first_seen_t);
   else line = format("seen %.2f s after the throw", t.first_seen_t - t.t);

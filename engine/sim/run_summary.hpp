@@ -48,6 +48,11 @@ struct ThrowRecord {
   /// centre distance from the drone (m); -1: never.
   double first_seen_t = -1.0, first_seen_distance_m = -1.0;
   double tracked_t = -1.0, tracked_distance_m = -1.0;
+  /// When the true ball first lay inside the camera's image and depth range (s; -1: never), and
+  /// where it was launched from as the camera saw the launch point: degrees right of the optical
+  /// axis and above it. Together they say why a ball was not seen.
+  double in_view_t = -1.0;
+  double launch_azimuth_deg = 0.0, launch_elevation_deg = 0.0;
   static constexpr double kDodgeWindow = 1.5;  ///< s
 };
 

@@ -27,6 +27,9 @@ struct ThrowInstant {
   /// drone's CoM then (m). -1: never.
   double first_seen_t = -1.0, first_seen_distance_m = -1.0;
   double tracked_t = -1.0, tracked_distance_m = -1.0;
+  /// When the ball's centre first lay inside the onboard camera's image and depth range (the true
+  /// ball, whatever perception made of it), s; -1: never.
+  double in_view_t = -1.0;
 };
 
 /// m, the smallest distance between the drone's mesh (held at throw.world_T_drone) and the ball's

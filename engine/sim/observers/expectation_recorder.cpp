@@ -2,6 +2,8 @@
 // the goal on, the altitude — and each throw's counterfactual and dodge.
 #include "engine/sim/game_loop.hpp"
 
+#include <cmath>
+
 namespace rvs::engine {
 
 /// Every throw with its counterfactual: the miss had the drone stayed at its pose of the throw
@@ -22,6 +24,10 @@ std::vector<ThrowRecord> GameLoop::throw_records() const {
     r.first_seen_distance_m = th.first_seen_distance_m;
     r.tracked_t = th.tracked_t;
     r.tracked_distance_m = th.tracked_distance_m;
+    r.in_view_t = th.in_view_t;
+    const Eigen::Vector3d c = (th.world_T_drone * oracle_.body_T_camera()).inverse() * th.ball.world_p;
+    r.launch_azimuth_deg = std::atan2(c.x(), c.z()) * 180.0 / M_PI;
+    r.launch_elevation_deg = std::atan2(-c.y(), std::hypot(c.x(), c.z())) * 180.0 / M_PI;
     out.push_back(r);
   }
   return out;
@@ -43,10 +49,18 @@ void GameLoop::measure_dodge(const ThrowInstant& th, ThrowRecord* r) const {
   r->dodge_direction = r->dodge_world_m.norm() > 0.0 ? kDirections[axis][r->dodge_body_m[axis] < 0.0] : "none";
 }
 
-// Per tick: when the onboard side first saw and first tracked the latest throw's ball.
+// Per tick: when the latest throw's ball first entered the camera's view, and when the onboard side
+// first saw and first tracked it.
 void GameLoop::track_sightings() {
   if (throws_.empty()) return;
   ThrowInstant& th = throws_.back();
+  if (th.in_view_t < 0.0) {
+    BallState b;
+    const Eigen::Isometry3d world_T_camera = world_.quadrotor_state().world_T_body * oracle_.body_T_camera();
+    if (world_.ball_state(th.ball_id, &b) && oracle_.visible(world_T_camera.inverse() * b.world_T_ball.translation())) {
+      th.in_view_t = time();
+    }
+  }
   if (th.first_seen_t >= 0.0 && th.tracked_t >= 0.0) return;
   const OnboardView& st = onboard_->view();
   bool seen = false;

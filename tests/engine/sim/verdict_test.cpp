@@ -151,6 +151,9 @@ TEST(Verdict, EachThrowSaysWhenAndHowFarAwayItsBallWasFirstSeenOrThatItNeverWas)
   EXPECT_LT(f.first_seen_distance_m, 4.1);
   EXPECT_GE(f.tracked_t, f.first_seen_t);
   EXPECT_LE(f.tracked_distance_m, f.first_seen_distance_m);
+  EXPECT_GE(f.in_view_t, 1.5);
+  EXPECT_LE(f.in_view_t, f.first_seen_t) << "in the view no later than a frame measured it";
+  EXPECT_LT(std::fabs(f.launch_azimuth_deg), 43.5) << "thrown from ahead: inside the 87° view (the drone yaws as it takes its goal)";
 
   const RunSummary behind = fly(std::string(kSighting) +
                                 "at(1.5, function() local p = drone.position(); throw{ from = {p[1] - 4, p[2], p[3]}, at = \"drone\", speed = 8 } end)\n"
@@ -177,7 +180,8 @@ TEST(Verdict, AFailedRunExplainsItselfWithTheThrowsKeyMoments) {
   const std::vector<std::string> why = explain_run(behind);
   EXPECT_TRUE(has_line(why, "failed     minimum clearance >= 0.5 m", "off by")) << ::testing::PrintToString(why);
   EXPECT_TRUE(has_line(why, "moments    1.500 s thrown (event 1 'sneaky', 8.0 m/s", "never seen")) << ::testing::PrintToString(why);
-  EXPECT_TRUE(has_line(why, "           no frame ever measured the ball", "nothing to dodge")) << ::testing::PrintToString(why);
+  EXPECT_TRUE(has_line(why, "           hit before any frame had measured the ball: it was outside the camera's view", "nothing to dodge"))
+      << ::testing::PrintToString(why);
 
   // Synthetic: a ball seen 0.44 s before it hit, and a dodge too small.
   RunSummary s;
@@ -200,6 +204,42 @@ TEST(Verdict, AFailedRunExplainsItselfWithTheThrowsKeyMoments) {
   EXPECT_FALSE(has_line(hit, "contact    3.56", "")) << "the throw's own hits are in its moments, not separate contacts";
   EXPECT_TRUE(has_line(hit, "contact    5.000 s with target 1", "")) << ::testing::PrintToString(hit);
   EXPECT_TRUE(explain_run(RunSummary{}).empty()) << "nothing failed, nothing thrown: nothing to explain";
+}
+
+// A ball from the side hits before the camera ever has it in view, then bounces into view and is
+// seen: the moments read in the order they happened and the reading says why there was nothing
+// to dodge; a ball in view that no frame detected reads differently.
+TEST(Verdict, ABallThatHitsBeforeItIsSeenIsExplainedAsUnseenWithWhy) {
+  RunSummary s;
+  ThrowRecord t;
+  t.event = 1, t.name = "from-left", t.t = 3.0, t.speed_mps = 9.0, t.undisturbed_miss_m = -0.003;
+  t.first_seen_t = 4.401, t.first_seen_distance_m = 2.75, t.tracked_t = 4.401, t.in_view_t = 4.347;
+  t.launch_azimuth_deg = -92.0, t.launch_elevation_deg = 3.0;
+  s.throws.push_back(t);
+  s.collisions.push_back({3.455, "ball 'from-left' (event 1)", Eigen::Vector3d::Zero(), 1});
+  const std::vector<std::string> why = explain_run(s);
+  EXPECT_TRUE(has_line(why, "moments    3.000 s thrown", "· 3.455 s hit · 4.347 s in the camera's view · 4.401 s seen 2.75 m away"))
+      << ::testing::PrintToString(why);
+  EXPECT_TRUE(has_line(why, "           hit before any frame had measured the ball: it was outside the camera's view or depth range "
+                            "until the hit (launched 92° left and 3° above the optical axis)", "first seen 0.95 s after the hit"))
+      << ::testing::PrintToString(why);
+  EXPECT_FALSE(has_line(why, "           seen", "before it hit")) << "never 'seen -0.95 s before it hit'";
+
+  s.throws[0].in_view_t = 3.255;  // in view 0.2 s before the hit, yet no frame measured it
+  EXPECT_TRUE(has_line(explain_run(s), "           hit before any frame had measured the ball: it was inside the camera's view from 3.255 s "
+                                       "(0.20 s before the hit) but no blob was detected", ""))
+      << ::testing::PrintToString(explain_run(s));
+}
+
+// The loop records where a throw came from as the camera saw it: a ball thrown from behind (the
+// drone yawing as it takes its goal) is launched far outside the 87° view, and is never seen.
+TEST(Verdict, EachThrowRecordsWhenItEnteredTheViewAndItsLaunchBearing) {
+  const RunSummary behind = fly(std::string(kSighting) +
+                                "at(1.5, function() local p = drone.position(); throw{ from = {p[1] - 4, p[2], p[3]}, at = \"drone\", speed = 8, name = \"sneaky\" } end)\n"
+                                "expect{ min_clearance = 0.5 }");
+  ASSERT_EQ(behind.throws.size(), 1u);
+  EXPECT_GT(std::fabs(behind.throws[0].launch_azimuth_deg), 120.0) << behind.throws[0].launch_azimuth_deg;
+  EXPECT_LT(behind.throws[0].first_seen_t, 0.0);
 }
 
 TEST(Verdict, WouldHitFailsForAThrowThatCouldNotHit) {
