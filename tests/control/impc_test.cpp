@@ -626,13 +626,19 @@ TEST(ImpcClosedLoop, HoverControllerAloneIsHitByTheSameThrow) {
 // exact state and no simulator: it dodges, but cannot fly back; the LQR cost-to-go as its only
 // change brings it back. README, "The paper's controller as published", builds on this: the
 // failure needs no plant, sensor or estimator to explain it.
-TEST(ImpcClosedLoop, ThePapersAvoidanceWithPNEqualsQDodgesButNeverReturns) {
+// Six seconds of the paper's controller for `scenario` on the model, with the given terminal cost.
+tools::ModelSimResult fly_papers_controller(ModelSimCase scenario, ImpcSettings::Terminal terminal) {
   ModelSimSpec spec;
-  spec.scenario = ModelSimCase::kAvoidThrow;
+  spec.scenario = scenario;
   spec.duration = 6.0;
-  spec.settings = ImpcSettings::paper_avoid();
-  ASSERT_EQ(spec.settings->terminal, ImpcSettings::Terminal::kWeights);
-  const auto r = tools::run_model_sim(spec);
+  spec.settings = scenario == ModelSimCase::kAvoidThrow ? ImpcSettings::paper_avoid() : ImpcSettings::paper_hover();
+  spec.settings->terminal = terminal;
+  return tools::run_model_sim(spec);
+}
+
+TEST(ImpcClosedLoop, ThePapersAvoidanceWithPNEqualsQDodgesButNeverReturns) {
+  ASSERT_EQ(ImpcSettings::paper_avoid().terminal, ImpcSettings::Terminal::kWeights) << "the paper's P_N = Q";
+  const auto r = fly_papers_controller(ModelSimCase::kAvoidThrow, ImpcSettings::Terminal::kWeights);
   EXPECT_GT(r.min_obstacle_distance, kBallRadius + kDroneRadius);
   EXPECT_GT(r.samples.back().position_error, 1.0);
   std::printf("paper avoidance, P_N = Q: closest approach %.3f m, %.1f m from the hover point after 6 s\n",
@@ -640,12 +646,7 @@ TEST(ImpcClosedLoop, ThePapersAvoidanceWithPNEqualsQDodgesButNeverReturns) {
 }
 
 TEST(ImpcClosedLoop, ThePapersAvoidanceWithTheLqrTerminalDodgesAndReturns) {
-  ModelSimSpec spec;
-  spec.scenario = ModelSimCase::kAvoidThrow;
-  spec.duration = 6.0;
-  spec.settings = ImpcSettings::paper_avoid();
-  spec.settings->terminal = ImpcSettings::Terminal::kLqr;
-  const auto r = tools::run_model_sim(spec);
+  const auto r = fly_papers_controller(ModelSimCase::kAvoidThrow, ImpcSettings::Terminal::kLqr);
   EXPECT_GT(r.min_obstacle_distance, kBallRadius + kDroneRadius);
   EXPECT_LT(r.samples.back().position_error, 0.01);
 }
@@ -654,12 +655,7 @@ TEST(ImpcClosedLoop, ThePapersAvoidanceWithTheLqrTerminalDodgesAndReturns) {
 // still far outside the paper's 0.07 m after 6 s (the paper: within it after 2.5 s), where the LQR
 // terminal (HoverConvergesFromThePapersDisplacement) is within it in under 2.5 s.
 TEST(ImpcClosedLoop, ThePapersHoverWithPNEqualsQIsStillOffItsGoalAfterSixSeconds) {
-  ModelSimSpec spec;
-  spec.scenario = ModelSimCase::kHoverDisplacement;
-  spec.duration = 6.0;
-  spec.settings = ImpcSettings::paper_hover();
-  spec.settings->terminal = ImpcSettings::Terminal::kWeights;
-  const auto r = tools::run_model_sim(spec);
+  const auto r = fly_papers_controller(ModelSimCase::kHoverDisplacement, ImpcSettings::Terminal::kWeights);
   EXPECT_GT(r.samples.back().position_error, 0.07);
   std::printf("paper hover, P_N = Q: %.3f m from the goal after 6 s\n", r.samples.back().position_error);
 }
