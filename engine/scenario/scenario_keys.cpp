@@ -109,6 +109,8 @@ ScenarioDeclaration declare_controller() {
        [](Spec s, Item) { return number(mpc(s).miss_distance); }, nullptr, true},
       {"miss_weight", "", "the weight of (d_miss - miss)^2 at the horizon's end (0: off, the paper)",
        [](Spec s, Item) { return number(mpc(s).miss_weight); }, nullptr, true},
+      {"miss_model", "", "`\"relative\"` (the ball's path relative to the drone moving on at its terminal velocity) or `\"position\"` (the ball's own path past the drone's terminal position)",
+       [](Spec s, Item) { return word(mpc(s).miss_model == ImpcSettings::MissModel::kPosition ? "position" : "relative"); }, nullptr, true},
       {"terminal", "", "`\"lqr\"` (the cost-to-go of the model linearised at hover) or `\"weights\"` (the paper's P_N)",
        [](Spec s, Item) { return word(mpc(s).terminal == ImpcSettings::Terminal::kLqr ? "lqr" : "weights"); }, nullptr, true},
       {"reference", "", "the first linearisation: `\"rollout\"` of the warm start, or the `\"hover-point\"` (the paper's hover)",

@@ -64,12 +64,15 @@ template <class L>
 PredictedMiss Impc<L>::terminal_miss(const State& x) const {
   if constexpr (L::has(Part::kPObs)) {
     constexpr double kMaxTime = 2.0;  // s: a closest approach further ahead is no threat yet
-    return predicted_miss(x[Part::kPObs], x[Part::kVObs], x[Part::kV], x[Part::kG], settings_.miss_distance, kMaxTime);
+    const bool relative = settings_.miss_model == ImpcSettings::MissModel::kRelative;
+    return predicted_miss(x[Part::kPObs], x[Part::kVObs], relative ? Vec3(x[Part::kV]) : Vec3::Zero(), x[Part::kG],
+                          settings_.miss_distance, kMaxTime);
   }
   return {};
 }
 
-// Gauss–Newton on miss_weight r²: J = ∂r/∂δx is nonzero in the p_obs, v_obs and v blocks.
+// Gauss–Newton on miss_weight r²: J = ∂r/∂δx is nonzero in the p_obs and v_obs blocks, and in v's
+// for the relative miss model (the position model takes the drone at rest: v is not in it).
 template <class L>
 void Impc<L>::add_miss_cost(const PredictedMiss& miss, MatX* M, Tangent* m) const {
   if constexpr (L::has(Part::kPObs)) {
@@ -77,7 +80,7 @@ void Impc<L>::add_miss_cost(const PredictedMiss& miss, MatX* M, Tangent* m) cons
     Tangent J = Tangent::Zero();
     J.template segment<3>(L::tangent(Part::kPObs)) = miss.dr_dp_obs;
     J.template segment<3>(L::tangent(Part::kVObs)) = miss.dr_dv_obs;
-    J.template segment<3>(L::tangent(Part::kV)) = miss.dr_dv;
+    if (settings_.miss_model == ImpcSettings::MissModel::kRelative) J.template segment<3>(L::tangent(Part::kV)) = miss.dr_dv;
     M->noalias() += settings_.miss_weight * J * J.transpose();
     *m += settings_.miss_weight * miss.residual * J;
   }

@@ -128,6 +128,11 @@ struct ImpcSettings {
   /// within d_miss of the drone. Not in the paper: 0 there (off).
   double miss_distance = 0.0;  ///< d_miss (m)
   double miss_weight = 0.0;
+  /// Whose path the miss is measured on. kRelative: the ball's relative to the drone moving on at
+  /// its terminal velocity — which a solve can then buy with a terminal velocity it will not hold
+  /// (it flew a drone forward into the ball). kPosition: the ball's own path past the drone's
+  /// terminal position, the drone taken at rest there, so only where the horizon leaves it counts.
+  enum class MissModel { kRelative, kPosition } miss_model = MissModel::kRelative;
   /// The model assumes the body rate follows the command at once; the flight controller and the
   /// motors need tens of milliseconds. The solve therefore starts from the estimate predicted this
   /// far ahead with the command in force (s; 0: off, the paper).

@@ -462,9 +462,12 @@ TEST(PredictedMiss, ItsDerivativesAreTheFiniteDifferencesOfTheMiss) {
   EXPECT_GT(head_on.dr_dp_obs.z(), 0.99) << "head on, the miss opens upwards (body z is down): the ball lower, the drone higher";
 }
 
-TEST(Impc, WithThePredictedMissTheSolutionIsALocalOptimumOfItsCost) {
+// A solve with the predicted-miss term is a local optimum of the cost that includes it, for either
+// model of the miss (relative: the drone moves on at its terminal velocity; position: at rest).
+void expect_miss_solve_is_a_local_optimum(ImpcSettings::MissModel model) {
   using L = AvoidLayout;
   ImpcSettings s = converged_avoid_settings(10);
+  s.miss_model = model;
   s.miss_distance = 0.8;
   s.miss_weight = 5000.0;
   const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
@@ -476,7 +479,8 @@ TEST(Impc, WithThePredictedMissTheSolutionIsALocalOptimumOfItsCost) {
     using M = RobocentricModel<L>;
     auto xk = from;
     for (int k = 0; k < s.horizon; ++k) xk = M::step(xk, body_input_from_command(u[k]), s.dt);
-    const PredictedMiss miss = predicted_miss(xk[Part::kPObs], xk[Part::kVObs], xk[Part::kV], xk[Part::kG], s.miss_distance, 2.0);
+    const Vec3 v = model == ImpcSettings::MissModel::kRelative ? Vec3(xk[Part::kV]) : Vec3::Zero();
+    const PredictedMiss miss = predicted_miss(xk[Part::kPObs], xk[Part::kVObs], v, xk[Part::kG], s.miss_distance, 2.0);
     return avoid_cost(from, u, goal, s) + s.miss_weight * miss.residual * miss.residual;
   };
   Impc<L> impc(s, goal);
@@ -488,6 +492,14 @@ TEST(Impc, WithThePredictedMissTheSolutionIsALocalOptimumOfItsCost) {
   Impc<L> plain(without, goal);
   plain.solve(x);
   EXPECT_GT((impc.planned_inputs()[0] - plain.planned_inputs()[0]).norm(), 0.1) << "the miss moves the first command";
+}
+
+TEST(Impc, WithThePredictedMissTheSolutionIsALocalOptimumOfItsCost) {
+  expect_miss_solve_is_a_local_optimum(ImpcSettings::MissModel::kRelative);
+}
+
+TEST(Impc, WithThePositionMissModelTheSolutionIsALocalOptimumOfItsCost) {
+  expect_miss_solve_is_a_local_optimum(ImpcSettings::MissModel::kPosition);
 }
 
 TEST(ImpcSettings, ANegativeInputChangeWeightIsNamed) {
