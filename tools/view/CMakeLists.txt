@@ -12,7 +12,7 @@ target_include_directories(rvs_operator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rvs_operator PUBLIC rvs_engine)
 rvs_target_defaults(rvs_operator)
 
-add_library(rvs_view STATIC view_window.cpp)
+add_library(rvs_view STATIC view_window.cpp scripted_actions.cpp)
 target_include_directories(rvs_view PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # ImGui's headers are third-party: SYSTEM, so that -Werror applies to our code only.
 target_include_directories(rvs_view SYSTEM PRIVATE ${IMGUI_INCLUDE_DIRS})
