@@ -307,6 +307,13 @@ inline ImpcSettings rvs_avoid_settings() {
   // hover tasks keep 0: there it makes the hover error after 2.5 s worse (README, "Why the
   // defaults are what they are").
   s.actuation_delay = 0.03;
+  // The ball's predicted miss as a terminal cost, measured on its own path past where the horizon
+  // leaves the drone (MissModel::kPosition): the obstacle cost (23) sees only the distance within
+  // the horizon, and a ball headed straight at the drone then pulls equally in every direction
+  // across its path. d_miss and the weight were chosen on tuning seeds (README).
+  s.miss_distance = 1.0;
+  s.miss_weight = 10000.0;
+  s.miss_model = ImpcSettings::MissModel::kPosition;
   return s;
 }
 
