@@ -5,10 +5,11 @@
 -- run replays alone with `rvs run scripts/sweeps/envelope.lua --seed S`.
 -- Oracle perception keeps a run at ~0.3 s; pass --perception camera for the rendered pipeline.
 -- Measured (oracle, evaluation seeds 1000-1299, 300 runs; a contact in the physics counts):
---   17.3 % (Wilson 95 % 13.5-22.0 %), closest approach median 0.000 m. The elevation decides:
---   level throws (0-15 deg) 36 % (27-45 %), 15-30 deg 15 % (9-24 %), 30-45 deg 0 % (0-4 %):
+--   17.7 % (Wilson 95 % 13.8-22.4 %), closest approach median 0.000 m. The elevation decides:
+--   level throws (0-15 deg) 37 % (28-46 %), 15-30 deg 15 % (10-24 %), 30-45 deg 0 % (0-4 %):
 --   above 28 deg the ball starts outside the camera's vertical field of view and is seen late.
---   All 248 failures are contacts. Before the 30 ms actuation-delay default: 17.7 % (13.8-22.4 %).
+--   All 247 failures are contacts. Before the predicted-miss default: 17.3 % (13.5-22.0 %); before
+--   the 30 ms actuation-delay default: 17.7 % (13.8-22.4 %).
 --   `tools/rvs sweep scripts/sweeps/envelope.lua --runs 300 --base-seed 1000 -j 2`
 -- While the controller was tuned (seeds 1-300, physics contacts not yet collisions) it read 52 %.
 

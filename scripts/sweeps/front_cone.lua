@@ -7,15 +7,14 @@
 -- The scatter makes some throws miss a drone that stays put: the sweep counts those apart
 -- ("threats" in summary.json), and the dodge's rate is over the throws that would have hit.
 -- Measured (camera, evaluation seeds 1000-1399, 400 runs, of which 287 real threats):
---   80.8 % dodged (Wilson 95 % 75.9-85.0 %), closest approach median 0.111 m; 6-8 m/s 92.8 %
---   (84.1-96.9), 10-12 m/s 79.2 % (66.5-88.0), 12-14 m/s 57.5 % (42.2-71.5); within +-10 deg of
---   the axis 87 % (79-93), 10-30 deg either side 71-84 %. All 55 failures are contacts; 1 also dives
---   below 0.3 m; 2 balls were never measured. A contact reads as a mesh clearance of -5 to +5 mm
---   however straight the hit: the physics stops the ball at the hull (a drone that does not dodge
---   at all reads -1 mm), so the clearance of a failure says nothing about how near a miss it was.
---   `tools/rvs sweep scripts/sweeps/front_cone.lua --runs 400 --base-seed 1000 -j 2` (81.9 % of
---   the same 287 with the build before the iMPC and EKF sums were reordered: roundoff alone moves
---   individual runs). With controller.miss_distance=1.0 and miss_weight=10000: 83.3 % (78.5-87.1).
+--   83.3 % dodged (Wilson 95 % 78.5-87.1 %), closest approach median 0.142 m; 6-8 m/s 94 %
+--   (86-98), 10-12 m/s 81 % (69-89), 12-14 m/s 65 % (50-78); within +-10 deg of the axis 90 %
+--   (83-95), 10-30 deg left 76 % (67-84), right 83 % (75-89). All 48 failures are contacts; 2 also
+--   dive below 0.3 m; 2 balls were never measured. A contact reads as a mesh clearance of -5 to +5
+--   mm however straight the hit: the physics stops the ball at the hull (a drone that does not
+--   dodge at all reads -1 mm), so the clearance of a failure says nothing about how near a miss it
+--   was. `tools/rvs sweep scripts/sweeps/front_cone.lua --runs 400 --base-seed 1000 -j 2`. Before
+--   the predicted-miss default (controller.miss_weight=0): 80.8 % (75.9-85.0 %), median 0.111 m.
 -- Before the iMPC started from the estimate predicted through the 30 ms command lag
 -- (controller.actuation_delay, now the default): 71.3 % of 282 (65.7-76.2 %), 17 never measured,
 -- most of them thrown while the hover before the first ball swung +-45 deg in yaw.
