@@ -182,6 +182,16 @@ TEST(Simulation, HoversInFrontOfTwoTargetsWithOraclePerception) {
   EXPECT_LT(s.max_position_error_m, 1.2);
 }
 
+// Episode 1 (oracle, tuning seeds 1-6, the same aimed throws): the avoid task dodges at least five
+// without any contact, the physics' own included, and stays airborne.
+TEST(Simulation, TheAvoidTaskDodgesTheThrowsTheHoverControllerIsHitBy) {
+  const dodge::DodgeStats avoid = dodge::fly_seeds(Task::kAvoid);
+  std::printf("avoid over 6 seeds: %d without contact, %d stayed airborne, worst clearance %.3f m\n", avoid.no_contact,
+              avoid.airborne, avoid.worst_clearance);
+  EXPECT_GE(avoid.no_contact, 5);
+  EXPECT_GE(avoid.airborne, 5);
+}
+
 TEST(Simulation, TheHoverControllerAloneIsHitByTheSameThrows) {
   const dodge::DodgeStats hover = dodge::fly_seeds(Task::kHoverTwoTargets);
   std::printf("hover-only over 6 seeds: %d without contact\n", hover.no_contact);
