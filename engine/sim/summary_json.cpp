@@ -31,12 +31,12 @@ nlohmann::ordered_json mpc_json(const ImpcSettings& m) {
   j["miss_distance_m"] = m.miss_distance;
   j["miss_weight"] = m.miss_weight;
   j["miss_model"] = m.miss_model == ImpcSettings::MissModel::kPosition ? "position" : "relative";
+  j["actuation_delay_s"] = m.actuation_delay;
   return j;
 }
 
 nlohmann::ordered_json controller_settings_json(const RunSummary& s) {
-  nlohmann::ordered_json j = {{"preset", s.controller_preset}, {"task_mpc", mpc_json(s.task_mpc)},
-                                {"actuation_delay_s", s.task_mpc.actuation_delay}};
+  nlohmann::ordered_json j = {{"preset", s.controller_preset}, {"task_mpc", mpc_json(s.task_mpc)}};
   if (!s.recovery.empty()) {
     j["recovery"] = s.recovery;
     if (s.recovery == "hover") j["recovery_mpc"] = mpc_json(s.recovery_mpc);

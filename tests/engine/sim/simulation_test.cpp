@@ -2,6 +2,7 @@
 // of two targets; dodging a 7.4 m/s throw), and the telemetry/summary files.
 #include "engine/sim/simulation.hpp"
 #include "engine/sim/telemetry.hpp"
+#include "flight_computer/flight_computer.hpp"
 #include "dodge_stats.hpp"
 #include "support/temp_files.hpp"
 
@@ -269,6 +270,42 @@ TEST(Simulation, SummaryHasTheDocumentedFields) {
   // 100 Hz rows plus the header.
   const std::string csv = read_file(options.out_dir + "/telemetry.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 101);
+}
+
+// summary.json's controller_settings are the controller as flown, each iMPC's own settings in its
+// block: rvs's avoidance (N = 20, the LQR terminal, the 30 ms delay, the predicted miss) with the
+// hover recovery, and the paper's (N = 4, P_N = Q, no delay, no miss, one iMPC throughout).
+TEST(Simulation, SummaryRecordsTheControllerAsFlown) {
+  auto flown = [](ControllerPreset preset, const char* name) {
+    RunOptions options;
+    options.out_dir = temp_dir(name);
+    ScenarioSpec spec = short_avoid();
+    spec.duration = 0.5;
+    apply_controller_preset(preset, &spec.onboard);
+    run_scenario(spec, options);
+    return nlohmann::json::parse(read_file(options.out_dir + "/summary.json"))["controller_settings"];
+  };
+  const auto rvs = flown(ControllerPreset::kRvs, "settings_rvs");
+  EXPECT_EQ(rvs["preset"], "rvs");
+  EXPECT_EQ(rvs["task_mpc"]["N"], 20);
+  EXPECT_EQ(rvs["task_mpc"]["terminal"], "lqr");
+  EXPECT_DOUBLE_EQ(rvs["task_mpc"]["actuation_delay_s"].get<double>(), 0.03);
+  EXPECT_EQ(rvs["task_mpc"]["miss_model"], "position");
+  EXPECT_GT(rvs["task_mpc"]["miss_weight"].get<double>(), 0.0);
+  EXPECT_EQ(rvs["recovery"], "hover");
+  EXPECT_DOUBLE_EQ(rvs["recovery_mpc"]["actuation_delay_s"].get<double>(), 0.0) << "the hover recovery's own delay";
+  EXPECT_FALSE(rvs.contains("actuation_delay_s")) << "one place for a controller's settings: its block";
+
+  const auto paper = flown(ControllerPreset::kPaper, "settings_paper");
+  EXPECT_EQ(paper["preset"], "paper");
+  EXPECT_EQ(paper["task_mpc"]["N"], 4);
+  EXPECT_EQ(paper["task_mpc"]["N_iter"], 3);
+  EXPECT_EQ(paper["task_mpc"]["terminal"], "weights");
+  EXPECT_TRUE(paper["task_mpc"].contains("P_N"));
+  EXPECT_DOUBLE_EQ(paper["task_mpc"]["actuation_delay_s"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(paper["task_mpc"]["miss_weight"].get<double>(), 0.0);
+  EXPECT_EQ(paper["recovery"], "avoid");
+  EXPECT_FALSE(paper.contains("recovery_mpc"));
 }
 
 // The cells of one CSV line, empty ones included.
