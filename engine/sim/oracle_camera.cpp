@@ -18,10 +18,10 @@ bool OracleCamera::visible(const Eigen::Vector3d& c) const {
 void OracleCamera::capture(double t, const Eigen::Isometry3d& world_T_body, const std::vector<OracleObject>& objects) {
   TargetMeasurements frame;
   frame.t_capture = t;
-  const Eigen::Isometry3d camera_T_world = (world_T_body * body_T_camera_).inverse();
+  const Eigen::Isometry3d to_camera = camera_T_world(world_T_body);
   for (const auto& o : objects) {
     if (frame.count >= TargetMeasurements::kMaxObservations) break;
-    const Eigen::Vector3d c = camera_T_world * o.world_p;
+    const Eigen::Vector3d c = to_camera * o.world_p;
     if (!visible(c)) continue;
     const double z = c.z();
     const double sigma_z = z * z * spec_.disparity_sigma / (focal_px_ * spec_.baseline);

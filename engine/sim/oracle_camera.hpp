@@ -32,7 +32,9 @@ class OracleCamera {
   /// Whether a camera-frame point is inside the field of view and depth range.
   bool visible(const Eigen::Vector3d& camera_p) const;
   double focal_px() const { return focal_px_; }
-  const Eigen::Isometry3d& body_T_camera() const { return body_T_camera_; }
+  /// The camera frame's pose in the world inverted, for the drone at world_T_body: a world point
+  /// times it is the point as the camera sees it (the argument of visible()).
+  Eigen::Isometry3d camera_T_world(const Eigen::Isometry3d& world_T_body) const { return (world_T_body * body_T_camera_).inverse(); }
   double period() const { return 1.0 / spec_.rate_hz; }
 
  private:

@@ -21,7 +21,7 @@ controller{ preset = "paper", task = "avoid" }
 hover{ offset = {-0.5, 0, 0} }
 
 -- rvs's defaults (README, airframe{} and camera{}): the value each cause takes when another varies.
-local nominal = { kp = 35, thrust = 6.2, drag = {0.25, 0.25, 0.1}, pixel_sigma = 0.5, disparity_sigma = 0.08 }
+local nominal = { kp = {35, 35, 20}, ki = {6, 6, 5}, drag = {0.25, 0.25, 0.1}, pixel_sigma = 0.5, disparity_sigma = 0.08 }
 
 -- One cause per run, drawn first; a name starting with "_" is a draw `rvs plot` does not plot
 -- (it picks which parameter this run varies, it is not one).
@@ -31,8 +31,8 @@ if cause == 1 then
   airframe_keys.motor_time_constant = random.uniform(0.005, 0.06, "motor_time_constant_s")
 elseif cause == 2 then
   local scale = random.uniform(0.5, 2.0, "rate_gain_scale")   -- × the rate loop's Kp and Ki on roll and pitch
-  airframe_keys.rate_kp = {nominal.kp * scale, nominal.kp * scale, 20}
-  airframe_keys.rate_ki = {6 * scale, 6 * scale, 5}
+  airframe_keys.rate_kp = {nominal.kp[1] * scale, nominal.kp[2] * scale, nominal.kp[3]}
+  airframe_keys.rate_ki = {nominal.ki[1] * scale, nominal.ki[2] * scale, nominal.ki[3]}
 elseif cause == 3 then
   local thrust_to_weight = random.uniform(2.0, 5.0, "thrust_to_weight")
   airframe_keys.motor_max_thrust = thrust_to_weight * 0.9 * 9.81 / 4   -- 0.9 kg airframe, four motors

@@ -25,7 +25,7 @@ std::vector<ThrowRecord> GameLoop::throw_records() const {
     r.tracked_t = th.tracked_t;
     r.tracked_distance_m = th.tracked_distance_m;
     r.in_view_t = th.in_view_t;
-    const Eigen::Vector3d c = (th.world_T_drone * oracle_.body_T_camera()).inverse() * th.ball.world_p;
+    const Eigen::Vector3d c = oracle_.camera_T_world(th.world_T_drone) * th.ball.world_p;
     r.launch_azimuth_deg = std::atan2(c.x(), c.z()) * 180.0 / M_PI;
     r.launch_elevation_deg = std::atan2(-c.y(), std::hypot(c.x(), c.z())) * 180.0 / M_PI;
     out.push_back(r);
@@ -56,8 +56,8 @@ void GameLoop::track_sightings() {
   ThrowInstant& th = throws_.back();
   if (th.in_view_t < 0.0) {
     BallState b;
-    const Eigen::Isometry3d world_T_camera = world_.quadrotor_state().world_T_body * oracle_.body_T_camera();
-    if (world_.ball_state(th.ball_id, &b) && oracle_.visible(world_T_camera.inverse() * b.world_T_ball.translation())) {
+    if (world_.ball_state(th.ball_id, &b) &&
+        oracle_.visible(oracle_.camera_T_world(world_.quadrotor_state().world_T_body) * b.world_T_ball.translation())) {
       th.in_view_t = time();
     }
   }
