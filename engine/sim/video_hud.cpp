@@ -129,6 +129,8 @@ ModeBanner mode_banner(const VideoState& s) {
   ModeBanner b;
   if (!s.goal_set) {
     b = {"ACQUIRING", cv::Scalar(220, 220, 220), "no hover goal yet: the filter starts on the targets"};
+  } else if (avoid_task && s.approaching_goal) {
+    b = {"APPROACH", cv::Scalar(220, 200, 120), format("hover iMPC flies to the hover point, %.2f m to go", s.position_error)};
   } else if (avoid_task && !s.avoidance_engaged && s.position_error > kRecoveredWithin) {
     b = {"RECOVERING", cv::Scalar(0, 170, 255), format("hover iMPC flies back, %.2f m to go", s.position_error)};
   } else if (avoid_task && s.obstacle_tracked && s.obstacle_distance < s.safe_distance) {

@@ -34,6 +34,7 @@ struct VideoState {
   /// Avoid task: the avoidance iMPC flew the last command; false while the hover iMPC flies the
   /// return after a dodge.
   bool avoidance_engaged = false;
+  bool approaching_goal = false;   ///< avoid task: the hover iMPC flies to a goal just set
   std::string onboard_mode;        ///< the fault supervisor's mode, e.g. "nominal", "prediction-only"
   double obstacle_distance = 0.0;  ///< m, the estimate ‖p̂_obs‖: ball centre to drone centre
   double safe_distance = 0.0;      ///< m, d of Eq. (23); 0: no avoidance (a hover task)

@@ -32,8 +32,10 @@ void paper(FlightComputerSettings* s) {
 //   avoidance tilt weight: Q_g = 640 instead of 10. The paper's weights let the dodge tilt the drone
 //     70-80° within 0.2 s, and a dodge that flips ends near the ground.
 //   avoidance direction weights read as (heading 15, tilt 40), as rvs's avoidance was tuned.
-//   the return after a dodge: flown by a hover iMPC (recovery_mpc_settings) instead of the
-//     avoidance iMPC, which turns a 1-2 m error into bang-bang rate commands with N = 20.
+//   the approach to the goal and the return after a dodge: flown by a hover iMPC
+//     (recovery_mpc_settings) instead of the avoidance iMPC, which turns a 1-2 m error into
+//     bang-bang rate commands with N = 20 and meets the 0.5 m step to the goal by yawing at its
+//     rate bound; the avoidance iMPC takes over at the hover point (controller_handover.hpp).
 //   avoidance actuation delay: each solve starts from the estimate predicted 30 ms ahead (the motor
 //     time constant) with the command in force; the paper's model assumes the command acts at
 //     once, and that lag drives a yaw limit cycle in the hover before the first ball. The hover

@@ -123,6 +123,7 @@ void FlightComputer::publish_view() {
   v.goal_set = st.goal_set;
   v.obstacle_tracked = st.obstacle_tracked;
   v.avoidance_engaged = st.avoidance_engaged;
+  v.approaching_goal = st.approaching_goal;
   v.estimate.p = st.estimate[Part::kP];
   v.estimate.v = st.estimate[Part::kV];
   v.estimate.g = st.estimate[Part::kG];

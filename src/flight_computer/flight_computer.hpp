@@ -32,6 +32,9 @@ struct FlightComputerStatus {
   /// Avoid task: the avoidance iMPC flew the last command; false while the hover iMPC flies the
   /// return after a dodge (FlightComputerSettings::recovery).
   bool avoidance_engaged = false;
+  /// Avoid task: the hover iMPC flies to a goal just set (the approach before the avoidance iMPC
+  /// takes over at the hover point; controller_handover.hpp).
+  bool approaching_goal = false;
   EkfStatus last_measurement_status = EkfStatus::kNotInitialised;
   ImpcStatus last_mpc_status = ImpcStatus::kOk;
   /// Estimate in the avoidance layout (parts a task lacks are zero; the obstacle parked far).

@@ -60,6 +60,8 @@ struct OnboardView {
   /// Avoid task: the avoidance iMPC flew the last command; false while the hover iMPC flies the
   /// return after a dodge (FlightComputerSettings::recovery).
   bool avoidance_engaged = false;
+  /// Avoid task: the hover iMPC flies to a goal just set, before the avoidance iMPC takes over.
+  bool approaching_goal = false;
   RobocentricState estimate;      ///< the filter's (parts a task lacks are zero; no ball: parked)
   double covariance_trace = 0.0;
   Eigen::Vector3d p_h = Eigen::Vector3d::Zero();   ///< goal target position (m, B)

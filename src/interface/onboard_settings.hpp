@@ -334,16 +334,18 @@ struct FlightComputerSettings {
   /// The goal is taken from the estimate this long after the filter initialised (s), once the
   /// velocity estimate has settled.
   double goal_delay = 0.3;
-  /// Avoid task: who flies the return after a dodge. kHover: once the tracked ball moves away from
-  /// the drone, the hover iMPC (hover_mpc, on the same estimate and goal) flies until a ball
-  /// approaches again; the avoidance iMPC flies the hover before the first ball and every dodge.
+  /// Avoid task: who flies the approach to the goal and the return after a dodge. kHover: the hover
+  /// iMPC (hover_mpc, on the same estimate and goal) flies to a goal just set and, once the tracked
+  /// ball moves away from the drone, back to it; the avoidance iMPC takes over at the hover point
+  /// and whenever a ball approaches, and flies every dodge (flight_computer/controller_handover.hpp).
   /// kAvoid: the avoidance iMPC flies throughout, as in the paper. Why the default is kHover: with
   /// N = 20 and the LQR terminal, the avoidance weights (v: 30, 5, 5; rates ±7 rad/s, thrust down to
   /// 2 m/s²) turn a 1-2 m error after a dodge into bang-bang rate commands, the targets leave the
   /// image and the drone flies off. The recovery iMPC is hover_mpc with the avoidance thrust range
-  /// and a higher tilt weight (recovery_mpc_settings). The hover iMPC takes over
-  /// only after a dodge, not before the first ball: a dodge must start from the avoidance iMPC's
-  /// own hover. Measurements: README, "Why the defaults are what they are".
+  /// and a higher tilt weight (recovery_mpc_settings). The avoidance iMPC takes back over at the
+  /// hover point, so that a dodge starts from its own hover; flying the approach with the avoidance
+  /// weights yaws the drone at its rate bound before any ball. Measurements: README, "Why the
+  /// defaults are what they are".
   enum class Recovery { kHover, kAvoid } recovery = Recovery::kHover;
   /// Camera extrinsic (DESIGN §3): camera z → body x, camera x → body y; 0.10 m ahead of the CoM.
   Mat3 body_R_camera = (Mat3() << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished();

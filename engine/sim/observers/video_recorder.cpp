@@ -39,6 +39,7 @@ VideoState GameLoop::view_state() const {
   v.goal_set = st.goal_set;
   v.obstacle_tracked = st.obstacle_tracked;
   v.avoidance_engaged = st.avoidance_engaged;
+  v.approaching_goal = st.approaching_goal;
   v.onboard_mode = to_string(st.mode);
   v.obstacle_distance = st.estimate.p_obs.norm();
   v.safe_distance = spec_.onboard.task == Task::kAvoid ? spec_.onboard.avoid_mpc.safe_distance : 0.0;

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <vector>
 
 namespace rvs::engine {
 namespace {
@@ -200,9 +201,11 @@ TEST(Simulation, TheHoverControllerAloneIsHitByTheSameThrows) {
   EXPECT_LE(hover.no_contact, 1) << "the throws must be aimed well enough to hit a drone that does not dodge";
 }
 
-// The avoid task hands the return after a dodge to the hover recovery (FlightComputerSettings::
-// recovery): the avoidance iMPC flies until the ball has passed, and the summary counts each
-// controller's solves apart. With recovery = kAvoid the avoidance iMPC flies every solve.
+// The avoid task's handover (controller_handover.hpp): the hover iMPC flies the approach to the
+// goal, the avoidance iMPC takes over at the hover point and flies until the ball has passed, the
+// hover iMPC flies the return, and the avoidance iMPC takes over again at the hover point. The
+// summary counts each controller's solves apart. With recovery = kAvoid the avoidance iMPC flies
+// every solve.
 TEST(Simulation, AfterTheDodgeTheHoverRecoveryFliesAndItsSolvesAreCountedApart) {
   ScenarioSpec spec;  // scripts/default.lua: one 7.4 m/s throw at t = 3 s
   spec.perception = PerceptionMode::kOracle;
@@ -215,31 +218,38 @@ TEST(Simulation, AfterTheDodgeTheHoverRecoveryFliesAndItsSolvesAreCountedApart) 
   const int solves = s.solve_us_avoidance.solves + s.solve_us_recovery.solves;
   EXPECT_GT(solves, 5.6 * 50);
   EXPECT_LE(solves, 6.0 * 50 + 1);
-  EXPECT_GE(s.solve_us_avoidance.solves, 3 * 50) << "the avoidance iMPC hovers until the throw";
-  EXPECT_GT(s.solve_us_recovery.solves, 50) << "the hover recovery flies the return";
-  // In the telemetry: engaged from the first solve until after the throw, then the recovery, for
-  // good (one ball).
+  EXPECT_GE(s.solve_us_avoidance.solves, 50) << "the avoidance iMPC hovers from the hover point until the throw";
+  EXPECT_GT(s.solve_us_recovery.solves, 2 * 50) << "the hover iMPC flies the approach and the return";
+  // In the telemetry, from the goal on: the approach (0), the avoidance iMPC from the hover point
+  // through the dodge (1), the return (0), the avoidance iMPC at the hover point again (1).
   std::istringstream csv(read_file(options.out_dir + "/telemetry.csv"));
   std::string line;
   std::getline(csv, line);
   ASSERT_EQ(line.substr(line.rfind(',') + 1), "avoidance_engaged");
-  double first_engaged_t = -1.0, first_recovery_t = -1.0;
-  int switches = 0;
-  double last = 1.0;
+  const std::string before_p_h = line.substr(0, line.find(",p_h_x_m,"));  // zero until the goal is set
+  const auto p_h_column = static_cast<std::size_t>(std::count(before_p_h.begin(), before_p_h.end(), ',') + 1);
+  std::vector<double> switch_t;
+  double last = 0.0;
+  bool goal_seen = false;
   while (std::getline(csv, line)) {
-    const double t = std::stod(line.substr(0, line.find(',')));
-    const double engaged = std::stod(line.substr(line.rfind(',') + 1));
-    if (first_engaged_t < 0.0) {
-      if (engaged == 1.0) first_engaged_t = t;
+    std::vector<std::string> cells;
+    std::istringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    ASSERT_GT(cells.size(), p_h_column);
+    const double t = std::stod(cells[0]);
+    const double engaged = std::stod(cells.back());
+    if (!goal_seen) {
+      goal_seen = std::stod(cells[p_h_column]) != 0.0;
+      EXPECT_EQ(engaged, 0.0) << "t = " << t;
       continue;
     }
-    if (engaged != last) ++switches;
-    if (engaged == 0.0 && first_recovery_t < 0.0) first_recovery_t = t;
+    if (engaged != last) switch_t.push_back(t);
     last = engaged;
   }
-  EXPECT_LT(first_engaged_t, 0.5);
-  EXPECT_GT(first_recovery_t, 3.0);
-  EXPECT_EQ(switches, 1);
+  ASSERT_EQ(switch_t.size(), 3u) << "approach, avoid, return, avoid";
+  EXPECT_LT(switch_t[0], 2.5) << "the approach reaches the hover point before the throw";
+  EXPECT_GT(switch_t[1], 3.0) << "the avoidance iMPC flies until the ball has passed";
+  EXPECT_LT(switch_t[2], 6.0);
 
   spec.onboard.recovery = FlightComputerSettings::Recovery::kAvoid;
   options.write_files = false;

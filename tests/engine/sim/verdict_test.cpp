@@ -265,7 +265,7 @@ controller{ task = "avoid", safe_distance = 2.0, obstacle_weight = 600 }
 hover{ offset = {-0.5, 0, 0} }
 at(4.0, function()
   local p = drone.position()
-  throw{ from = {p[1] + 2.5, p[2] + 0.5, p[3] - 1.0}, at = {p[1] - 0.16, p[2], p[3]}, speed = 7.4, name = "ball" }
+  throw{ from = {p[1] + 2.5, p[2] + 0.5, p[3] - 1.0}, at = {p[1] - 0.20, p[2], p[3]}, speed = 7.4, name = "ball" }
 end)
 expect{ no_collision = true }
 )");
