@@ -2,9 +2,10 @@
 -- episode 1 (Sec. IV-F). The drone hovers in front of two target balls 2.5 m ahead; a tennis ball
 -- is thrown at it from the front at 7.4 m/s and it must dodge without touching it or the ground.
 -- engine/sim/scenario_spec.hpp keeps the same values as ScenarioSpec's defaults.
--- Measured (camera): evaluation seeds 1000-1019: 20 of 20 pass (100 %, Wilson 95 % 84-100 %),
--- closest approach median 0.264 m, 5th percentile 0.080 m
--- (`tools/rvs sweep scripts/default.lua --repeat --runs 20 --base-seed 1000 -j 2`); 19 of 20
+-- Measured (camera): evaluation seeds 1000-1099: 100 of 100 pass (Wilson 95 % 96.3-100 %),
+-- closest approach median 0.341 m, 5th percentile 0.166 m
+-- (`tools/rvs sweep scripts/default.lua --repeat --runs 100 --base-seed 1000 -j 2`). Before the
+-- hover iMPC flew the approach to the goal: 20 of 20 on seeds 1000-1019, median 0.264 m; 19 of 20
 -- (median 0.209 m) before the predicted-miss default, 13 of 20 (43-82 %) before the 30 ms
 -- actuation-delay default.
 

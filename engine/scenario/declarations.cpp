@@ -155,9 +155,10 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   m.obstacle_weight = f.number("obstacle_weight", m.obstacle_weight, Range::kNonNegative);
   m.miss_distance = f.number("miss_distance", m.miss_distance, Range::kNonNegative, "m");
   m.miss_weight = f.number("miss_weight", m.miss_weight, Range::kNonNegative);
-  const std::string miss_model = f.choice("miss_model", m.miss_model == ImpcSettings::MissModel::kPosition ? "position" : "relative",
-                                          {"relative", "position"});
-  m.miss_model = miss_model == "position" ? ImpcSettings::MissModel::kPosition : ImpcSettings::MissModel::kRelative;
+  const std::string miss_model = f.choice("miss_model", to_string(m.miss_model), {"relative", "position", "ballistic"});
+  for (auto model : {ImpcSettings::MissModel::kRelative, ImpcSettings::MissModel::kPosition, ImpcSettings::MissModel::kBallistic}) {
+    if (miss_model == to_string(model)) m.miss_model = model;
+  }
   const std::string terminal = f.choice("terminal", m.terminal == ImpcSettings::Terminal::kLqr ? "lqr" : "weights", {"lqr", "weights"});
   m.terminal = terminal == "lqr" ? ImpcSettings::Terminal::kLqr : ImpcSettings::Terminal::kWeights;
   m.lqr_horizon = f.number_in("lqr_horizon", m.lqr_horizon, 0.02, 1000.0, "s");

@@ -30,7 +30,7 @@ nlohmann::ordered_json mpc_json(const ImpcSettings& m) {
   j["R_change"] = vec4_json(m.R_change);
   j["miss_distance_m"] = m.miss_distance;
   j["miss_weight"] = m.miss_weight;
-  j["miss_model"] = m.miss_model == ImpcSettings::MissModel::kPosition ? "position" : "relative";
+  j["miss_model"] = to_string(m.miss_model);
   j["actuation_delay_s"] = m.actuation_delay;
   return j;
 }

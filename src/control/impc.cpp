@@ -14,6 +14,15 @@
 
 namespace rvs {
 
+const char* to_string(ImpcSettings::MissModel model) {
+  switch (model) {
+    case ImpcSettings::MissModel::kRelative: return "relative";
+    case ImpcSettings::MissModel::kPosition: return "position";
+    case ImpcSettings::MissModel::kBallistic: return "ballistic";
+  }
+  return "?";
+}
+
 const char* to_string(ImpcStatus status) {
   switch (status) {
     case ImpcStatus::kOk: return "ok";
@@ -297,7 +306,7 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
       if (k == N && settings_.miss_weight > 0.0) {
         const PredictedMiss miss = terminal_miss(x_bar_[N]);
         ball_outside_cost = ball_outside_cost && !miss.active;
-        add_miss_cost(miss, &M[N], &m[N]);
+        add_miss_cost(miss, x_bar_[N][Part::kG], &M[N], &m[N]);
       }
     }
   }

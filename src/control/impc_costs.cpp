@@ -5,6 +5,7 @@
 
 #include "control/impc.hpp"
 #include "control/predicted_miss.hpp"
+#include "manifold/s2.hpp"
 
 namespace rvs {
 
@@ -64,6 +65,9 @@ template <class L>
 PredictedMiss Impc<L>::terminal_miss(const State& x) const {
   if constexpr (L::has(Part::kPObs)) {
     constexpr double kMaxTime = 2.0;  // s: a closest approach further ahead is no threat yet
+    if (settings_.miss_model == ImpcSettings::MissModel::kBallistic) {
+      return ballistic_miss(x[Part::kPObs], x[Part::kVObs], x[Part::kG], settings_.miss_distance, kMaxTime);
+    }
     const bool relative = settings_.miss_model == ImpcSettings::MissModel::kRelative;
     return predicted_miss(x[Part::kPObs], x[Part::kVObs], relative ? Vec3(x[Part::kV]) : Vec3::Zero(), x[Part::kG],
                           settings_.miss_distance, kMaxTime);
@@ -71,16 +75,18 @@ PredictedMiss Impc<L>::terminal_miss(const State& x) const {
   return {};
 }
 
-// Gauss–Newton on miss_weight r²: J = ∂r/∂δx is nonzero in the p_obs and v_obs blocks, and in v's
-// for the relative miss model (the position model takes the drone at rest: v is not in it).
+// Gauss–Newton on miss_weight r²: J = ∂r/∂δx is nonzero in the p_obs and v_obs blocks, in v's for
+// the relative miss model (the position model takes the drone at rest: v is not in it), and in g's
+// for the ballistic one (x_g: the gravity of the state linearised about).
 template <class L>
-void Impc<L>::add_miss_cost(const PredictedMiss& miss, MatX* M, Tangent* m) const {
+void Impc<L>::add_miss_cost(const PredictedMiss& miss, const Vec3& x_g, MatX* M, Tangent* m) const {
   if constexpr (L::has(Part::kPObs)) {
     if (!miss.active) return;
     Tangent J = Tangent::Zero();
     J.template segment<3>(L::tangent(Part::kPObs)) = miss.dr_dp_obs;
     J.template segment<3>(L::tangent(Part::kVObs)) = miss.dr_dv_obs;
     if (settings_.miss_model == ImpcSettings::MissModel::kRelative) J.template segment<3>(L::tangent(Part::kV)) = miss.dr_dv;
+    J.template segment<2>(L::tangent(Part::kG)) = (miss.dr_dg.transpose() * s2::boxplus_jacobian(x_g)).transpose();
     M->noalias() += settings_.miss_weight * J * J.transpose();
     *m += settings_.miss_weight * miss.residual * J;
   }
@@ -90,7 +96,7 @@ void Impc<L>::add_miss_cost(const PredictedMiss& miss, MatX* M, Tangent* m) cons
   template double Impc<L>::nonlinear_cost() const;                                  \
   template void Impc<L>::add_input_change_cost();                                   \
   template PredictedMiss Impc<L>::terminal_miss(const State&) const;                \
-  template void Impc<L>::add_miss_cost(const PredictedMiss&, MatX*, Tangent*) const;
+  template void Impc<L>::add_miss_cost(const PredictedMiss&, const Vec3&, MatX*, Tangent*) const;
 RVS_IMPC_COST_TERMS(HoverOneTargetLayout)
 RVS_IMPC_COST_TERMS(HoverTwoTargetsLayout)
 RVS_IMPC_COST_TERMS(AvoidLayout)

@@ -40,9 +40,9 @@ void paper(FlightComputerSettings* s) {
 //     time constant) with the command in force; the paper's model assumes the command acts at
 //     once, and that lag drives a yaw limit cycle in the hover before the first ball. The hover
 //     tasks keep the paper's 0.
-//   avoidance predicted-miss terminal cost (d_miss = 1 m, weight 10000, on the ball's own path past
-//     the terminal position): the paper's obstacle cost sees only the distance within the horizon;
-//     this looks to where the ball will pass. Not in the paper (its preset keeps it off).
+//   avoidance predicted-miss terminal cost (d_miss = 1 m, weight 10000, on the ball's own arc under
+//     gravity past the terminal position): the paper's obstacle cost sees only the distance within
+//     the horizon; this looks to where the ball will pass. Not in the paper (its preset keeps it off).
 void tuned(FlightComputerSettings* s) {
   const FlightComputerSettings defaults;
   s->hover_mpc = defaults.hover_mpc;

@@ -132,7 +132,9 @@ struct ImpcSettings {
   /// its terminal velocity — which a solve can then buy with a terminal velocity it will not hold
   /// (it flew a drone forward into the ball). kPosition: the ball's own path past the drone's
   /// terminal position, the drone taken at rest there, so only where the horizon leaves it counts.
-  enum class MissModel { kRelative, kPosition } miss_model = MissModel::kRelative;
+  /// kBallistic: as kPosition, with the ball's path the arc gravity bends it on rather than a
+  /// straight line.
+  enum class MissModel { kRelative, kPosition, kBallistic } miss_model = MissModel::kRelative;
   /// The model assumes the body rate follows the command at once; the flight controller and the
   /// motors need tens of milliseconds. The solve therefore starts from the estimate predicted this
   /// far ahead with the command in force (s; 0: off, the paper).
@@ -273,6 +275,8 @@ enum class ControllerPreset {
   kPaper,  ///< the paper's numbers for both tasks, one controller throughout
 };
 const char* to_string(ControllerPreset preset);
+/// "relative", "position", "ballistic": the scenario key's words.
+const char* to_string(ImpcSettings::MissModel model);
 
 enum class Task {
   kHoverOneTarget,   ///< model (1): hold one target; the heading drifts freely
@@ -307,13 +311,14 @@ inline ImpcSettings rvs_avoid_settings() {
   // hover tasks keep 0: there it makes the hover error after 2.5 s worse (README, "Why the
   // defaults are what they are").
   s.actuation_delay = 0.03;
-  // The ball's predicted miss as a terminal cost, measured on its own path past where the horizon
-  // leaves the drone (MissModel::kPosition): the obstacle cost (23) sees only the distance within
-  // the horizon, and a ball headed straight at the drone then pulls equally in every direction
-  // across its path. d_miss and the weight were chosen on tuning seeds (README).
+  // The ball's predicted miss as a terminal cost, measured on its own ballistic arc past where the
+  // horizon leaves the drone (MissModel::kBallistic): the obstacle cost (23) sees only the distance
+  // within the horizon, and a ball headed straight at the drone then pulls equally in every
+  // direction across its path. d_miss and the weight were chosen on tuning seeds with the straight
+  // path (kPosition) and kept for the arc (README).
   s.miss_distance = 1.0;
   s.miss_weight = 10000.0;
-  s.miss_model = ImpcSettings::MissModel::kPosition;
+  s.miss_model = ImpcSettings::MissModel::kBallistic;
   return s;
 }
 

@@ -462,11 +462,50 @@ TEST(PredictedMiss, ItsDerivativesAreTheFiniteDifferencesOfTheMiss) {
   EXPECT_GT(head_on.dr_dp_obs.z(), 0.99) << "head on, the miss opens upwards (body z is down): the ball lower, the drone higher";
 }
 
+TEST(BallisticMiss, ItsDerivativesAreTheFiniteDifferencesOfTheMiss) {
+  const Vec3 p(3.0, 0.2, -0.6), vo(-5.0, 0.3, -1.0), g(0.3, -0.2, 9.8);
+  auto residual = [&](const Vec3& pp, const Vec3& vv, const Vec3& gg) { return ballistic_miss(pp, vv, gg, 0.8, 2.0).residual; };
+  const PredictedMiss miss = ballistic_miss(p, vo, g, 0.8, 2.0);
+  ASSERT_TRUE(miss.active);
+  EXPECT_GT(miss.residual, 0.0);
+  const double h = 1e-6;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 e = h * Vec3::Unit(i);
+    EXPECT_NEAR(miss.dr_dp_obs[i], (residual(p + e, vo, g) - residual(p - e, vo, g)) / (2 * h), 1e-6);
+    EXPECT_NEAR(miss.dr_dv_obs[i], (residual(p, vo + e, g) - residual(p, vo - e, g)) / (2 * h), 1e-6);
+    EXPECT_NEAR(miss.dr_dg[i], (residual(p, vo, g + e) - residual(p, vo, g - e)) / (2 * h), 1e-6);
+  }
+  // A rotation of the body turns the ball and gravity together: the miss and its derivative along
+  // the rotation are zero.
+  const Vec3 axis = Vec3(0.2, -0.5, 0.8).normalized();
+  const Mat3 R = Eigen::AngleAxisd(0.3, axis).toRotationMatrix();
+  EXPECT_NEAR(ballistic_miss(R * p, R * vo, R * g, 0.8, 2.0).residual, miss.residual, 1e-9);
+  const Vec3 w = 0.7 * axis;  // d/dθ of (Exp(θ w) x) at 0 is w × x
+  EXPECT_NEAR(miss.dr_dp_obs.dot(w.cross(p)) + miss.dr_dv_obs.dot(w.cross(vo)) + miss.dr_dg.dot(w.cross(g)), 0.0, 1e-9);
+  EXPECT_FALSE(ballistic_miss(p, -vo, g, 0.8, 2.0).active) << "a receding ball misses";
+}
+
+TEST(BallisticMiss, ALobThatPassesAboveOnItsLineComesDownOnTheDrone) {
+  // 4 m ahead, 0.785 m above (body z is down), at 10 m/s level: the straight line passes 0.785 m
+  // above, the arc falls ½ g t² = 0.785 m by the time it arrives (t = 0.4 s).
+  const Vec3 p(4.0, 0.0, -0.785), vo(-10.0, 0.0, 0.0), g(0.0, 0.0, 9.81);
+  const PredictedMiss line = predicted_miss(p, vo, Vec3::Zero(), g, 1.0, 2.0);
+  const PredictedMiss arc = ballistic_miss(p, vo, g, 1.0, 2.0);
+  ASSERT_TRUE(line.active);
+  ASSERT_TRUE(arc.active);
+  EXPECT_NEAR(line.residual, 1.0 - 0.785, 1e-9);
+  EXPECT_GT(arc.residual, 0.99) << "the arc passes within 1 cm of the centre";
+  EXPECT_NEAR(arc.time_to_closest, 0.4, 0.02);
+}
+
 // A solve with the predicted-miss term is a local optimum of the cost that includes it, for either
 // model of the miss (relative: the drone moves on at its terminal velocity; position: at rest).
 void expect_miss_solve_is_a_local_optimum(ImpcSettings::MissModel model) {
   using L = AvoidLayout;
   ImpcSettings s = converged_avoid_settings(10);
+  // Gauss–Newton converges linearly on a large residual; the arc (whose miss turns with the tilt
+  // through g) takes some hundreds of iterations to 1e-8.
+  s.max_iterations = 2000;
   s.miss_model = model;
   s.miss_distance = 0.8;
   s.miss_weight = 5000.0;
@@ -474,18 +513,23 @@ void expect_miss_solve_is_a_local_optimum(ImpcSettings::MissModel model) {
   ManifoldState<L> x = goal.x_h;
   x[Part::kP] = Vec3(2.1, -0.1, 0.05);
   x[Part::kPObs] = Vec3(3.5, 0.1, -0.05);  // outside d, 0.5 s away: only the miss sees it
-  x[Part::kVObs] = Vec3(-7.0, 0.0, 0.0);
+  // Thrown slightly upwards: on its arc it arrives at the drone's height (body z is down), on the
+  // straight line from the horizon's end it passes 0.5 m above; either way within d_miss.
+  x[Part::kVObs] = Vec3(-7.0, 0.0, -2.4);
   auto cost_of = [&](const ManifoldState<L>& from, const std::vector<Vec4>& u) {
     using M = RobocentricModel<L>;
     auto xk = from;
     for (int k = 0; k < s.horizon; ++k) xk = M::step(xk, body_input_from_command(u[k]), s.dt);
     const Vec3 v = model == ImpcSettings::MissModel::kRelative ? Vec3(xk[Part::kV]) : Vec3::Zero();
-    const PredictedMiss miss = predicted_miss(xk[Part::kPObs], xk[Part::kVObs], v, xk[Part::kG], s.miss_distance, 2.0);
+    const PredictedMiss miss =
+        model == ImpcSettings::MissModel::kBallistic
+            ? ballistic_miss(xk[Part::kPObs], xk[Part::kVObs], xk[Part::kG], s.miss_distance, 2.0)
+            : predicted_miss(xk[Part::kPObs], xk[Part::kVObs], v, xk[Part::kG], s.miss_distance, 2.0);
     return avoid_cost(from, u, goal, s) + s.miss_weight * miss.residual * miss.residual;
   };
   Impc<L> impc(s, goal);
   const ImpcResult r = impc.solve(x);
-  ASSERT_EQ(r.status, ImpcStatus::kOk) << to_string(r.status);
+  ASSERT_EQ(r.status, ImpcStatus::kOk) << to_string(r.status) << " iterations " << r.iterations << " step " << r.last_step_norm << " cost " << r.cost;
   expect_local_optimum(impc.planned_inputs(), [&](const std::vector<Vec4>& u) { return cost_of(x, u); }, r, s);
   ImpcSettings without = s;
   without.miss_weight = 0.0;
@@ -500,6 +544,10 @@ TEST(Impc, WithThePredictedMissTheSolutionIsALocalOptimumOfItsCost) {
 
 TEST(Impc, WithThePositionMissModelTheSolutionIsALocalOptimumOfItsCost) {
   expect_miss_solve_is_a_local_optimum(ImpcSettings::MissModel::kPosition);
+}
+
+TEST(Impc, WithTheBallisticMissModelTheSolutionIsALocalOptimumOfItsCost) {
+  expect_miss_solve_is_a_local_optimum(ImpcSettings::MissModel::kBallistic);
 }
 
 TEST(ImpcSettings, ANegativeInputChangeWeightIsNamed) {
