@@ -51,3 +51,5 @@ end)
 
 expect{ no_collision = true }
 expect{ min_altitude = 0.3 }
+-- Back under 0.3 m of the hover point within the paper's 4.8 s of the throw, for good.
+expect{ recovered = { position_error = 0.3, within = 4.8, after_event = "ball" } }

@@ -43,6 +43,8 @@ void paper(FlightComputerSettings* s) {
 //   avoidance predicted-miss terminal cost (d_miss = 1 m, weight 10000, on the ball's own arc under
 //     gravity past the terminal position): the paper's obstacle cost sees only the distance within
 //     the horizon; this looks to where the ball will pass. Not in the paper (its preset keeps it off).
+//   avoidance thrust bound 22 m/s² instead of 16: the airframe gives 27.5 (thrust-to-weight 2.8);
+//     with 16 a dodge climbs at 6 m/s² net of gravity. The recovery takes the same range.
 void tuned(FlightComputerSettings* s) {
   const FlightComputerSettings defaults;
   s->hover_mpc = defaults.hover_mpc;

@@ -51,8 +51,8 @@ std::string FlightComputerSettings::validate() const {
 
 // The recovery iMPC: the hover task's controller (its weights, horizon, rate bounds, one iteration
 // linearised at the hover point) with two changes for the state a dodge leaves behind.
-//   Thrust 2-16 m/s² (the avoidance range): a dodge can leave the drone tilted 60 deg and sinking
-//     at 1-2 m/s, which 12 m/s² does not catch before the ground.
+//   Thrust over the avoidance range (2-22 m/s²): a dodge can leave the drone tilted 60 deg and
+//     sinking at 1-2 m/s, which 12 m/s² does not catch before the ground.
 //   Q_g = 160 instead of 10: with the paper's tilt weight the return from a 1-2 m error rolls the
 //     drone past 90 deg (the cheapest way down at minimum thrust is upside down).
 // It stays linearised at the hover point with one iteration: full Gauss-Newton steps far from

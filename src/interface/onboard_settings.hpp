@@ -319,6 +319,10 @@ inline ImpcSettings rvs_avoid_settings() {
   s.miss_distance = 1.0;
   s.miss_weight = 10000.0;
   s.miss_model = ImpcSettings::MissModel::kBallistic;
+  // Collective thrust up to 22 m/s² instead of the paper's 16: rvs's airframe (thrust-to-weight
+  // 2.8) gives 27.5, and 16 left a dodge half of its climb (6 m/s² net of gravity against 12).
+  // The rest stays for the attitude loop's differential thrust. Chosen on tuning seeds (README).
+  s.u_max[3] = 22.0;
   return s;
 }
 

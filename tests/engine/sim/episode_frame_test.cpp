@@ -155,6 +155,12 @@ TEST(ModeBanner, NamesWhatTheDroneDoes) {
   EXPECT_EQ(mode_banner(s).mode, "RECOVERING");
   s.position_error = 0.05;
   EXPECT_EQ(mode_banner(s).mode, "HOVER");
+  s.approaching_goal = true;  // the hover iMPC flies to a goal just set
+  s.position_error = 0.5;
+  EXPECT_EQ(mode_banner(s).mode, "APPROACH");
+  EXPECT_NE(mode_banner(s).detail.find("0.50 m to go"), std::string::npos) << mode_banner(s).detail;
+  s.approaching_goal = false;
+  s.position_error = 0.05;
   s.onboard_mode = "prediction-only";
   EXPECT_NE(mode_banner(s).detail.find("filter prediction-only"), std::string::npos);
 }

@@ -11,6 +11,7 @@
 
 #include "engine/sensors/imu_model.hpp"
 #include "engine/vehicle/airframe_hull.hpp"
+#include "interface/onboard_settings.hpp"
 #include "support/allocation_counter.hpp"
 
 namespace rvs::engine {
@@ -216,8 +217,9 @@ TEST(QuadrotorPlant, MaxCollectiveLeavesRoomAboveTheAvoidanceLimit) {
   const double thrust_to_weight = 4.0 * params.motor.max_thrust / (params.mass * kG);
   EXPECT_GT(thrust_to_weight, 2.5);
   EXPECT_LT(thrust_to_weight, 3.0);
-  // The avoidance bound is a_T ≤ 16 m/s²; at 16 m/s² each motor still has headroom for torque.
-  EXPECT_GT(params.max_thrust_acc(), 16.0 * 1.5);
+  // At the avoidance bound on a_T (22 m/s²) each motor still has a fifth of its thrust for torque.
+  const double avoidance_bound = rvs_avoid_settings().u_max[3];
+  EXPECT_GT(params.max_thrust_acc(), avoidance_bound * 1.2) << avoidance_bound;
 }
 
 }  // namespace
