@@ -3,11 +3,11 @@
 -- is thrown at it from the front at 7.4 m/s and it must dodge without touching it or the ground.
 -- engine/sim/scenario_spec.hpp keeps the same values as ScenarioSpec's defaults.
 -- Measured (camera): evaluation seeds 1000-1099: 100 of 100 pass (Wilson 95 % 96.3-100 %),
--- closest approach median 0.341 m, 5th percentile 0.166 m
--- (`tools/rvs sweep scripts/default.lua --repeat --runs 100 --base-seed 1000 -j 2`). Before the
--- hover iMPC flew the approach to the goal: 20 of 20 on seeds 1000-1019, median 0.264 m; 19 of 20
--- (median 0.209 m) before the predicted-miss default, 13 of 20 (43-82 %) before the 30 ms
--- actuation-delay default.
+-- closest approach median 0.953 m, 5th percentile 0.293 m
+-- (`tools/rvs sweep scripts/default.lua --repeat --runs 100 --base-seed 1000 -j 2`). The history
+-- of the controller on these seeds is in the README ("Where rvs stands"): 20 of 20 on seeds
+-- 1000-1019 with a median of 0.264 m before the hover iMPC flew the approach to the goal, the miss
+-- was predicted on the ball's arc and the thrust bound was raised to 22 m/s².
 
 scenario{ name = "avoid-backward", duration = 8, seed = 7 }   -- camera perception (the default)
 

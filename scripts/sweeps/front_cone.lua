@@ -6,18 +6,17 @@
 --   rvs plot runs/front_cone                      (success rate against each drawn parameter)
 -- The scatter makes some throws miss a drone that stays put: the sweep counts those apart
 -- ("threats" in summary.json), and the dodge's rate is over the throws that would have hit.
--- Measured (camera, evaluation seeds 1000-1399, 400 runs, of which 287 real threats):
---   83.3 % dodged (Wilson 95 % 78.5-87.1 %), closest approach median 0.142 m; 6-8 m/s 94 %
---   (86-98), 10-12 m/s 81 % (69-89), 12-14 m/s 65 % (50-78); within +-10 deg of the axis 90 %
---   (83-95), 10-30 deg left 76 % (67-84), right 83 % (75-89). All 48 failures are contacts; 2 also
---   dive below 0.3 m; 2 balls were never measured. A contact reads as a mesh clearance of -5 to +5
---   mm however straight the hit: the physics stops the ball at the hull (a drone that does not
---   dodge at all reads -1 mm), so the clearance of a failure says nothing about how near a miss it
---   was. `tools/rvs sweep scripts/sweeps/front_cone.lua --runs 400 --base-seed 1000 -j 2`. Before
---   the predicted-miss default (controller.miss_weight=0): 80.8 % (75.9-85.0 %), median 0.111 m.
--- Before the iMPC started from the estimate predicted through the 30 ms command lag
--- (controller.actuation_delay, now the default): 71.3 % of 282 (65.7-76.2 %), 17 never measured,
--- most of them thrown while the hover before the first ball swung +-45 deg in yaw.
+-- Measured (camera, evaluation seeds 1000-1399, 400 runs, of which 290 real threats):
+--   89.3 % dodged (Wilson 95 % 85.2-92.4 %), closest approach median 0.239 m; 6-8 m/s 97 %
+--   (90-99), 8-10 m/s 100 % (93-100), 10-12 m/s 85 % (73-92), 12-14 m/s 71 % (56-82); within
+--   +-10 deg of the axis 92 % (85-96). Every dodge is back under 0.3 m of the hover point within
+--   4.8 s. All 31 failures are contacts; 2 also dive below 0.3 m; 1 ball was never measured. A
+--   contact reads as a mesh clearance of -5 to +5 mm however straight the hit: the physics stops
+--   the ball at the hull, so the clearance of a failure says nothing about how near a miss it was.
+--   `tools/rvs sweep scripts/sweeps/front_cone.lua --runs 400 --base-seed 1000 -j 2`.
+-- The controller's history on these seeds (README, "Where rvs stands"): 71.3 % before the 30 ms
+-- actuation delay, 80.8 % before the predicted miss, 83.3 % with the straight-path miss, the 16 m/s²
+-- thrust bound and the avoidance iMPC flying the approach to the goal.
 
 scenario{ name = "front-cone", kind = "sweep", duration = 8, seed = 1, perception = "camera" }
 
