@@ -22,6 +22,7 @@ rvs_add_test(NAME filter_health_test SOURCES estimation/filter_health_test.cpp L
 rvs_add_test(NAME flight_computer_faults_test
   SOURCES flight_computer/imu_sanity_test.cpp flight_computer/flight_computer_faults_test.cpp
   LIBS rvs_onboard rvs_test_support)
+rvs_add_test(NAME controller_handover_test SOURCES flight_computer/controller_handover_test.cpp LIBS rvs_onboard)
 rvs_add_test(NAME impc_test SOURCES control/impc_test.cpp control/condensing_test.cpp control/riccati_test.cpp LIBS rvs_model_sim rvs_test_support)
 add_subdirectory(tools)
 add_subdirectory(paper)

@@ -440,6 +440,19 @@ TEST(Impc, WithTheInputChangeWeightTheSolutionIsALocalOptimumOfItsCost) {
                        [&](const std::vector<Vec4>& u) { return cost_with_changes(next, u, &previous); }, second, s);
 }
 
+// The three gradients of a residual r(a, b, c) of 3-vectors against central differences.
+template <class Residual>
+void expect_gradients(Residual r, const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& dr_da, const Vec3& dr_db,
+                      const Vec3& dr_dc) {
+  const double h = 1e-6;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 e = h * Vec3::Unit(i);
+    EXPECT_NEAR(dr_da[i], (r(a + e, b, c) - r(a - e, b, c)) / (2 * h), 1e-6) << "component " << i;
+    EXPECT_NEAR(dr_db[i], (r(a, b + e, c) - r(a, b - e, c)) / (2 * h), 1e-6) << "component " << i;
+    EXPECT_NEAR(dr_dc[i], (r(a, b, c + e) - r(a, b, c - e)) / (2 * h), 1e-6) << "component " << i;
+  }
+}
+
 TEST(PredictedMiss, ItsDerivativesAreTheFiniteDifferencesOfTheMiss) {
   const Vec3 g(0.3, -0.2, 9.8);
   auto residual = [&](const Vec3& p, const Vec3& vo, const Vec3& v) { return predicted_miss(p, vo, v, g, 0.8, 2.0).residual; };
@@ -447,13 +460,7 @@ TEST(PredictedMiss, ItsDerivativesAreTheFiniteDifferencesOfTheMiss) {
   const PredictedMiss miss = predicted_miss(p, vo, v, g, 0.8, 2.0);
   ASSERT_TRUE(miss.active);
   EXPECT_GT(miss.residual, 0.0);
-  const double h = 1e-6;
-  for (int i = 0; i < 3; ++i) {
-    const Vec3 e = h * Vec3::Unit(i);
-    EXPECT_NEAR(miss.dr_dp_obs[i], (residual(p + e, vo, v) - residual(p - e, vo, v)) / (2 * h), 1e-6);
-    EXPECT_NEAR(miss.dr_dv_obs[i], (residual(p, vo + e, v) - residual(p, vo - e, v)) / (2 * h), 1e-6);
-    EXPECT_NEAR(miss.dr_dv[i], (residual(p, vo, v + e) - residual(p, vo, v - e)) / (2 * h), 1e-6);
-  }
+  expect_gradients(residual, p, vo, v, miss.dr_dp_obs, miss.dr_dv_obs, miss.dr_dv);
   EXPECT_FALSE(predicted_miss(p, -vo, v, g, 0.8, 2.0).active) << "a receding ball misses";
   EXPECT_FALSE(predicted_miss(Vec3(3.0, 1.0, 0), vo, v, g, 0.8, 2.0).active) << "passes 1 m away";
   const PredictedMiss head_on = predicted_miss(Vec3(3, 0, 0), Vec3(-7, 0, 0), Vec3::Zero(), Vec3(0, 0, 9.81), 0.8, 2.0);
@@ -468,13 +475,7 @@ TEST(BallisticMiss, ItsDerivativesAreTheFiniteDifferencesOfTheMiss) {
   const PredictedMiss miss = ballistic_miss(p, vo, g, 0.8, 2.0);
   ASSERT_TRUE(miss.active);
   EXPECT_GT(miss.residual, 0.0);
-  const double h = 1e-6;
-  for (int i = 0; i < 3; ++i) {
-    const Vec3 e = h * Vec3::Unit(i);
-    EXPECT_NEAR(miss.dr_dp_obs[i], (residual(p + e, vo, g) - residual(p - e, vo, g)) / (2 * h), 1e-6);
-    EXPECT_NEAR(miss.dr_dv_obs[i], (residual(p, vo + e, g) - residual(p, vo - e, g)) / (2 * h), 1e-6);
-    EXPECT_NEAR(miss.dr_dg[i], (residual(p, vo, g + e) - residual(p, vo, g - e)) / (2 * h), 1e-6);
-  }
+  expect_gradients(residual, p, vo, g, miss.dr_dp_obs, miss.dr_dv_obs, miss.dr_dg);
   // A rotation of the body turns the ball and gravity together: the miss and its derivative along
   // the rotation are zero.
   const Vec3 axis = Vec3(0.2, -0.5, 0.8).normalized();
