@@ -128,8 +128,8 @@ ScenarioDeclaration declare_controller() {
        [](Spec s, Item) { return number(s.onboard.goal_delay); }},
       {"actuation_delay", "s", "the solve starts from the estimate predicted this far ahead with the command in force (0: off)",
        [](Spec s, Item) { return number(mpc(s).actuation_delay); }, nullptr, true},
-      {"recovery", "", "avoid task: who flies while no ball approaches after a dodge, the `\"hover\"` iMPC or the `\"avoid\"` iMPC "
-                       "throughout (the paper)",
+      {"recovery", "", "avoid task: who flies the approach to the goal and the return after a dodge, the `\"hover\"` iMPC "
+                       "(the avoidance iMPC from the hover point on) or the `\"avoid\"` iMPC throughout (the paper)",
        [](Spec s, Item) { return word(s.onboard.recovery == FlightComputerSettings::Recovery::kHover ? "hover" : "avoid"); }},
       {"law", "", "`\"impc\"` or `\"ibvs\"`: the image-moment IBVS baseline (hover task, four targets and a hover{ goal })",
        [](Spec s, Item) { return word(to_string(s.onboard.control_law)); }},
