@@ -24,6 +24,32 @@ struct PredictedMiss {
   Vec3 dr_dg = Vec3::Zero();      ///< ∂r/∂g in ambient coordinates (ballistic_miss; zero on a line)
 };
 
+namespace detail {
+
+/// The miss at a closest approach (the ball at `closest`, moving along `travel`, at time t), shared
+/// by both paths: the residual, and ∂r/∂p_obs, ∂r/∂v_obs along ĉ. Through the centre ĉ is undefined
+/// and the miss opens upwards, across the direction of travel. Null when m ≥ d_miss.
+inline PredictedMiss miss_at_closest(const Vec3& closest, const Vec3& travel, const Vec3& g, double t, double d_miss) {
+  PredictedMiss miss;
+  const double m = closest.norm();
+  if (!(m < d_miss)) return miss;
+  Vec3 away;
+  if (m > 1e-6) {
+    away = closest / m;
+  } else {
+    const Vec3 up = -g.normalized();
+    away = (up - up.dot(travel) / travel.squaredNorm() * travel).normalized();
+  }
+  miss.active = true;
+  miss.residual = d_miss - m;
+  miss.time_to_closest = t;
+  miss.dr_dp_obs = -away;
+  miss.dr_dv_obs = -t * away;
+  return miss;
+}
+
+}  // namespace detail
+
 /// The ball at p_obs moving at v_obs, the drone at v, all in the body frame; g the gravity
 /// direction in the body (for a head-on ball, with no side to prefer, the miss opens upwards).
 /// Closest approach of p_obs + t (v_obs − v) at t* = −p·w / w·w; the miss m = ‖p + t* w‖. Active
@@ -37,22 +63,8 @@ inline PredictedMiss predicted_miss(const Vec3& p_obs, const Vec3& v_obs, const 
   if (!(ww > 1e-6)) return miss;
   const double t = -p_obs.dot(w) / ww;
   if (!(t > 0.0 && t <= max_time)) return miss;
-  const Vec3 closest = p_obs + t * w;
-  const double m = closest.norm();
-  if (!(m < d_miss)) return miss;
-  Vec3 away;
-  if (m > 1e-6) {
-    away = closest / m;
-  } else {
-    const Vec3 up = -g.normalized();
-    away = (up - up.dot(w) / ww * w).normalized();
-  }
-  miss.active = true;
-  miss.residual = d_miss - m;
-  miss.time_to_closest = t;
-  miss.dr_dp_obs = -away;
-  miss.dr_dv_obs = -t * away;
-  miss.dr_dv = t * away;
+  miss = detail::miss_at_closest(p_obs + t * w, w, g, t, d_miss);
+  if (miss.active) miss.dr_dv = -miss.dr_dv_obs;
   return miss;
 }
 
@@ -88,23 +100,8 @@ inline PredictedMiss ballistic_miss(const Vec3& p_obs, const Vec3& v_obs, const 
     (slope(mid) < 0.0 ? before : after) = mid;
   }
   const double t = 0.5 * (before + after);
-  const Vec3 closest = p_obs + t * v_obs + 0.5 * t * t * g;
-  const double m = closest.norm();
-  if (!(m < d_miss)) return miss;
-  Vec3 away;
-  if (m > 1e-6) {
-    away = closest / m;
-  } else {  // through the centre: open upwards, across the ball's direction of travel there
-    const Vec3 tangent = (v_obs + t * g).normalized();
-    const Vec3 up = -g.normalized();
-    away = (up - up.dot(tangent) * tangent).normalized();
-  }
-  miss.active = true;
-  miss.residual = d_miss - m;
-  miss.time_to_closest = t;
-  miss.dr_dp_obs = -away;
-  miss.dr_dv_obs = -t * away;
-  miss.dr_dg = -0.5 * t * t * away;
+  miss = detail::miss_at_closest(p_obs + t * v_obs + 0.5 * t * t * g, v_obs + t * g, g, t, d_miss);
+  if (miss.active) miss.dr_dg = -0.5 * t * t * -miss.dr_dp_obs;  // −½ t² ĉ
   return miss;
 }
 
