@@ -159,6 +159,8 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   for (auto model : {ImpcSettings::MissModel::kRelative, ImpcSettings::MissModel::kPosition, ImpcSettings::MissModel::kBallistic}) {
     if (miss_model == to_string(model)) m.miss_model = model;
   }
+  const std::string miss_at = f.choice("miss_at", to_string(m.miss_at), {"horizon-end", "crossing"});
+  m.miss_at = miss_at == "crossing" ? ImpcSettings::MissStage::kCrossing : ImpcSettings::MissStage::kHorizonEnd;
   const std::string terminal = f.choice("terminal", m.terminal == ImpcSettings::Terminal::kLqr ? "lqr" : "weights", {"lqr", "weights"});
   m.terminal = terminal == "lqr" ? ImpcSettings::Terminal::kLqr : ImpcSettings::Terminal::kWeights;
   m.lqr_horizon = f.number_in("lqr_horizon", m.lqr_horizon, 0.02, 1000.0, "s");

@@ -111,6 +111,8 @@ ScenarioDeclaration declare_controller() {
        [](Spec s, Item) { return number(mpc(s).miss_weight); }, nullptr, true},
       {"miss_model", "", "`\"relative\"` (the ball's path relative to the drone moving on at its terminal velocity), `\"position\"` (the ball's own straight path past the drone's terminal position) or `\"ballistic\"` (its arc under gravity past that position)",
        [](Spec s, Item) { return word(to_string(mpc(s).miss_model)); }, nullptr, true},
+      {"miss_at", "", "the predicted state the miss is measured from: `\"horizon-end\"`, or `\"crossing\"` (the step in which the ball passes when that is within the horizon)",
+       [](Spec s, Item) { return word(to_string(mpc(s).miss_at)); }, nullptr, true},
       {"terminal", "", "`\"lqr\"` (the cost-to-go of the model linearised at hover) or `\"weights\"` (the paper's P_N)",
        [](Spec s, Item) { return word(mpc(s).terminal == ImpcSettings::Terminal::kLqr ? "lqr" : "weights"); }, nullptr, true},
       {"reference", "", "the first linearisation: `\"rollout\"` of the warm start, or the `\"hover-point\"` (the paper's hover)",

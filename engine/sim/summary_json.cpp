@@ -31,6 +31,7 @@ nlohmann::ordered_json mpc_json(const ImpcSettings& m) {
   j["miss_distance_m"] = m.miss_distance;
   j["miss_weight"] = m.miss_weight;
   j["miss_model"] = to_string(m.miss_model);
+  j["miss_at"] = to_string(m.miss_at);
   j["actuation_delay_s"] = m.actuation_delay;
   return j;
 }

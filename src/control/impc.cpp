@@ -23,6 +23,10 @@ const char* to_string(ImpcSettings::MissModel model) {
   return "?";
 }
 
+const char* to_string(ImpcSettings::MissStage stage) {
+  return stage == ImpcSettings::MissStage::kCrossing ? "crossing" : "horizon-end";
+}
+
 const char* to_string(ImpcStatus status) {
   switch (status) {
     case ImpcStatus::kOk: return "ok";
@@ -248,6 +252,7 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
   std::vector<MatX>& M = stages_.M;
   std::vector<Tangent>& m = stages_.q;
   bool ball_outside_cost = true;
+  const int k_miss = miss_stage();
 
   // Gauss–Newton stage costs on δx_k (Eq. (18)): e ≈ e0 + E δx. E = ∂e/∂δx is block-diagonal
   // (identity on vectors, the 2×2 chart change on spheres; see boxminus_jacobian), so Eᵀ W E and
@@ -303,10 +308,10 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
         M[k].template block<3, 3>(t, t).noalias() += settings_.obstacle_weight * j * j.transpose();
         m[k].template segment<3>(t) += settings_.obstacle_weight * violation * j;
       }
-      if (k == N && settings_.miss_weight > 0.0) {
-        const PredictedMiss miss = terminal_miss(x_bar_[N]);
+      if (k == k_miss) {
+        const PredictedMiss miss = terminal_miss(x_bar_[k]);
         ball_outside_cost = ball_outside_cost && !miss.active;
-        add_miss_cost(miss, x_bar_[N][Part::kG], &M[N], &m[N]);
+        add_miss_cost(miss, x_bar_[k][Part::kG], &M[k], &m[k]);
       }
     }
   }

@@ -103,6 +103,7 @@ class Impc {
   void condense_drone_states();
   void add_input_change_cost();
   PredictedMiss terminal_miss(const State& x) const;
+  int miss_stage() const;
   void add_miss_cost(const PredictedMiss& miss, const Vec3& x_g, MatX* M, Tangent* m) const;
   MatX stage_weights(const TaskWeights& w) const;
   MatX lqr_cost_to_go() const;

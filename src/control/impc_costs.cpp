@@ -12,6 +12,7 @@ namespace rvs {
 template <class L>
 double Impc<L>::nonlinear_cost() const {
   const int N = settings_.horizon;
+  const int k_miss = miss_stage();
   double cost = 0.0;
   for (int k = 0; k <= N; ++k) {
     const Tangent e = x_bar_[k].boxminus(goal_.x_h);
@@ -28,8 +29,8 @@ double Impc<L>::nonlinear_cost() const {
       const double d = settings_.safe_distance;
       const double violation = std::max(d * d - x_bar_[k][Part::kPObs].squaredNorm(), 0.0);
       cost += settings_.obstacle_weight * violation * violation;  // (23)
-      if (k == N && settings_.miss_weight > 0.0) {
-        const PredictedMiss miss = terminal_miss(x_bar_[N]);
+      if (k == k_miss) {
+        const PredictedMiss miss = terminal_miss(x_bar_[k]);
         cost += settings_.miss_weight * miss.residual * miss.residual;
       }
     }
@@ -59,6 +60,24 @@ void Impc<L>::add_input_change_cost() {
       H_.template block<kM, kM>(kM * (k + 1), kM * k).diagonal() -= S;
     }
   }
+}
+
+// The stage the miss is measured from (ImpcSettings::MissStage), 0 when none: stage 0 is the
+// estimate, which no cost term of the solve can change.
+template <class L>
+int Impc<L>::miss_stage() const {
+  const int N = settings_.horizon;
+  if (!L::has(Part::kPObs) || !(settings_.miss_weight > 0.0)) return 0;
+  if (settings_.miss_at == ImpcSettings::MissStage::kHorizonEnd) return N;
+  if constexpr (L::has(Part::kPObs)) {
+    const bool relative = settings_.miss_model == ImpcSettings::MissModel::kRelative;
+    for (int k = 1; k <= N; ++k) {
+      const State& x = x_bar_[k];
+      const Vec3 closing_velocity = relative ? Vec3(x[Part::kVObs] - x[Part::kV]) : Vec3(x[Part::kVObs]);
+      if (!(x[Part::kPObs].dot(closing_velocity) < 0.0)) return k - 1;
+    }
+  }
+  return N;
 }
 
 template <class L>
@@ -96,6 +115,7 @@ void Impc<L>::add_miss_cost(const PredictedMiss& miss, const Vec3& x_g, MatX* M,
   template double Impc<L>::nonlinear_cost() const;                                  \
   template void Impc<L>::add_input_change_cost();                                   \
   template PredictedMiss Impc<L>::terminal_miss(const State&) const;                \
+  template int Impc<L>::miss_stage() const;                                         \
   template void Impc<L>::add_miss_cost(const PredictedMiss&, const Vec3&, MatX*, Tangent*) const;
 RVS_IMPC_COST_TERMS(HoverOneTargetLayout)
 RVS_IMPC_COST_TERMS(HoverTwoTargetsLayout)

@@ -135,6 +135,11 @@ struct ImpcSettings {
   /// kBallistic: as kPosition, with the ball's path the arc gravity bends it on rather than a
   /// straight line.
   enum class MissModel { kRelative, kPosition, kBallistic } miss_model = MissModel::kRelative;
+  /// Which predicted state the miss is measured from. kHorizonEnd: the last (the ball must still be
+  /// closing in there, so a ball that arrives within the horizon has no miss term). kCrossing: the
+  /// last state before the ball stops closing in, i.e. the horizon's end for a ball still on its
+  /// way, otherwise the step in which it passes, so a fast ball's miss counts where it crosses.
+  enum class MissStage { kHorizonEnd, kCrossing } miss_at = MissStage::kHorizonEnd;
   /// The model assumes the body rate follows the command at once; the flight controller and the
   /// motors need tens of milliseconds. The solve therefore starts from the estimate predicted this
   /// far ahead with the command in force (s; 0: off, the paper).
@@ -277,6 +282,7 @@ enum class ControllerPreset {
 const char* to_string(ControllerPreset preset);
 /// "relative", "position", "ballistic": the scenario key's words.
 const char* to_string(ImpcSettings::MissModel model);
+const char* to_string(ImpcSettings::MissStage stage);
 
 enum class Task {
   kHoverOneTarget,   ///< model (1): hold one target; the heading drifts freely
@@ -319,6 +325,11 @@ inline ImpcSettings rvs_avoid_settings() {
   s.miss_distance = 1.0;
   s.miss_weight = 10000.0;
   s.miss_model = ImpcSettings::MissModel::kBallistic;
+  // Measured where the ball crosses when that is within the horizon (MissStage::kCrossing): a ball
+  // faster than about 10 m/s, seen 3 m away, passes within the 0.4 s horizon and is receding at its
+  // end, where the miss would be none, so only (23), whose Gauss–Newton model asks to back away,
+  // saw it. Chosen on tuning seeds (README).
+  s.miss_at = ImpcSettings::MissStage::kCrossing;
   // Collective thrust up to 22 m/s² instead of the paper's 16: rvs's airframe (thrust-to-weight
   // 2.8) gives 27.5, and 16 left a dodge half of its climb (6 m/s² net of gravity against 12).
   // The rest stays for the attitude loop's differential thrust. Chosen on tuning seeds (README).

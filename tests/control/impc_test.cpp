@@ -551,6 +551,43 @@ TEST(Impc, WithTheBallisticMissModelTheSolutionIsALocalOptimumOfItsCost) {
   expect_miss_solve_is_a_local_optimum(ImpcSettings::MissModel::kBallistic);
 }
 
+// A fast ball that passes within the horizon is receding at its end, so a miss measured there is
+// none; measured from the step in which it crosses (MissStage::kCrossing) it is the miss of the
+// crossing itself, and the plan opens it.
+TEST(Impc, TheMissOfABallThatPassesWithinTheHorizonCountsWhereItCrosses) {
+  using L = AvoidLayout;
+  ImpcSettings s = rvs_avoid_settings();
+  s.actuation_delay = 0.0;
+  s.obstacle_weight = 0.0;  // the miss alone sees the ball
+  const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  ManifoldState<L> x = goal.x_h;
+  x[Part::kPObs] = Vec3(2.6, 0.05, 0.0);  // 13 m/s, passes 5 cm aside 0.2 s from now
+  x[Part::kVObs] = Vec3(-13.0, 0.0, -0.98);  // ½ g t² of lift: level with the drone when it passes
+  auto plan_of = [&](ImpcSettings::MissStage at, double weight) {
+    ImpcSettings t = s;
+    t.miss_at = at;
+    t.miss_weight = weight;
+    Impc<L> impc(t, goal);
+    impc.solve(x);
+    return impc;
+  };
+  // The closest approach of the ball to the drone's planned positions (body frame of each stage).
+  auto closest_approach = [&](const Impc<L>& impc) {
+    double closest = 1e9;
+    for (const auto& xk : impc.predicted_states()) closest = std::min(closest, xk[Part::kPObs].norm());
+    return closest;
+  };
+  const Impc<L> none = plan_of(ImpcSettings::MissStage::kHorizonEnd, 0.0);
+  const Impc<L> at_end = plan_of(ImpcSettings::MissStage::kHorizonEnd, s.miss_weight);
+  const Impc<L> at_crossing = plan_of(ImpcSettings::MissStage::kCrossing, s.miss_weight);
+  const auto& end = at_end.predicted_states().back();
+  ASSERT_GT(end[Part::kPObs].dot(end[Part::kVObs]), 0.0) << "the ball has passed by the horizon's end";
+  EXPECT_EQ(at_end.planned_inputs(), none.planned_inputs()) << "at the horizon's end the miss is no term";
+  ASSERT_LT(closest_approach(none), 0.1);
+  EXPECT_GT(closest_approach(at_crossing), closest_approach(none) + 0.05) << "measured at the crossing, the plan opens the miss";
+  EXPECT_GT((at_crossing.planned_inputs()[0] - none.planned_inputs()[0]).norm(), 0.5);
+}
+
 TEST(ImpcSettings, ANegativeInputChangeWeightIsNamed) {
   ImpcSettings s = ImpcSettings::paper_avoid();
   s.R_change = Vec4(1, -1, 0, 0);

@@ -301,6 +301,7 @@ TEST(Simulation, SummaryRecordsTheControllerAsFlown) {
   EXPECT_EQ(rvs["task_mpc"]["terminal"], "lqr");
   EXPECT_DOUBLE_EQ(rvs["task_mpc"]["actuation_delay_s"].get<double>(), 0.03);
   EXPECT_EQ(rvs["task_mpc"]["miss_model"], "ballistic");
+  EXPECT_EQ(rvs["task_mpc"]["miss_at"], "crossing");
   EXPECT_GT(rvs["task_mpc"]["miss_weight"].get<double>(), 0.0);
   EXPECT_EQ(rvs["recovery"], "hover");
   EXPECT_DOUBLE_EQ(rvs["recovery_mpc"]["actuation_delay_s"].get<double>(), 0.0) << "the hover recovery's own delay";
