@@ -10,6 +10,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace rvs::engine {
 namespace {
@@ -43,6 +44,32 @@ Eigen::Isometry3d to_eigen(const btTransform& t) {
   r.linear() = to_eigen(t.getBasis());
   r.translation() = to_eigen(t.getOrigin());
   return r;
+}
+
+// The ground is an infinite plane, so the broadphase pairs it with every body for good and the
+// narrowphase would test the drone's convex parts against it at every step, at any height: more
+// than all the rest of a step's collision work. A body whose broadphase box (which Bullet widens by
+// the contact breaking threshold) lies wholly above the ground cannot touch it within that
+// threshold, so while its manifolds with the ground hold no point the test is skipped. The first
+// pass always runs, so the pair's algorithm and manifolds are created in the same order as without
+// the skip, and the solver meets the contacts in the same order: the step is bit for bit Bullet's.
+bool clear_of_the_ground(btBroadphasePair& pair) {
+  const btBroadphaseProxy* ground = pair.m_pProxy0;
+  const btBroadphaseProxy* other = pair.m_pProxy1;
+  if (static_cast<const btCollisionObject*>(ground->m_clientObject)->getUserIndex() != kGround) std::swap(ground, other);
+  if (static_cast<const btCollisionObject*>(ground->m_clientObject)->getUserIndex() != kGround) return false;
+  if (pair.m_algorithm == nullptr || !(other->m_aabbMax.z() < btScalar(0))) return false;  // NED: z < 0 is above
+  thread_local btManifoldArray manifolds;  // keeps its capacity: no allocation after the first step
+  manifolds.resize(0);
+  pair.m_algorithm->getAllContactManifolds(manifolds);
+  for (int i = 0; i < manifolds.size(); ++i)
+    if (manifolds[i]->getNumContacts() > 0) return false;
+  return true;
+}
+
+void near_callback(btBroadphasePair& pair, btCollisionDispatcher& dispatcher, const btDispatcherInfo& info) {
+  if (clear_of_the_ground(pair)) return;
+  btCollisionDispatcher::defaultNearCallback(pair, dispatcher, info);
 }
 
 // Hull vertices shrunk by `shrink` (Bullet adds the collision margin back around them, so the
@@ -113,6 +140,7 @@ PhysicsWorld::PhysicsWorld(const WorldSpec& spec) : spec_(spec) {
   if (!(spec_.dt > 0.0)) throw std::invalid_argument("WorldSpec.dt must be > 0 (s)");
   collision_config_ = std::make_unique<btDefaultCollisionConfiguration>();
   dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_config_.get());
+  if (spec_.skip_ground_pairs_clear_of_it) dispatcher_->setNearCallback(&near_callback);
   broadphase_ = std::make_unique<btDbvtBroadphase>();
   solver_ = std::make_unique<btSequentialImpulseConstraintSolver>();
   world_ = std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(),

@@ -36,6 +36,10 @@ struct WorldSpec {
   double ground_friction = 0.8;             ///< Coulomb coefficient, –
   double ground_restitution = 1.0;          ///< –
   int solver_iterations = 10;               ///< sequential-impulse iterations per step
+  /// Skip the narrowphase of a body against the ground while its broadphase box is clear of it and
+  /// their manifolds hold no contact (physics_world.cpp). Bit-identical either way; off only to
+  /// show that.
+  bool skip_ground_pairs_clear_of_it = true;
 };
 
 /// The quadrotor's rigid body. Mass properties come from the airframe parameters (or the asset

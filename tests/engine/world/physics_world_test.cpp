@@ -365,6 +365,43 @@ TEST(PhysicsWorld, IdenticalRunsAreBitIdentical) {
   EXPECT_GT(sa.balls[0].world_T_ball.translation().x(), 0.0);
 }
 
+// The ground pairs skipped while clear of the ground change nothing: a drone that lands, rests, is
+// lifted off and lands again, and a ball that bounces beside it, step for step bit-identical.
+TEST(PhysicsWorld, SkippingGroundPairsClearOfItChangesNoBit) {
+  WorldSpec skipping, testing_all;
+  testing_all.skip_ground_pairs_clear_of_it = false;
+  PhysicsWorld a(skipping), b(testing_all);
+  BallSpec ball;
+  ball.world_p = Eigen::Vector3d(0.4, 0.0, -0.8);
+  ball.world_v = Eigen::Vector3d(0.0, 0.5, 0.0);
+  double lowest = 0.0, highest = 0.0;
+  for (PhysicsWorld* w : {&a, &b}) {
+    w->add_quadrotor(drone_spec(Eigen::Vector3d(0, 0, -0.4)));
+    w->spawn_ball(ball);
+  }
+  for (int n = 0; n < 3000; ++n) {
+    if (n == 1000) {  // lift off for 0.3 s, then fall back
+      ForceDisturbance up;
+      up.force = Eigen::Vector3d(0.5, 0.0, -20.0);
+      up.duration = 0.3;
+      a.apply_force(up);
+      b.apply_force(up);
+    }
+    a.step();
+    b.step();
+    const QuadrotorState qa = a.quadrotor_state(), qb = b.quadrotor_state();
+    ASSERT_EQ(0, std::memcmp(qa.world_T_body.data(), qb.world_T_body.data(), 16 * sizeof(double))) << "step " << n;
+    ASSERT_EQ(0, std::memcmp(qa.world_v.data(), qb.world_v.data(), 3 * sizeof(double))) << "step " << n;
+    ASSERT_EQ(0, std::memcmp(qa.world_omega.data(), qb.world_omega.data(), 3 * sizeof(double))) << "step " << n;
+    const WorldSnapshot sa = a.snapshot(), sb = b.snapshot();
+    ASSERT_EQ(0, std::memcmp(sa.balls[0].world_T_ball.data(), sb.balls[0].world_T_ball.data(), 16 * sizeof(double)));
+    lowest = std::max(lowest, qa.world_T_body.translation().z());
+    highest = std::min(highest, qa.world_T_body.translation().z());
+  }
+  EXPECT_GT(lowest, -0.09) << "the drone rested on its skids";
+  EXPECT_LT(highest, -0.3) << "and was lifted well clear of the ground";
+}
+
 TEST(PhysicsWorld, SteppingAllocatesNothing) {
   btAlignedAllocSetCustom(counting_bullet_alloc, std::free);  // same free as Bullet's default
   PhysicsWorld world;
