@@ -6,9 +6,10 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <array>
 #include <cmath>
 
-#include "model/jacobian_products.hpp"
+#include "estimation/covariance_step.hpp"
 
 namespace rvs {
 
@@ -27,6 +28,7 @@ const char* to_string(EkfStatus status) {
 }
 
 namespace {
+
 
 // Longest propagation step: Euler on p and v stays accurate well beyond the IMU period, but a gap
 // in the IMU stream must not become one long step.
@@ -118,24 +120,25 @@ void IteratedEkf<TL>::propagate_to(double t) {
     F.template block<kTask, 3>(0, ta) = -F_in.template topRightCorner<kTask, 3>();
     state_ = Model::step_second_order(state_, in, dt);
 
-    // Discrete white noise on the held sample has variance σ²/dt; the bias walks σ_b² dt.
-    // F P Fᵀ over F's nonzeros (a third of them): Y = P Fᵀ, then Yᵀ Fᵀ = (F P Fᵀ)ᵀ.
-    const Covariance Ft = F.transpose();
-    const jacobian::Pattern<kN> pattern(Ft);
-    Covariance Y, next;
-    jacobian::times_sparse(cov_, Ft, pattern, Y);
-    const Covariance Yt = Y.transpose();
-    jacobian::times_sparse(Yt, Ft, pattern, next);
-    // G Σ Gᵀ as six outer products (Σ diagonal): a 16 × 3 by 3 × 16 product would go through GEMM.
+    // Discrete white noise on the held sample has variance σ²/dt; the bias walks σ_b² dt. An
+    // untracked ball's block is not propagated at all: the drone's states do not depend on it and
+    // its covariance with them is zero, so the rest comes out the same (propagate_covariance).
     const double gyro_variance = q.gyro_noise_density * q.gyro_noise_density / dt;
     const double accel_variance = q.accel_noise_density * q.accel_noise_density / dt;
-    for (int j = 0; j < 6; ++j) {
-      const auto g = F_in.col(j);
-      next.noalias() += ((j < 3 ? gyro_variance : accel_variance) * g) * g.transpose();
+    const double gyro_walk = q.gyro_random_walk * q.gyro_random_walk * dt;
+    const double accel_walk = q.accel_random_walk * q.accel_random_walk * dt;
+    bool propagated = false;
+    if constexpr (kHasObstacle) {
+      if (freeze) {
+        static constexpr auto kKept = covariance_step::without_ball<kN>(Layout::tangent(Part::kPObs));
+        covariance_step::propagate<kN - 6>(kKept, F, F_in, gyro_variance, accel_variance, tg, ta, gyro_walk, accel_walk, &cov_);
+        propagated = true;
+      }
     }
-    next.template block<3, 3>(tg, tg).diagonal().array() += q.gyro_random_walk * q.gyro_random_walk * dt;
-    next.template block<3, 3>(ta, ta).diagonal().array() += q.accel_random_walk * q.accel_random_walk * dt;
-    cov_ = 0.5 * (next + next.transpose());
+    if (!propagated) {
+      static constexpr auto kAll = covariance_step::all_coordinates<kN>();
+      covariance_step::propagate<kN>(kAll, F, F_in, gyro_variance, accel_variance, tg, ta, gyro_walk, accel_walk, &cov_);
+    }
     if constexpr (kHasObstacle) {
       if (freeze) {
         constexpr int to = Layout::tangent(Part::kPObs);

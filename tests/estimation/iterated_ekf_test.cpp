@@ -2,10 +2,12 @@
 // (NEES inside the χ² band over 50 Monte-Carlo runs), a 2 s data loss, late measurements, and
 // rejection of bad input.
 #include "estimation/iterated_ekf.hpp"
+#include "estimation/covariance_step.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <random>
 
 #include "support/allocation_counter.hpp"
 #include "support/synthetic_flight.hpp"
@@ -252,6 +254,37 @@ TEST(IteratedEkf, TracksAThrownBall) {
 // Without an obstacle measurement the obstacle parts are not estimated: they stay as initialised
 // (no ballistic drift of v_obs under gravity, no covariance growing as (100 t)²), and the drone's
 // own estimate is the same as without them.
+// The propagation step without an untracked ball's block: F does not reach the other states from
+// it and its covariance with them is zero, so they come out bit for bit as from the whole step.
+TEST(CovarianceStep, LeavingOutABlockNothingReachesChangesNoOtherEntry) {
+  constexpr int n = 22, ball = 10;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::Matrix<double, n, n> F = Eigen::Matrix<double, n, n>::Identity(), A, cov;
+  Eigen::Matrix<double, n, 6> F_in;
+  const auto in_ball = [&](int i) { return i >= ball && i < ball + 6; };
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      if ((r * 7 + c * 3) % 3 == 0 && !(in_ball(c) && !in_ball(r))) F(r, c) += 0.01 * u(rng);
+      A(r, c) = in_ball(r) == in_ball(c) ? u(rng) : 0.0;
+    }
+    for (int j = 0; j < 6; ++j) F_in(r, j) = 0.01 * u(rng);
+  }
+  cov = A * A.transpose() + Eigen::Matrix<double, n, n>::Identity();  // no ball–drone covariance
+  Eigen::Matrix<double, n, n> whole = cov, kept = cov;
+  covariance_step::propagate<n>(covariance_step::all_coordinates<n>(), F, F_in, 2.0, 3.0, 16, 19, 1e-4, 2e-4, &whole);
+  covariance_step::propagate<n - 6>(covariance_step::without_ball<n>(ball), F, F_in, 2.0, 3.0, 16, 19, 1e-4, 2e-4, &kept);
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      if (in_ball(r) || in_ball(c)) continue;
+      ASSERT_EQ(whole(r, c), kept(r, c)) << "entry (" << r << ", " << c << ")";
+    }
+  }
+  EXPECT_NE(whole(ball, ball), cov(ball, ball)) << "the whole step moves the ball's block too";
+  EXPECT_EQ(kept(ball, ball), cov(ball, ball)) << "the kept coordinates' step leaves it";
+  EXPECT_NE(whole(0, 0), cov(0, 0));
+}
+
 TEST(IteratedEkf, AnUntrackedObstacleStaysFrozen) {
   testing::SyntheticFlightSpec spec;
   spec.duration = 5.0;
