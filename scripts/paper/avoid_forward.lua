@@ -14,10 +14,11 @@
 --   most within 1 s of the throw) but not far enough: the ball touches it in the physics at a mesh
 --   clearance of 4 mm (Bullet's convex hulls are fuller than the mesh); back under 0.3 m 2.04 s
 --   after the throw (seed 7, before the 30 ms actuation-delay default). Evaluation seeds
---   1000-1009, with it: 0 of 10 without contact (Wilson 95 % 0-28 %), as before; every run
---   recovers within the bound (`tools/rvs sweep
---   scripts/paper/avoid_forward.lua --repeat --runs 10 --base-seed 1000 -j 2`).
--- @known-failing: a throw that would hit grazes the drone (0 of 10 evaluation seeds without contact)
+--   1000-1009, with it: 0 of 10 without contact (Wilson 95 % 0-28 %); with the miss measured where
+--   the ball crosses (controller.miss_at): 1 of 10 (1005; 2-40 %); every run recovers within the
+--   bound (`tools/rvs sweep scripts/paper/avoid_forward.lua --repeat --runs 10 --base-seed 1000
+--   -j 2`).
+-- @known-failing: a throw that would hit grazes the drone (1 of 10 evaluation seeds without contact)
 -- @differs: The throw's geometry is a guess (the paper has it only in its video). The previous aim
 --   (0.7 m behind the drone) missed a drone that stayed put by 0.207 m, so its no-collision verdict
 --   could not fail. Against a lob that would hit, the dodge starts too late: 0.3 s between the ball

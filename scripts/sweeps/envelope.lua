@@ -5,10 +5,11 @@
 -- run replays alone with `rvs run scripts/sweeps/envelope.lua --seed S`.
 -- Oracle perception keeps a run at ~0.3 s; pass --perception camera for the rendered pipeline.
 -- Measured (oracle, evaluation seeds 1000-1299, 300 runs; a contact in the physics counts):
---   17.0 % (Wilson 95 % 13.2-21.7 %), closest approach median 0.000 m. The elevation decides:
---   level throws (0-15 deg) 38 % (29-47 %), 15-30 deg 11 % (6-19 %), 30-45 deg 1 % (0-6 %):
+--   18.7 % (Wilson 95 % 14.7-23.5 %), closest approach median 0.000 m. The elevation decides:
+--   level throws (0-15 deg) 42 % (33-52 %), 15-30 deg 11 % (6-19 %), 30-45 deg 1 % (0-6 %):
 --   above 28 deg the ball starts outside the camera's vertical field of view and is seen late.
---   All 249 failures are contacts. Before the ballistic miss, the 22 m/s² thrust bound and the
+--   All 244 failures are contacts. With the miss measured at the horizon's end: 17.0 %
+--   (13.2-21.7 %). Before the ballistic miss, the 22 m/s² thrust bound and the
 --   hover iMPC flying the approach: 17.7 % (13.8-22.4 %); before the predicted-miss default:
 --   17.3 % (13.5-22.0 %).
 --   `tools/rvs sweep scripts/sweeps/envelope.lua --runs 300 --base-seed 1000 -j 2`

@@ -7,16 +7,17 @@
 -- The scatter makes some throws miss a drone that stays put: the sweep counts those apart
 -- ("threats" in summary.json), and the dodge's rate is over the throws that would have hit.
 -- Measured (camera, evaluation seeds 1000-1399, 400 runs, of which 290 real threats):
---   89.3 % dodged (Wilson 95 % 85.2-92.4 %), closest approach median 0.239 m; 6-8 m/s 97 %
---   (90-99), 8-10 m/s 100 % (93-100), 10-12 m/s 85 % (73-92), 12-14 m/s 71 % (56-82); within
---   +-10 deg of the axis 92 % (85-96). Every dodge is back under 0.3 m of the hover point within
---   4.8 s. All 31 failures are contacts; 2 also dive below 0.3 m; 1 ball was never measured. A
+--   91.4 % dodged (Wilson 95 % 87.6-94.1 %), closest approach median 0.271 m; 6-8 m/s 97 %
+--   (90-99), 8-10 m/s 100 % (93-100), 10-12 m/s 87 % (75-93), 12-14 m/s 80 % (66-90); within
+--   +-10 deg of the axis 95 % (88-98). Every dodge is back under 0.3 m of the hover point within
+--   4.8 s. All 25 failures are contacts; 3 also dive below 0.3 m; 1 ball was never measured. A
 --   contact reads as a mesh clearance of -5 to +5 mm however straight the hit: the physics stops
 --   the ball at the hull, so the clearance of a failure says nothing about how near a miss it was.
 --   `tools/rvs sweep scripts/sweeps/front_cone.lua --runs 400 --base-seed 1000 -j 2`.
 -- The controller's history on these seeds (README, "Where rvs stands"): 71.3 % before the 30 ms
 -- actuation delay, 80.8 % before the predicted miss, 83.3 % with the straight-path miss, the 16 m/s²
--- thrust bound and the avoidance iMPC flying the approach to the goal.
+-- thrust bound and the avoidance iMPC flying the approach to the goal, 89.3 % with the miss
+-- measured at the horizon's end (a ball that passes within the horizon then had none).
 
 scenario{ name = "front-cone", kind = "sweep", duration = 8, seed = 1, perception = "camera" }
 

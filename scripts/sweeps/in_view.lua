@@ -6,18 +6,19 @@
 --   rvs sweep scripts/sweeps/in_view.lua --runs 400 --base-seed 1000 -j 2 --out runs/in_view
 --   rvs plot runs/in_view
 -- A ball too slow to reach from there is thrown from where it can (80 % of the low arc's range).
--- Measured (camera, evaluation seeds 1000-1399, 400 runs, 396 real threats): 81.8 % dodged
---   (Wilson 95 % 77.7-85.3 %), closest approach median 0.139 m; 6-8 m/s 92 % (84-96), 4-6 m/s
---   62 % (51-71), 12-14 m/s 74 % (63-83); within +-10 deg of the axis 94 % (87-97), 30-40 deg left
---   58 % (43-72), right 86 % (74-93); 20-25 deg elevation 44 % (32-58). Every dodge is back under
---   0.3 m of the hover point within 4.8 s. All 72 failures are contacts and 3 dive below 0.3 m; 30
+-- Measured (camera, evaluation seeds 1000-1399, 400 runs, 396 real threats): 83.3 % dodged
+--   (Wilson 95 % 79.3-86.7 %), closest approach median 0.200 m; 6-8 m/s 90 % (81-94), 4-6 m/s
+--   69 % (58-77), 12-14 m/s 74 % (63-83); within +-10 deg of the axis 94 % (87-97), 30-40 deg left
+--   67 % (53-80), right 84 % (71-92); 20-25 deg elevation 46 % (34-59). Every dodge is back under
+--   0.3 m of the hover point within 4.8 s. All 66 failures are contacts and 2 dive below 0.3 m; 30
 --   balls were never measured (every one hit), 19 of them among the 86 slow (4-6 m/s) throws, 9 of
 --   the 43 from 30-40 deg left, 24 of the 54 above 20 deg: the camera's view is a necessary
 --   condition here, the detector and tracker's reach is not yet measured.
 --   `tools/rvs sweep scripts/sweeps/in_view.lua --runs 400 --base-seed 1000 -j 2`.
 -- The controller's history on these seeds (README): 60.6 % before the 30 ms actuation delay,
 -- 65.6 % before the predicted miss, 66.1 % with the straight-path miss, the 16 m/s² thrust bound
--- and the avoidance iMPC flying the approach to the goal.
+-- and the avoidance iMPC flying the approach to the goal, 81.8 % with the miss measured at the
+-- horizon's end.
 
 scenario{ name = "in-view", kind = "sweep", duration = 8, seed = 1, perception = "camera" }
 
