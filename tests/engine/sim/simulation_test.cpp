@@ -207,17 +207,17 @@ TEST(Simulation, TheHoverControllerAloneIsHitByTheSameThrows) {
 // summary counts each controller's solves apart. With recovery = kAvoid the avoidance iMPC flies
 // every solve.
 TEST(Simulation, AfterTheDodgeTheHoverRecoveryFliesAndItsSolvesAreCountedApart) {
-  ScenarioSpec spec;  // scripts/default.lua: one 7.4 m/s throw at t = 3 s
+  ScenarioSpec spec;  // scripts/default.lua: one 7.4 m/s throw at t = 3 s, 8 s
   spec.perception = PerceptionMode::kOracle;
   spec.seed = 1;
-  spec.duration = 6.0;
+  const double duration = spec.duration;
   RunOptions options;
   options.out_dir = temp_dir("recovery");
   const RunSummary s = run_scenario(spec, options);
   // Every 50 Hz command from the goal on (t ≈ 0.33 s) is one controller's solve.
   const int solves = s.solve_us_avoidance.solves + s.solve_us_recovery.solves;
-  EXPECT_GT(solves, 5.6 * 50);
-  EXPECT_LE(solves, 6.0 * 50 + 1);
+  EXPECT_GT(solves, (duration - 0.4) * 50);
+  EXPECT_LE(solves, duration * 50 + 1);
   EXPECT_GE(s.solve_us_avoidance.solves, 50) << "the avoidance iMPC hovers from the hover point until the throw";
   EXPECT_GT(s.solve_us_recovery.solves, 2 * 50) << "the hover iMPC flies the approach and the return";
   // In the telemetry, from the goal on: the approach (0), the avoidance iMPC from the hover point
@@ -249,7 +249,7 @@ TEST(Simulation, AfterTheDodgeTheHoverRecoveryFliesAndItsSolvesAreCountedApart) 
   ASSERT_EQ(switch_t.size(), 3u) << "approach, avoid, return, avoid";
   EXPECT_LT(switch_t[0], 2.5) << "the approach reaches the hover point before the throw";
   EXPECT_GT(switch_t[1], 3.0) << "the avoidance iMPC flies until the ball has passed";
-  EXPECT_LT(switch_t[2], 6.0);
+  EXPECT_LT(switch_t[2], duration);
 
   spec.onboard.recovery = FlightComputerSettings::Recovery::kAvoid;
   options.write_files = false;
