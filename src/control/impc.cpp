@@ -309,7 +309,7 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
         m[k].template segment<3>(t) += settings_.obstacle_weight * violation * j;
       }
       if (k == k_miss) {
-        const PredictedMiss miss = terminal_miss(x_bar_[k]);
+        const PredictedMiss miss = miss_from(x_bar_[k]);
         ball_outside_cost = ball_outside_cost && !miss.active;
         add_miss_cost(miss, x_bar_[k][Part::kG], &M[k], &m[k]);
       }

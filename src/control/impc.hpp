@@ -102,7 +102,7 @@ class Impc {
   void linearise_and_condense(const Tangent& dx0);
   void condense_drone_states();
   void add_input_change_cost();
-  PredictedMiss terminal_miss(const State& x) const;
+  PredictedMiss miss_from(const State& x) const;
   int miss_stage() const;
   void add_miss_cost(const PredictedMiss& miss, const Vec3& x_g, MatX* M, Tangent* m) const;
   MatX stage_weights(const TaskWeights& w) const;

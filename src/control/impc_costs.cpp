@@ -30,7 +30,7 @@ double Impc<L>::nonlinear_cost() const {
       const double violation = std::max(d * d - x_bar_[k][Part::kPObs].squaredNorm(), 0.0);
       cost += settings_.obstacle_weight * violation * violation;  // (23)
       if (k == k_miss) {
-        const PredictedMiss miss = terminal_miss(x_bar_[k]);
+        const PredictedMiss miss = miss_from(x_bar_[k]);
         cost += settings_.miss_weight * miss.residual * miss.residual;
       }
     }
@@ -62,26 +62,29 @@ void Impc<L>::add_input_change_cost() {
   }
 }
 
-// The stage the miss is measured from (ImpcSettings::MissStage), 0 when none: stage 0 is the
+// The stage the miss is measured from (ImpcSettings::miss_at), 0 when none: stage 0 is the
 // estimate, which no cost term of the solve can change.
 template <class L>
 int Impc<L>::miss_stage() const {
-  const int N = settings_.horizon;
-  if (!L::has(Part::kPObs) || !(settings_.miss_weight > 0.0)) return 0;
-  if (settings_.miss_at == ImpcSettings::MissStage::kHorizonEnd) return N;
-  if constexpr (L::has(Part::kPObs)) {
+  if constexpr (!L::has(Part::kPObs)) {
+    return 0;
+  } else {
+    const int N = settings_.horizon;
+    if (!(settings_.miss_weight > 0.0)) return 0;
+    if (settings_.miss_at == ImpcSettings::MissStage::kHorizonEnd) return N;
+    // The last state before the ball stops closing in (on the path the miss model measures).
     const bool relative = settings_.miss_model == ImpcSettings::MissModel::kRelative;
     for (int k = 1; k <= N; ++k) {
       const State& x = x_bar_[k];
       const Vec3 closing_velocity = relative ? Vec3(x[Part::kVObs] - x[Part::kV]) : Vec3(x[Part::kVObs]);
       if (!(x[Part::kPObs].dot(closing_velocity) < 0.0)) return k - 1;
     }
+    return N;
   }
-  return N;
 }
 
 template <class L>
-PredictedMiss Impc<L>::terminal_miss(const State& x) const {
+PredictedMiss Impc<L>::miss_from(const State& x) const {
   if constexpr (L::has(Part::kPObs)) {
     constexpr double kMaxTime = 2.0;  // s: a closest approach further ahead is no threat yet
     if (settings_.miss_model == ImpcSettings::MissModel::kBallistic) {
@@ -114,7 +117,7 @@ void Impc<L>::add_miss_cost(const PredictedMiss& miss, const Vec3& x_g, MatX* M,
 #define RVS_IMPC_COST_TERMS(L)                                                      \
   template double Impc<L>::nonlinear_cost() const;                                  \
   template void Impc<L>::add_input_change_cost();                                   \
-  template PredictedMiss Impc<L>::terminal_miss(const State&) const;                \
+  template PredictedMiss Impc<L>::miss_from(const State&) const;                \
   template int Impc<L>::miss_stage() const;                                         \
   template void Impc<L>::add_miss_cost(const PredictedMiss&, const Vec3&, MatX*, Tangent*) const;
 RVS_IMPC_COST_TERMS(HoverOneTargetLayout)

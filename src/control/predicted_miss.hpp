@@ -1,5 +1,6 @@
-// The ball's predicted miss: how close the straight-line relative motion from one predicted state
-// passes the drone, as a residual for the iMPC's terminal stage. The paper's obstacle cost (23)
+// The ball's predicted miss: how close the ball's path from one predicted state passes the drone,
+// as a residual for the iMPC's stage at the horizon's end or where the ball crosses
+// (ImpcSettings::miss_at). The paper's obstacle cost (23)
 // weighs the distance now; a ball headed straight at the drone then pulls equally in every
 // direction across its path, and the cheapest way to raise ‖p_obs‖ over a short horizon is to back
 // away along it, which only delays the hit. The miss looks past the horizon, to where the ball

@@ -123,9 +123,9 @@ struct ImpcSettings {
   Vec4 u_max = Vec4::Zero();
   double safe_distance = 2.0;     ///< d (m), Eq. (23)
   double obstacle_weight = 600.0; ///< Q_obs, Eq. (23)
-  /// Terminal cost on the ball's predicted miss (control/predicted_miss.hpp): miss_weight
-  /// (d_miss − m)² while the straight-line relative motion from the last predicted state passes
-  /// within d_miss of the drone. Not in the paper: 0 there (off).
+  /// A cost on the ball's predicted miss (control/predicted_miss.hpp): miss_weight (d_miss − m)²
+  /// while the ball's path from one predicted state (miss_at) passes within d_miss of the drone.
+  /// Not in the paper: 0 there (off).
   double miss_distance = 0.0;  ///< d_miss (m)
   double miss_weight = 0.0;
   /// Whose path the miss is measured on. kRelative: the ball's relative to the drone moving on at
@@ -282,6 +282,7 @@ enum class ControllerPreset {
 const char* to_string(ControllerPreset preset);
 /// "relative", "position", "ballistic": the scenario key's words.
 const char* to_string(ImpcSettings::MissModel model);
+/// "horizon-end", "crossing": the scenario key's words.
 const char* to_string(ImpcSettings::MissStage stage);
 
 enum class Task {
