@@ -12,8 +12,9 @@
 --   67 % (53-80), right 84 % (71-92); 20-25 deg elevation 46 % (34-59). Every dodge is back under
 --   0.3 m of the hover point within 4.8 s. All 66 failures are contacts and 2 dive below 0.3 m; 30
 --   balls were never measured (every one hit), 19 of them among the 86 slow (4-6 m/s) throws, 9 of
---   the 43 from 30-40 deg left, 24 of the 54 above 20 deg: the camera's view is a necessary
---   condition here, the detector and tracker's reach is not yet measured.
+--   the 43 from 30-40 deg left, 24 of the 54 above 20 deg. None of the 30 was in the view for 0.3 s
+--   of its approach (29 under 0.05 s): launched at the view's edge, a lob climbs out of it. Over
+--   the other 366 threats: 90.2 % (86.7-92.8 %). The in-view condition holds at the launch only.
 --   `tools/rvs sweep scripts/sweeps/in_view.lua --runs 400 --base-seed 1000 -j 2`.
 -- The controller's history on these seeds (README): 60.6 % before the 30 ms actuation delay,
 -- 65.6 % before the predicted miss, 66.1 % with the straight-path miss, the 16 m/s² thrust bound
