@@ -125,6 +125,7 @@ void write_summary_json(const RunSummary& s, const std::string& path) {
                            {"tracked", t.tracked_t < 0.0 ? nlohmann::json(nullptr)
                                                         : nlohmann::json{{"t", t.tracked_t}, {"distance_m", t.tracked_distance_m}}},
                            {"in_view_t", t.in_view_t < 0.0 ? nlohmann::json(nullptr) : nlohmann::json(t.in_view_t)},
+                           {"in_view_closing_s", t.in_view_closing_s},
                            {"launch_deg", {{"azimuth", t.launch_azimuth_deg}, {"elevation", t.launch_elevation_deg}}},
                            {"dodge", {{"peak_m", t.dodge_world_m.norm()}, {"direction", t.dodge_direction},
                                       {"world_m", {t.dodge_world_m.x(), t.dodge_world_m.y(), t.dodge_world_m.z()}},

@@ -30,6 +30,11 @@ struct ThrowInstant {
   /// When the ball's centre first lay inside the onboard camera's image and depth range (the true
   /// ball, whatever perception made of it), s; -1: never.
   double in_view_t = -1.0;
+  /// How long the ball's centre lay inside that view while it closed in on the drone (s): what the
+  /// camera had to work with before the hit or the pass, where in_view_t may be one instant at
+  /// the edge of the image before a lob climbs out of it.
+  double in_view_closing_s = 0.0;
+  double last_distance_m = -1.0;  ///< centre to the drone's CoM at the previous tick; -1: none yet
 };
 
 /// m, the smallest distance between the drone's mesh (held at throw.world_T_drone) and the ball's

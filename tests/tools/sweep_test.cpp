@@ -79,6 +79,26 @@ TEST(Sweep, OnlyThrowsThatWouldHaveHitCountTowardsTheDodgeRate) {
   EXPECT_DOUBLE_EQ(s["threats"]["success_rate"].get<double>(), 0.5);
 }
 
+// A ball the camera had in view for less than 0.3 s as it closed in could not be dodged by any
+// controller: the threats whose ball was in view that long have their own rate too.
+TEST(Sweep, TheThreatsInViewForLongEnoughHaveTheirOwnRate) {
+  auto run = [](bool passed, double miss, double in_view_s) {
+    nlohmann::json summary = {{"passed", passed}, {"throws", {{{"undisturbed_miss_m", miss}, {"in_view_closing_s", in_view_s}}}}};
+    return sweep_record(0, 1, passed ? 0 : 1, summary);
+  };
+  const nlohmann::json seen_dodged = run(true, -0.05, 0.45), seen_hit = run(false, -0.01, 0.3), unseen_hit = run(false, -0.02, 0.02),
+                       seen_missed = run(true, 0.2, 0.5);
+  EXPECT_DOUBLE_EQ(seen_dodged["in_view_closing_s"].get<double>(), 0.45);
+  const nlohmann::json s = sweep_summary("x.lua", {seen_dodged, seen_hit, unseen_hit, seen_missed});
+  EXPECT_EQ(s["threats"]["runs"], 3);
+  EXPECT_EQ(s["threats"]["passed"], 1);
+  const nlohmann::json& v = s["threats"]["in_view_for_0_3_s"];
+  EXPECT_EQ(v["runs"], 2) << "0.3 s counts; a throw that would have missed does not";
+  EXPECT_EQ(v["passed"], 1);
+  EXPECT_DOUBLE_EQ(v["success_rate"].get<double>(), 0.5);
+  EXPECT_EQ(sweep_summary("x.lua", {unseen_hit})["threats"]["in_view_for_0_3_s"]["runs"], 0);
+}
+
 TEST(Sweep, RecordsMergeAcrossShardFilesAndACutLineIsSkipped) {
   const std::string dir = temp_dir("merge");
   nlohmann::json passed = {{"passed", true}, {"min_clearance_m", 0.3}, {"parameters", {{"speed_mps", 7.4}}}};

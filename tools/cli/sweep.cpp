@@ -69,6 +69,7 @@ nlohmann::json sweep_record(int index, std::uint64_t seed, int exit_code, const 
     r["threat"] = threat;
     const auto& last = summary["throws"].back();
     r["seen_distance_m"] = last.contains("seen") && last["seen"].is_object() ? last["seen"]["distance_m"] : nlohmann::json(nullptr);
+    r["in_view_closing_s"] = last.value("in_view_closing_s", 0.0);
   } else {
     r["threat"] = nullptr;
   }
@@ -105,7 +106,7 @@ std::vector<nlohmann::json> read_sweep_records(const std::string& dir) {
 }
 
 nlohmann::json sweep_summary(const std::string& scenario, const std::vector<nlohmann::json>& records) {
-  int passed = 0, errors = 0, threats = 0, threats_passed = 0, not_threats = 0;
+  int passed = 0, errors = 0, threats = 0, threats_passed = 0, not_threats = 0, visible = 0, visible_passed = 0;
   std::vector<double> clearance, solve;
   for (const auto& r : records) {
     passed += r.value("passed", false);
@@ -115,6 +116,9 @@ nlohmann::json sweep_summary(const std::string& scenario, const std::vector<nloh
       threats += threat;
       not_threats += !threat;
       threats_passed += threat && r.value("passed", false);
+      const bool long_in_view = r.value("in_view_closing_s", 0.0) >= kInViewForADodge - 1e-9;
+      visible += threat && long_in_view;
+      visible_passed += threat && long_in_view && r.value("passed", false);
     }
     if (r.contains("min_clearance_m")) clearance.push_back(r["min_clearance_m"].get<double>());
     if (r.contains("impc_solve_us") && r["impc_solve_us"].contains("median")) solve.push_back(r["impc_solve_us"]["median"].get<double>());
@@ -138,6 +142,13 @@ nlohmann::json sweep_summary(const std::string& scenario, const std::vector<nloh
                   {"not_threats", not_threats},
                   {"success_rate", threats > 0 ? static_cast<double>(threats_passed) / threats : 0.0},
                   {"wilson95", {wt.lo, wt.hi}}};
+  // Of those, the ones whose ball the camera had in view for long enough as it closed in: a ball
+  // that no frame could show cannot be dodged by any controller.
+  const Interval wv = wilson_interval(visible_passed, visible);
+  s["threats"]["in_view_for_0_3_s"] = {{"runs", visible},
+                                      {"passed", visible_passed},
+                                      {"success_rate", visible > 0 ? static_cast<double>(visible_passed) / visible : 0.0},
+                                      {"wilson95", {wv.lo, wv.hi}}};
   return s;
 }
 

@@ -34,8 +34,13 @@ nlohmann::json sweep_record(int index, std::uint64_t seed, int exit_code, const 
 /// Every record of every runs*.jsonl file in dir (shards merge by sharing a folder).
 std::vector<nlohmann::json> read_sweep_records(const std::string& dir);
 
+/// A ball in the camera's view for less than this while it closed in (s) gave perception no chance
+/// (issue 18's in-view condition): threats.in_view_for_0_3_s counts the others apart.
+inline constexpr double kInViewForADodge = 0.3;
+
 /// The sweep summary: runs, passed, failed, errors, success rate and its Wilson interval, closest
-/// approach percentiles, solve-time medians.
+/// approach percentiles, solve-time medians; over the real threats, and over those whose ball was
+/// in view for kInViewForADodge while it closed in.
 nlohmann::json sweep_summary(const std::string& scenario, const std::vector<nlohmann::json>& records);
 
 }  // namespace rvs::tools

@@ -153,6 +153,10 @@ TEST(Verdict, EachThrowSaysWhenAndHowFarAwayItsBallWasFirstSeenOrThatItNeverWas)
   EXPECT_LE(f.tracked_distance_m, f.first_seen_distance_m);
   EXPECT_GE(f.in_view_t, 1.5);
   EXPECT_LE(f.in_view_t, f.first_seen_t) << "in the view no later than a frame measured it";
+  // 4 m at 8 m/s, straight ahead: in view for most of its half second of approach (not the last
+  // third of a metre, inside the depth range's minimum, nor while the dodge tilts the view away).
+  EXPECT_GT(f.in_view_closing_s, 0.25);
+  EXPECT_LT(f.in_view_closing_s, 0.55);
   EXPECT_LT(std::fabs(f.launch_azimuth_deg), 43.5) << "thrown from ahead: inside the 87° view (the drone yaws as it takes its goal)";
 
   const RunSummary behind = fly(std::string(kSighting) +
@@ -161,6 +165,7 @@ TEST(Verdict, EachThrowSaysWhenAndHowFarAwayItsBallWasFirstSeenOrThatItNeverWas)
   ASSERT_EQ(behind.throws.size(), 1u);
   EXPECT_LT(behind.throws[0].first_seen_t, 0.0) << "thrown from behind the camera: never seen";
   EXPECT_LT(behind.throws[0].tracked_t, 0.0);
+  EXPECT_EQ(behind.throws[0].in_view_closing_s, 0.0) << "never in the view as it closed in";
 }
 
 bool has_line(const std::vector<std::string>& lines, const std::string& start, const std::string& part) {
