@@ -52,7 +52,7 @@ struct ThrowRecord {
   /// where it was launched from as the camera saw the launch point: degrees right of the optical
   /// axis and above it. Together they say why a ball was not seen.
   double in_view_t = -1.0;
-  double in_view_closing_s = 0.0;  ///< s inside the view while closing in (ThrowInstant)
+  double in_view_closing_s = 0.0;  ///< s in view while closing in on a drone that stayed put (UndisturbedFlight)
   double launch_azimuth_deg = 0.0, launch_elevation_deg = 0.0;
   static constexpr double kDodgeWindow = 1.5;  ///< s
 };

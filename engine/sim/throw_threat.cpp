@@ -8,8 +8,9 @@
 
 namespace rvs::engine {
 
-double undisturbed_miss(const ThrowInstant& throw_instant, const Model& drone, const std::vector<TargetLayout>& targets,
-                        double horizon) {
+UndisturbedFlight undisturbed_flight(const ThrowInstant& throw_instant, const Model& drone,
+                                     const std::vector<TargetLayout>& targets, double horizon,
+                                     const std::function<bool(const Eigen::Vector3d&)>& in_view) {
   PhysicsWorld world{WorldSpec{}};
   for (const TargetLayout& t : targets) {
     TargetSpec spec;
@@ -23,6 +24,9 @@ double undisturbed_miss(const ThrowInstant& throw_instant, const Model& drone, c
   std::vector<BallMotion> motion(1);
   motion[0].id = id;
   motion[0].world_p = throw_instant.ball.world_p;
+  UndisturbedFlight flight;
+  const Eigen::Vector3d drone_p = throw_instant.world_T_drone.translation();
+  double distance = (throw_instant.ball.world_p - drone_p).norm();
   const auto steps = static_cast<std::int64_t>(std::ceil(std::max(horizon, 0.0) / world.dt()));
   for (std::int64_t k = 0; k < steps; ++k) {
     const double t_prev = world.time();
@@ -31,10 +35,14 @@ double undisturbed_miss(const ThrowInstant& throw_instant, const Model& drone, c
     if (!world.ball_state(id, &b)) break;
     motion[0].world_p_prev = motion[0].world_p;
     motion[0].world_p = b.world_T_ball.translation();
+    const double next_distance = (motion[0].world_p - drone_p).norm();
+    if (next_distance < distance && in_view(motion[0].world_p)) flight.in_view_closing_s += world.dt();
+    distance = next_distance;
     checker.step(t_prev, world.time(), throw_instant.world_T_drone, throw_instant.world_T_drone, motion);
     if (checker.min_clearance() <= 0.0) break;
   }
-  return checker.min_clearance();
+  flight.miss_m = checker.min_clearance();
+  return flight;
 }
 
 }  // namespace rvs::engine

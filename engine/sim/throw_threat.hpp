@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -30,17 +31,22 @@ struct ThrowInstant {
   /// When the ball's centre first lay inside the onboard camera's image and depth range (the true
   /// ball, whatever perception made of it), s; -1: never.
   double in_view_t = -1.0;
-  /// How long the ball's centre lay inside that view while it closed in on the drone (s): what the
-  /// camera had to work with before the hit or the pass, where in_view_t may be one instant at
-  /// the edge of the image before a lob climbs out of it.
-  double in_view_closing_s = 0.0;
-  double last_distance_m = -1.0;  ///< centre to the drone's CoM at the previous tick; -1: none yet
 };
 
-/// m, the smallest distance between the drone's mesh (held at throw.world_T_drone) and the ball's
-/// surface over `horizon` s of the ball's undisturbed flight; <= 0: it would have hit (the search
-/// stops there). Deterministic: its own physics world, no random draws.
-double undisturbed_miss(const ThrowInstant& throw_instant, const Model& drone, const std::vector<TargetLayout>& targets,
-                        double horizon);
+/// The ball's undisturbed flight past the drone held at throw.world_T_drone, over `horizon` s.
+struct UndisturbedFlight {
+  /// m, the smallest distance between the drone's mesh and the ball's surface; <= 0: it would have
+  /// hit (the flight stops there).
+  double miss_m = 0.0;
+  /// s, how long the ball's centre lay inside the camera's view (`in_view`) while it closed in on
+  /// the drone: what a camera on a drone that did not dodge would have had to work with. A lob
+  /// launched at the image's edge is in view at the launch and climbs out of it.
+  double in_view_closing_s = 0.0;
+};
+/// Deterministic: its own physics world, no random draws. in_view(world_p): whether the camera of
+/// the held drone sees a point.
+UndisturbedFlight undisturbed_flight(const ThrowInstant& throw_instant, const Model& drone,
+                                     const std::vector<TargetLayout>& targets, double horizon,
+                                     const std::function<bool(const Eigen::Vector3d&)>& in_view);
 
 }  // namespace rvs::engine

@@ -18,14 +18,18 @@ std::vector<ThrowRecord> GameLoop::throw_records() const {
     r.name = th.name;
     r.t = th.t;
     r.speed_mps = th.ball.world_v.norm();
-    r.undisturbed_miss_m = undisturbed_miss(th, asset_.model, spec_.targets, horizon);
+    const Eigen::Isometry3d camera_T_world = oracle_.camera_T_world(th.world_T_drone);
+    const UndisturbedFlight flight = undisturbed_flight(th, asset_.model, spec_.targets, horizon, [&](const Eigen::Vector3d& world_p) {
+      return oracle_.visible(camera_T_world * world_p);
+    });
+    r.undisturbed_miss_m = flight.miss_m;
+    r.in_view_closing_s = flight.in_view_closing_s;
     measure_dodge(th, &r);
     r.first_seen_t = th.first_seen_t;
     r.first_seen_distance_m = th.first_seen_distance_m;
     r.tracked_t = th.tracked_t;
     r.tracked_distance_m = th.tracked_distance_m;
     r.in_view_t = th.in_view_t;
-    r.in_view_closing_s = th.in_view_closing_s;
     const Eigen::Vector3d c = oracle_.camera_T_world(th.world_T_drone) * th.ball.world_p;
     r.launch_azimuth_deg = std::atan2(c.x(), c.z()) * 180.0 / M_PI;
     r.launch_elevation_deg = std::atan2(-c.y(), std::hypot(c.x(), c.z())) * 180.0 / M_PI;
@@ -50,20 +54,17 @@ void GameLoop::measure_dodge(const ThrowInstant& th, ThrowRecord* r) const {
   r->dodge_direction = r->dodge_world_m.norm() > 0.0 ? kDirections[axis][r->dodge_body_m[axis] < 0.0] : "none";
 }
 
-// Per tick: when the latest throw's ball first entered the camera's view, how long it was in view
-// while it closed in, and when the onboard side first saw and first tracked it.
+// Per tick: when the latest throw's ball first entered the camera's view, and when the onboard side
+// first saw and first tracked it.
 void GameLoop::track_sightings() {
   if (throws_.empty()) return;
   ThrowInstant& th = throws_.back();
-  BallState ball;
-  if (world_.ball_state(th.ball_id, &ball)) {
-    const Eigen::Isometry3d world_T_body = world_.quadrotor_state().world_T_body;
-    const Eigen::Vector3d world_p = ball.world_T_ball.translation();
-    const bool visible = oracle_.visible(oracle_.camera_T_world(world_T_body) * world_p);
-    if (visible && th.in_view_t < 0.0) th.in_view_t = time();
-    const double distance = (world_p - world_T_body.translation()).norm();
-    if (visible && th.last_distance_m >= 0.0 && distance < th.last_distance_m) th.in_view_closing_s += kPhysicsDt;
-    th.last_distance_m = distance;
+  if (th.in_view_t < 0.0) {
+    BallState b;
+    if (world_.ball_state(th.ball_id, &b) &&
+        oracle_.visible(oracle_.camera_T_world(world_.quadrotor_state().world_T_body) * b.world_T_ball.translation())) {
+      th.in_view_t = time();
+    }
   }
   if (th.first_seen_t >= 0.0 && th.tracked_t >= 0.0) return;
   const OnboardView& st = onboard_->view();

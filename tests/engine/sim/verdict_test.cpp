@@ -153,9 +153,9 @@ TEST(Verdict, EachThrowSaysWhenAndHowFarAwayItsBallWasFirstSeenOrThatItNeverWas)
   EXPECT_LE(f.tracked_distance_m, f.first_seen_distance_m);
   EXPECT_GE(f.in_view_t, 1.5);
   EXPECT_LE(f.in_view_t, f.first_seen_t) << "in the view no later than a frame measured it";
-  // 4 m at 8 m/s, straight ahead: in view for most of its half second of approach (not the last
-  // third of a metre, inside the depth range's minimum, nor while the dodge tilts the view away).
-  EXPECT_GT(f.in_view_closing_s, 0.25);
+  // 4 m at 8 m/s, straight ahead, past a drone that stays put: in view for its half second of
+  // approach but the last third of a metre, inside the depth range's minimum.
+  EXPECT_GT(f.in_view_closing_s, 0.4);
   EXPECT_LT(f.in_view_closing_s, 0.55);
   EXPECT_LT(std::fabs(f.launch_azimuth_deg), 43.5) << "thrown from ahead: inside the 87° view (the drone yaws as it takes its goal)";
 
