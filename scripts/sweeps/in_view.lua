@@ -14,7 +14,9 @@
 --   balls were never measured (every one hit), 19 of them among the 86 slow (4-6 m/s) throws, 9 of
 --   the 43 from 30-40 deg left, 24 of the 54 above 20 deg. None of the 30 was in the view for 0.3 s
 --   of its approach (29 under 0.05 s): launched at the view's edge, a lob climbs out of it. Over
---   the other 366 threats: 90.2 % (86.7-92.8 %). The in-view condition holds at the launch only.
+--   the other 366 threats: 90.2 % (86.7-92.8 %). The in-view condition holds at the launch only:
+--   243 of the 396 would have been in view of a drone that stayed put for 0.3 s as they closed in
+--   (summary.json threats.in_view_for_0_3_s), and of those 94.2 % were dodged (90.6-96.5 %).
 --   `tools/rvs sweep scripts/sweeps/in_view.lua --runs 400 --base-seed 1000 -j 2`.
 -- The controller's history on these seeds (README): 60.6 % before the 30 ms actuation delay,
 -- 65.6 % before the predicted miss, 66.1 % with the straight-path miss, the 16 m/s² thrust bound
