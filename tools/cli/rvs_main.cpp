@@ -415,7 +415,7 @@ void print_sweep_summary(const nlohmann::json& s, const std::string& path) {
   }
   const nlohmann::json& v = t["in_view_for_0_3_s"];
   if (t["runs"].get<int>() > 0 && v["runs"].get<int>() < t["runs"].get<int>()) {
-    std::printf("in view    %d of the threats were in the camera's view for 0.3 s as they closed in: %.1f %% dodged "
+    std::printf("in view    %d of the threats would have been in view of a drone staying put for 0.3 s as they closed in: %.1f %% dodged "
                 "(95 %% Wilson %.1f – %.1f %%); the other %d were in view for less\n",
                 v["runs"].get<int>(), 100 * v["success_rate"].get<double>(), 100 * v["wilson95"][0].get<double>(),
                 100 * v["wilson95"][1].get<double>(), t["runs"].get<int>() - v["runs"].get<int>());

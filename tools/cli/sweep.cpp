@@ -142,8 +142,9 @@ nlohmann::json sweep_summary(const std::string& scenario, const std::vector<nloh
                   {"not_threats", not_threats},
                   {"success_rate", threats > 0 ? static_cast<double>(threats_passed) / threats : 0.0},
                   {"wilson95", {wt.lo, wt.hi}}};
-  // Of those, the ones whose ball the camera had in view for long enough as it closed in: a ball
-  // that no frame could show cannot be dodged by any controller.
+  // Of those, the ones whose ball a drone that stayed put would have had in view for long enough
+  // as it closed in (summary.json's in_view_closing_s): a ball that no frame could show for long
+  // cannot be dodged by any controller.
   const Interval wv = wilson_interval(visible_passed, visible);
   s["threats"]["in_view_for_0_3_s"] = {{"runs", visible},
                                       {"passed", visible_passed},
