@@ -16,9 +16,9 @@ namespace rvs::covariance_step {
 // leaving out a block that F does not reach from the others and whose covariance with them is
 // zero (an untracked ball) gives the other entries bit for bit.
 template <int n, int full, class MatIn>
-void propagate(const std::array<int, n>& index, const Eigen::Matrix<double, full, full>& F,
-                          const MatIn& F_in, double gyro_variance, double accel_variance, int tg, int ta,
-                          double gyro_walk, double accel_walk, Eigen::Matrix<double, full, full>* cov) {
+void propagate(const std::array<int, n>& index, const Eigen::Matrix<double, full, full>& F, const MatIn& F_in,
+               double gyro_variance, double accel_variance, int tg, int ta, double gyro_walk, double accel_walk,
+               Eigen::Matrix<double, full, full>* cov) {
   using Mat = Eigen::Matrix<double, n, n>;
   Mat Ft, P;
   Eigen::Matrix<double, n, 6> G;

@@ -121,33 +121,30 @@ void IteratedEkf<TL>::propagate_to(double t) {
     state_ = Model::step_second_order(state_, in, dt);
 
     // Discrete white noise on the held sample has variance σ²/dt; the bias walks σ_b² dt. An
-    // untracked ball's block is not propagated at all: the drone's states do not depend on it and
-    // its covariance with them is zero, so the rest comes out the same (propagate_covariance).
+    // untracked ball's block is left out of the step: the drone's states do not depend on it, so
+    // the rest comes out the same (covariance_step::propagate); the ball keeps its frozen state and
+    // covariance, and its covariance with the rest is zeroed (nonzero on the first frozen step).
     const double gyro_variance = q.gyro_noise_density * q.gyro_noise_density / dt;
     const double accel_variance = q.accel_noise_density * q.accel_noise_density / dt;
     const double gyro_walk = q.gyro_random_walk * q.gyro_random_walk * dt;
     const double accel_walk = q.accel_random_walk * q.accel_random_walk * dt;
-    bool propagated = false;
-    if constexpr (kHasObstacle) {
-      if (freeze) {
-        static constexpr auto kKept = covariance_step::without_ball<kN>(Layout::tangent(Part::kPObs));
-        covariance_step::propagate<kN - 6>(kKept, F, F_in, gyro_variance, accel_variance, tg, ta, gyro_walk, accel_walk, &cov_);
-        propagated = true;
-      }
-    }
-    if (!propagated) {
-      static constexpr auto kAll = covariance_step::all_coordinates<kN>();
-      covariance_step::propagate<kN>(kAll, F, F_in, gyro_variance, accel_variance, tg, ta, gyro_walk, accel_walk, &cov_);
-    }
+    static constexpr auto kAll = covariance_step::all_coordinates<kN>();
     if constexpr (kHasObstacle) {
       if (freeze) {
         constexpr int to = Layout::tangent(Part::kPObs);
+        static constexpr auto kWithoutBall = covariance_step::without_ball<kN>(to);
+        covariance_step::propagate<kN - 6>(kWithoutBall, F, F_in, gyro_variance, accel_variance, tg, ta, gyro_walk,
+                                           accel_walk, &cov_);
         state_[Part::kPObs] = frozen_obstacle.head<3>();
         state_[Part::kVObs] = frozen_obstacle.tail<3>();
         cov_.template middleRows<6>(to).setZero();
         cov_.template middleCols<6>(to).setZero();
         cov_.template block<6, 6>(to, to) = frozen_obstacle_cov;
+      } else {
+        covariance_step::propagate<kN>(kAll, F, F_in, gyro_variance, accel_variance, tg, ta, gyro_walk, accel_walk, &cov_);
       }
+    } else {
+      covariance_step::propagate<kN>(kAll, F, F_in, gyro_variance, accel_variance, tg, ta, gyro_walk, accel_walk, &cov_);
     }
     time_ += dt;
     remaining -= dt;

@@ -34,8 +34,8 @@ nlohmann::json sweep_record(int index, std::uint64_t seed, int exit_code, const 
 /// Every record of every runs*.jsonl file in dir (shards merge by sharing a folder).
 std::vector<nlohmann::json> read_sweep_records(const std::string& dir);
 
-/// A ball in the camera's view for less than this while it closed in (s) gave perception no chance
-/// (issue 18's in-view condition): threats.in_view_for_0_3_s counts the others apart.
+/// A ball that a drone staying put would have had in view for less than this while it closed in
+/// (s) gave perception too little to dodge: threats.in_view_for_0_3_s counts the others apart.
 inline constexpr double kInViewForADodge = 0.3;
 
 /// The sweep summary: runs, passed, failed, errors, success rate and its Wilson interval, closest
