@@ -90,9 +90,10 @@ int l_when(Impl& self, lua_State* L) {
 
 std::string event_name(Fields& f) { return f.string("name", ""); }
 
-int l_throw(Impl& self, lua_State* L) {
-  SimulationControl& sim = self.running("throw{…}");
-  Fields f(L, 1, "throw{}", {"from", "at", "speed", "velocity", "radius", "mass", "drag", "drag_coefficient", "restitution", "name"});
+// throw{} and preview_throw{} read the same ball: where it leaves the hand, where it goes, what it is.
+const std::vector<std::string> kThrowKeys = {"from", "at", "speed", "velocity", "radius", "mass", "drag", "drag_coefficient", "restitution"};
+
+ThrowSpec throw_spec(Fields& f) {
   ThrowSpec th;
   if (!f.has("from")) f.bad("from", "is missing: the launch point {x, y, z} (m, world NED)");
   th.world_from = f.vec3_within("from", th.world_from, "{x, y, z} (m, world NED)", kWorldExtent);
@@ -109,7 +110,7 @@ int l_throw(Impl& self, lua_State* L) {
     if (!f.has("speed")) f.bad("speed", "is missing: throw{ from = {…}, at = \"drone\", speed = 7.4 } (m/s), or give velocity = {vx, vy, vz}");
     th.speed = f.number_up_to("speed", th.speed, Range::kPositive, 1000.0, "m/s");
     if (f.push("at") == LUA_TTABLE) {  // at a fixed point: aim here, the same way as at the drone
-      lua_pop(L, 1);
+      lua_pop(f.state(), 1);
       const Eigen::Vector3d to = f.vec3_within("at", Eigen::Vector3d::Zero(), "{x, y, z} (m, world NED), or \"drone\"", kWorldExtent);
       BallFlight flight;
       flight.radius = th.ball.radius;
@@ -120,12 +121,45 @@ int l_throw(Impl& self, lua_State* L) {
       th.at_drone = false;
       th.world_velocity = aim_throw(th.world_from, to, th.speed, flight);
     } else {
-      lua_pop(L, 1);
+      lua_pop(f.state(), 1);
       f.choice("at", "drone", {"drone"});
       th.at_drone = true;
     }
   }
+  return th;
+}
+
+int l_throw(Impl& self, lua_State* L) {
+  SimulationControl& sim = self.running("throw{…}");
+  std::vector<std::string> keys = kThrowKeys;
+  keys.push_back("name");
+  Fields f(L, 1, "throw{}", keys);
+  const ThrowSpec th = throw_spec(f);
   lua_pushinteger(L, sim.throw_ball(th, event_name(f)));
+  return 1;
+}
+
+// preview_throw{…}: the counterfactual of the throw{…} with the same fields, for a drone that stays
+// where it is now; nothing is thrown. A table: miss (m, hull to ball), hits (miss <= 0), in_view (s
+// the ball would lie in the camera's view while it closed in). Each flies the ball's seconds of
+// flight in a world of its own (about 10 ms), so a run gets a bounded number: far inside the
+// events' wall-clock limits, which must never decide a valid run.
+int l_preview_throw(Impl& self, lua_State* L) {
+  SimulationControl& sim = self.running("preview_throw{…}");
+  if (self.previews == Impl::kMaxPreviews) {
+    fail("preview_throw{}: more than " + std::to_string(Impl::kMaxPreviews) +
+         " previews in one run; each flies a ball's whole counterfactual, so draw from a range where most throws suit");
+  }
+  ++self.previews;
+  Fields f(L, 1, "preview_throw{}", kThrowKeys);
+  const ThrowPreview preview = sim.preview_throw(throw_spec(f));
+  lua_createtable(L, 0, 3);
+  lua_pushnumber(L, preview.miss_m);
+  lua_setfield(L, -2, "miss");
+  lua_pushboolean(L, preview.miss_m <= 0.0);
+  lua_setfield(L, -2, "hits");
+  lua_pushnumber(L, preview.in_view_closing_s);
+  lua_setfield(L, -2, "in_view");
   return 1;
 }
 

@@ -12,6 +12,7 @@
 
 #include <lua.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -83,15 +84,20 @@ struct ScenarioScriptLua::Impl {
   std::vector<When> whens;
   std::vector<Override> overrides;
   std::vector<RandomDraw> draws;
+  static constexpr std::size_t kMaxEventDraws = 256;
+  std::vector<std::pair<std::string, double>> event_draws;  // named draws inside events, by name
   std::size_t pending = 0;          // at/every/when not yet done
   std::size_t finished = 0;         // done entries still in `timed` and `whens`
   std::size_t calls_this_tick = 0;
+  static constexpr int kMaxPreviews = 32;  // preview_throw{} calls per run
+  int previews = 0;
   double event_seconds_used = 0.0;  // Lua wall time of all event calls so far
 
-  // Records a load-time draw. An optional string argument after the numbers names it for sweeps
-  // (random.uniform(4, 12, "speed")).
+  // Records a draw: every one at load time, in order; inside an event only the named ones, each
+  // name once with the value it was last drawn with (a script that redraws until a throw suits it
+  // reports the throw it made). An optional string argument after the numbers names it for
+  // sweeps (random.uniform(4, 12, "speed")).
   double drawn(lua_State* L, const char* call, double value, int name_arg) {
-    if (!loading) return value;
     std::string name;
     if (lua_gettop(L) >= name_arg) {
       if (lua_type(L, name_arg) != LUA_TSTRING) {
@@ -106,7 +112,14 @@ struct ScenarioScriptLua::Impl {
       }
       name.assign(text, n);
     }
-    draws.push_back({caller_where(L), call, value, name});
+    if (loading) {
+      draws.push_back({caller_where(L), call, value, name});
+    } else if (!name.empty()) {
+      auto same = std::find_if(event_draws.begin(), event_draws.end(), [&](const auto& d) { return d.first == name; });
+      if (same != event_draws.end()) same->second = value;
+      else if (event_draws.size() < kMaxEventDraws) event_draws.emplace_back(std::move(name), value);
+      else fail(std::string(call) + ": more than " + std::to_string(kMaxEventDraws) + " names drawn inside events; name fewer draws");
+    }
     return value;
   }
 
@@ -183,6 +196,7 @@ int l_at(Impl& self, lua_State* L);
 int l_every(Impl& self, lua_State* L);
 int l_when(Impl& self, lua_State* L);
 int l_throw(Impl& self, lua_State* L);
+int l_preview_throw(Impl& self, lua_State* L);
 int l_push(Impl& self, lua_State* L);
 int l_spin(Impl& self, lua_State* L);
 int l_dropout(Impl& self, lua_State* L);

@@ -82,6 +82,7 @@ void Impl::install() {
   set_function(L, *this, "every", thunk<l_every>);
   set_function(L, *this, "when", thunk<l_when>);
   set_function(L, *this, "throw", thunk<l_throw>);
+  set_function(L, *this, "preview_throw", thunk<l_preview_throw>);
   set_function(L, *this, "push", thunk<l_push>);
   set_function(L, *this, "spin", thunk<l_spin>);
   set_function(L, *this, "dropout", thunk<l_dropout>);
@@ -117,7 +118,7 @@ void Impl::install() {
   lua_pop(L, 1);
   lua_pop(L, 1);
   for (const char* name : {"scenario", "controller", "hover", "camera", "imu", "airframe", "targets", "expect", "at", "every",
-                           "when", "throw", "push", "spin", "dropout", "wind", "imu_freeze", "depth_holes", "clearance", "drone",
+                           "when", "throw", "preview_throw", "push", "spin", "dropout", "wind", "imu_freeze", "depth_holes", "clearance", "drone",
                            "sim", "random"}) {
     lua.add_known_global(name);
   }
@@ -275,6 +276,11 @@ const std::vector<RandomDraw>& ScenarioScriptLua::draws() const { return impl_->
 std::vector<std::pair<std::string, double>> ScenarioScriptLua::parameters() const {
   std::vector<std::pair<std::string, double>> out;
   for (const RandomDraw& d : impl_->draws) out.emplace_back(d.name.empty() ? d.call + "@" + d.where : d.name, d.value);
+  for (const auto& [name, value] : impl_->event_draws) {
+    auto same = std::find_if(out.begin(), out.end(), [&](const auto& p) { return p.first == name; });
+    if (same != out.end()) same->second = value;
+    else out.emplace_back(name, value);
+  }
   return out;
 }
 

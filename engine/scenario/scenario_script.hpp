@@ -24,7 +24,8 @@ struct ScenarioLoadOptions {
   LuaLimits limits;
 };
 
-/// A random number the script drew while loading (a sweep's parameters): where, which call, value.
+/// A random number the script drew while loading: where, which call, value (the named ones, and
+/// those named inside events, are a sweep's parameters).
 struct RandomDraw {
   std::string where;  ///< "file:line"
   std::string call;   ///< "random.uniform", "random.normal", "random.integer", "math.random"

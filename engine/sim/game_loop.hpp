@@ -91,7 +91,12 @@ class GameLoop {
   double duration() const { return spec_.duration; }
   Eigen::Vector3d drone_position() const { return world_.quadrotor_state().world_T_body.translation(); }
   Eigen::Vector3d drone_velocity() const { return world_.quadrotor_state().world_v; }
+  Eigen::Isometry3d drone_pose() const { return world_.quadrotor_state().world_T_body; }
   double clearance() const;
+  /// A ball's counterfactual (throw_threat.hpp): launched at t past a drone held at world_T_drone,
+  /// over the rest of the run, at most the few seconds in which a ball has passed. What a throw's
+  /// record says of it, and what the script's preview_throw{} says before it is thrown.
+  UndisturbedFlight counterfactual(const BallSpec& ball, double t, const Eigen::Isometry3d& world_T_drone) const;
   /// Numbers an event now and queues its command for the events stage (stages/events.cpp). Throws
   /// std::invalid_argument when it cannot be applied (no free disturbance slot).
   int schedule(const char* kind, const std::string& name, double t_end, Command command);

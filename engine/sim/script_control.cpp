@@ -12,11 +12,20 @@ Eigen::Vector3d ScriptControl::drone_position() const { return loop_.drone_posit
 Eigen::Vector3d ScriptControl::drone_velocity() const { return loop_.drone_velocity(); }
 double ScriptControl::clearance() const { return loop_.clearance(); }
 
+BallSpec ScriptControl::launched(const ThrowSpec& th) const {
+  BallSpec ball = th.ball;
+  ball.world_p = th.world_from;
+  ball.world_v = th.at_drone ? aim_throw(th.world_from, drone_position(), th.speed, flight_of(ball)) : th.world_velocity;
+  return ball;
+}
+
 int ScriptControl::throw_ball(const ThrowSpec& th, const std::string& name) {
-  ThrowCommand c{th.ball};
-  c.ball.world_p = th.world_from;
-  c.ball.world_v = th.at_drone ? aim_throw(th.world_from, drone_position(), th.speed, flight_of(c.ball)) : th.world_velocity;
-  return loop_.schedule("throw", name, time(), std::move(c));
+  return loop_.schedule("throw", name, time(), ThrowCommand{launched(th)});
+}
+
+ThrowPreview ScriptControl::preview_throw(const ThrowSpec& th) const {
+  const UndisturbedFlight flight = loop_.counterfactual(launched(th), loop_.time(), loop_.drone_pose());
+  return {flight.miss_m, flight.in_view_closing_s};
 }
 
 int ScriptControl::push(const ForceDisturbance& force, const std::string& name) {

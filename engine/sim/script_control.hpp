@@ -19,6 +19,7 @@ class ScriptControl final : public SimulationControl {
   double clearance() const override;
 
   int throw_ball(const ThrowSpec& spec, const std::string& name) override;
+  ThrowPreview preview_throw(const ThrowSpec& spec) const override;
   int push(const ForceDisturbance& force, const std::string& name) override;
   int spin(const Eigen::Vector3d& body_delta_omega, const std::string& name) override;
   int torque(const TorqueDisturbance& torque, const std::string& name) override;
@@ -28,6 +29,8 @@ class ScriptControl final : public SimulationControl {
   int depth_holes(const DepthHoles& holes, double duration, const std::string& name) override;
 
  private:
+  BallSpec launched(const ThrowSpec& th) const;  // the ball as it leaves the hand now
+
   GameLoop& loop_;
 };
 

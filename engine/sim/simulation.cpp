@@ -184,6 +184,7 @@ RunSummary LiveRun::finish() {
     summary.video_frames = video->frames();
   }
   summary.complete = !s_->interrupted;
+  if (s_->options.script) summary.parameters = s_->options.script->parameters();  // with the events' draws
   summary.sim_time_s = sim.time();
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - s_->wall_start).count();
   summary.real_time_factor = summary.wall_time_s > 0.0 ? summary.sim_time_s / summary.wall_time_s : 0.0;

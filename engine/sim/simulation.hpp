@@ -25,6 +25,13 @@ class RunInterrupted : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// What a throw would do to a drone that stayed at its pose of this instant (throw_threat.hpp):
+/// the counterfactual the run's throw records use, computed before the ball is thrown.
+struct ThrowPreview {
+  double miss_m = 0.0;             ///< closest approach to the hull; <= 0: it would hit
+  double in_view_closing_s = 0.0;  ///< s the ball would lie in the camera's view while it closed in
+};
+
 /// What a scenario script may ask of and do to a running simulation: the whole surface Lua sees.
 /// Actions take effect now and return the event's index (1, 2, …); they throw
 /// std::invalid_argument with a message for the user when impossible (a throw that cannot reach).
@@ -37,6 +44,8 @@ class SimulationControl {
   virtual double clearance() const = 0;                ///< m, to the closest ball or target now
   /// Throws a ball now (spec.t is ignored); at_drone aims at where the drone is now.
   virtual int throw_ball(const ThrowSpec& spec, const std::string& name) = 0;
+  /// The throw's counterfactual, had it been thrown now; throws nothing into the world.
+  virtual ThrowPreview preview_throw(const ThrowSpec& spec) const = 0;
   virtual int push(const ForceDisturbance& force, const std::string& name) = 0;
   /// Adds Δω (rad/s, B) to the drone's body rate now.
   virtual int spin(const Eigen::Vector3d& body_delta_omega, const std::string& name) = 0;
@@ -59,7 +68,8 @@ class ScenarioScript {
   /// Called at the start of every 1 kHz tick, t = tick · 1 ms. Throws std::invalid_argument (a
   /// script error: the message names file:line) to stop the run.
   virtual void on_tick(double t, SimulationControl& sim) = 0;
-  /// What the script drew at load time, by name: a sweep's parameters (summary.json "parameters").
+  /// What the script drew, by name: a sweep's parameters (summary.json "parameters"). Load-time
+  /// draws in order, then the named draws of its events so far, each with its last value.
   virtual std::vector<std::pair<std::string, double>> parameters() const { return {}; }
 };
 

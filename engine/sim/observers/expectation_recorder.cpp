@@ -2,26 +2,33 @@
 // the goal on, the altitude — and each throw's counterfactual and dodge.
 #include "engine/sim/game_loop.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace rvs::engine {
 
-/// Every throw with its counterfactual: the miss had the drone stayed at its pose of the throw
-/// instant, over the rest of the run (at most a few seconds: a ball has passed by then).
-std::vector<ThrowRecord> GameLoop::throw_records() const {
+UndisturbedFlight GameLoop::counterfactual(const BallSpec& ball, double t, const Eigen::Isometry3d& world_T_drone) const {
   constexpr double kLongestFlight = 4.0;  // s
+  ThrowInstant th;
+  th.t = t;
+  th.ball = ball;
+  th.world_T_drone = world_T_drone;
+  const Eigen::Isometry3d camera_T_world = oracle_.camera_T_world(world_T_drone);
+  return undisturbed_flight(th, asset_.model, spec_.targets, std::min(kLongestFlight, spec_.duration - t),
+                            [&](const Eigen::Vector3d& world_p) { return oracle_.visible(camera_T_world * world_p); });
+}
+
+/// Every throw with its counterfactual: the miss had the drone stayed at its pose of the throw
+/// instant.
+std::vector<ThrowRecord> GameLoop::throw_records() const {
   std::vector<ThrowRecord> out;
   for (const ThrowInstant& th : throws_) {
-    const double horizon = std::min(kLongestFlight, spec_.duration - th.t);
     ThrowRecord r;
     r.event = th.event;
     r.name = th.name;
     r.t = th.t;
     r.speed_mps = th.ball.world_v.norm();
-    const Eigen::Isometry3d camera_T_world = oracle_.camera_T_world(th.world_T_drone);
-    const UndisturbedFlight flight = undisturbed_flight(th, asset_.model, spec_.targets, horizon, [&](const Eigen::Vector3d& world_p) {
-      return oracle_.visible(camera_T_world * world_p);
-    });
+    const UndisturbedFlight flight = counterfactual(th.ball, th.t, th.world_T_drone);
     r.undisturbed_miss_m = flight.miss_m;
     r.in_view_closing_s = flight.in_view_closing_s;
     measure_dodge(th, &r);

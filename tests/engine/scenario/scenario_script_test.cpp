@@ -50,6 +50,12 @@ class FakeSim final : public SimulationControl {
     throws.push_back(s);
     return record("throw " + name);
   }
+  // A throw from ahead of the drone (x > 0) at it hits and is in view for 0.5 s; any other misses.
+  mutable std::vector<ThrowSpec> previews;
+  ThrowPreview preview_throw(const ThrowSpec& s) const override {
+    previews.push_back(s);
+    return s.at_drone && s.world_from.x() > 0.0 ? ThrowPreview{-0.01, 0.5} : ThrowPreview{1.2, 0.0};
+  }
   int push(const ForceDisturbance& f, const std::string& name) override {
     pushes.push_back(f);
     return record("push " + name);
@@ -332,6 +338,64 @@ TEST(ScenarioEvents, AnEventInThePastFromACallbackStopsTheRunWithItsLine) {
   } catch (const ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("test.lua:2: at(0.5, …) is in the past (now t = 1 s)"), std::string::npos) << e.what();
   }
+}
+
+// preview_throw{} reads the same fields as throw{} and says what the throw would do, throwing
+// nothing; a script can redraw until a throw suits it, and the draws it named inside the event are
+// the run's parameters with the values of the throw it made.
+TEST(ScenarioEvents, APreviewedThrowIsNotThrownAndItsNamedDrawsAreTheRunsParameters) {
+  auto script = load(R"(
+    local tries = 0
+    at(1, function()
+      repeat
+        tries = tries + 1
+        local x = random.uniform(-5, 5, "launch_x_m")
+        local p = preview_throw{ from = {x, 0, -1.5}, at = "drone", speed = 7 }
+        if p.hits and p.in_view >= 0.3 then
+          throw{ from = {x, 0, -1.5}, at = "drone", speed = 7, name = "seen" }
+          return
+        end
+        assert(not p.hits and p.miss > 0 and p.in_view == 0)
+      until tries >= 100
+      error("no throw from ahead in 100 draws")
+    end))");
+  FakeSim sim;
+  sim.run(*script, 1.0);
+  ASSERT_EQ(sim.throws.size(), 1u);
+  ASSERT_GE(sim.previews.size(), 1u);
+  EXPECT_EQ(sim.calls.size(), 1u) << "a preview is no event";
+  const double x = sim.throws[0].world_from.x();
+  EXPECT_GT(x, 0.0);
+  EXPECT_DOUBLE_EQ(sim.previews.back().world_from.x(), x);
+  EXPECT_DOUBLE_EQ(sim.previews.back().speed, 7.0);
+  const auto parameters = script->parameters();
+  ASSERT_EQ(parameters.size(), 1u) << "one name, however often it was drawn";
+  EXPECT_EQ(parameters[0].first, "launch_x_m");
+  EXPECT_DOUBLE_EQ(parameters[0].second, x);
+  EXPECT_TRUE(script->draws().empty()) << "draws() are the load-time draws";
+  std::string message;
+  try {
+    auto named = load("at(0, function()\n  preview_throw{ from = {1, 0, -1}, at = \"drone\", speed = 5, name = \"x\" }\nend)");
+    FakeSim other;
+    other.run(*named, 0.0);
+  } catch (const ScenarioError& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("test.lua:2"), std::string::npos) << message;
+  EXPECT_NE(message.find("unknown key 'name'"), std::string::npos) << message;
+  message.clear();
+  try {
+    auto greedy = load("at(0, function() for i = 1, 33 do preview_throw{ from = {-1, 0, -1}, at = \"drone\", speed = 5 } end end)");
+    FakeSim other;
+    other.run(*greedy, 0.0);
+  } catch (const ScenarioError& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("preview_throw{}: more than 32 previews in one run"), std::string::npos) << message;
+  EXPECT_NE(load_error("local p = preview_throw{ from = {1, 0, -1}, at = \"drone\", speed = 5 }").find(
+                "preview_throw{…} acts on the running simulation: call it inside an event"),
+            std::string::npos)
+      << load_error("local p = preview_throw{ from = {1, 0, -1}, at = \"drone\", speed = 5 }");
 }
 
 TEST(ScenarioRandom, SeededFromTheRunAndDeterministic) {

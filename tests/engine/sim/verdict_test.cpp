@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "engine/scenario/scenario_script.hpp"
@@ -129,6 +130,38 @@ TEST(Verdict, TheCounterfactualTellsAThrowThatWouldHitFromOneThatMisses) {
   EXPECT_FALSE(s.throws[0].dodge_direction.empty());
   ASSERT_FALSE(s.collisions.empty());
   EXPECT_EQ(s.collisions[0].object.rfind("ball 'aimed' (event 1)", 0), 0u) << "named by its throw: " << s.collisions[0].object;
+}
+
+// preview_throw{} is the same counterfactual, taken before the throw: what it says of a throw is
+// what the throw's record then says, to the bit (the script writes it into the throw's name).
+TEST(Verdict, APreviewSaysWhatTheThrowsRecordThenSays) {
+  const RunSummary s = fly(R"(
+scenario{ name = "previews", duration = 3, perception = "oracle" }
+controller{ task = "hover" }
+local function previewed(from, at, name)
+  local p = preview_throw{ from = from, at = at, speed = 8 }
+  throw{ from = from, at = at, speed = 8, name = string.format("%s %.17g %.17g %s", name, p.miss, p.in_view, tostring(p.hits)) }
+end
+at(1.5, function()
+  local p = drone.position()
+  previewed({p[1] + 4, p[2], p[3]}, "drone", "aimed")
+  previewed({p[1] + 4, p[2] + 1, p[3]}, {p[1], p[2] + 1, p[3]}, "wide")
+end)
+expect{ no_collision = true }
+)");
+  ASSERT_EQ(s.throws.size(), 2u);
+  for (const ThrowRecord& th : s.throws) {
+    std::istringstream name(th.name);
+    std::string label, hits;
+    double miss = 0.0, in_view = 0.0;
+    name >> label >> miss >> in_view >> hits;
+    EXPECT_EQ(miss, th.undisturbed_miss_m) << th.name;
+    EXPECT_EQ(in_view, th.in_view_closing_s) << th.name;
+    EXPECT_EQ(hits, th.undisturbed_miss_m <= 0.0 ? "true" : "false") << th.name;
+  }
+  EXPECT_LE(s.throws[0].undisturbed_miss_m, 0.0);
+  EXPECT_GT(s.throws[0].in_view_closing_s, 0.4);
+  EXPECT_GT(s.throws[1].undisturbed_miss_m, 0.5);
 }
 
 // Why a dodge failed starts with whether the ball was seen: each throw records when a frame first
