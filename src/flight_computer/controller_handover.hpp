@@ -1,6 +1,7 @@
 // Who flies the avoid task (FlightComputerSettings::recovery = kHover): the hover iMPC whenever the
 // drone is away from its hover point with no ball coming (the approach to a new goal, the return
-// after a dodge), the avoidance iMPC from the hover point on and through every dodge, so that a
+// after a dodge, or after a ball's track was lost), the avoidance iMPC from the hover point on and
+// through every dodge, so that a
 // dodge starts from the avoidance iMPC's own hover. The hover tasks have one controller and no
 // handover.
 //
@@ -89,12 +90,18 @@ class ControllerHandover {
   // avoidance at once: its velocity estimate starts at zero, so it cannot yet be seen to close in.
   Phase next_phase(const ManifoldState<L>& x, bool obstacle_tracked) const {
     const bool new_track = obstacle_tracked && !tracked_before_;
+    const bool lost = !obstacle_tracked && tracked_before_;
     switch (phase_) {
       case Phase::kApproach:
         if (obstacle_tracked) return ball_receding(x) ? Phase::kApproach : Phase::kAvoid;
         return at_goal(x) ? Phase::kAvoid : Phase::kApproach;
       case Phase::kAvoid:
-        return obstacle_tracked && ball_receding(x) ? Phase::kRecover : Phase::kAvoid;
+        if (obstacle_tracked && ball_receding(x)) return Phase::kRecover;
+        // The track ended before the ball was seen to pass (a dodge turned the camera away and it
+        // timed out): nothing is left to dodge, and away from the hover point the return is the
+        // hover iMPC's. A ball seen again is a new track and engages the avoidance at once.
+        if (lost && !at_goal(x)) return Phase::kRecover;
+        return Phase::kAvoid;
       case Phase::kRecover:
         if (new_track || (obstacle_tracked && ball_closing(x))) return Phase::kAvoid;
         return !obstacle_tracked && at_goal(x) ? Phase::kAvoid : Phase::kRecover;

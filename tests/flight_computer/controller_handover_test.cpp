@@ -91,6 +91,27 @@ TEST(ControllerHandover, TheReturnEndsAtTheHoverPointOnceNoBallIsTracked) {
   EXPECT_FALSE(who.approach);
 }
 
+// A dodge can turn the camera away from a ball still on its way: its track times out before it is
+// seen to pass. Away from the hover point the hover iMPC then flies the return (the avoidance
+// iMPC's answer to a 2 m error is its rate bounds); at the hover point the avoidance iMPC stays.
+TEST(ControllerHandover, ATrackLostBeforeTheBallPassedHandsTheReturnToTheHoverIMpc) {
+  Handover h;
+  ASSERT_TRUE(h.fly(h.goal.x_h, false).avoidance);
+  ASSERT_TRUE(h.fly(h.at_goal_with_ball(6.5), true).avoidance);
+  ManifoldState<L> dodged = h.at_goal_with_ball(6.5);
+  dodged[Part::kP] += Vec3(0.3, 1.5, 0.8);  // 2 m from the hover point, the ball still closing in
+  ASSERT_TRUE(h.fly(dodged, true).avoidance) << "tracked and closing in: the dodge goes on";
+  const auto who = h.fly(dodged, false);
+  EXPECT_FALSE(who.avoidance) << "the track is lost: the hover iMPC flies back";
+  EXPECT_FALSE(who.approach);
+  EXPECT_TRUE(h.fly(h.at_goal_with_ball(0.0), true).avoidance) << "a ball tracked again is a new threat";
+
+  Handover still;
+  ASSERT_TRUE(still.fly(still.goal.x_h, false).avoidance);
+  ASSERT_TRUE(still.fly(still.at_goal_with_ball(6.5), true).avoidance);
+  EXPECT_TRUE(still.fly(still.goal.x_h, false).avoidance) << "lost at the hover point: nothing to return from";
+}
+
 TEST(ControllerHandover, WithTheRecoveryOffTheAvoidanceIMpcFliesThroughout) {
   Handover h;
   h.settings.recovery = FlightComputerSettings::Recovery::kAvoid;
