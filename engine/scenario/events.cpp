@@ -1,6 +1,6 @@
 // Events: at(t, f), every(dt, f), when(pred, f) schedule calls on simulated time; the actions
 // inside them (throw{}, push{}, spin{}, dropout{}, wind{}, imu_freeze{}, depth_holes{}) act on the
-// running simulation through SimulationControl.
+// running simulation through SimulationControl, and preview_throw{} asks it what a throw would do.
 #include "engine/scenario/scenario_dsl.hpp"
 
 #include <cmath>
@@ -142,8 +142,9 @@ int l_throw(Impl& self, lua_State* L) {
 // preview_throw{…}: the counterfactual of the throw{…} with the same fields, for a drone that stays
 // where it is now; nothing is thrown. A table: miss (m, hull to ball), hits (miss <= 0), in_view (s
 // the ball would lie in the camera's view while it closed in). Each flies the ball's seconds of
-// flight in a world of its own (about 10 ms), so a run gets a bounded number: far inside the
-// events' wall-clock limits, which must never decide a valid run.
+// flight in a world of its own (about 10 ms): a run gets a bounded number, and their time is not
+// the script's, so it counts against neither event time limit (how fast the machine is must
+// never decide a valid run).
 int l_preview_throw(Impl& self, lua_State* L) {
   SimulationControl& sim = self.running("preview_throw{…}");
   if (self.previews == Impl::kMaxPreviews) {
@@ -151,8 +152,14 @@ int l_preview_throw(Impl& self, lua_State* L) {
          " previews in one run; each flies a ball's whole counterfactual, so draw from a range where most throws suit");
   }
   ++self.previews;
-  Fields f(L, 1, "preview_throw{}", kThrowKeys);
-  const ThrowPreview preview = sim.preview_throw(throw_spec(f));
+  ThrowPreview preview;
+  {  // Fields and the spec are gone before the table is made: a Lua error there unwinds by longjmp
+    Fields f(L, 1, "preview_throw{}", kThrowKeys);
+    const ThrowSpec th = throw_spec(f);
+    const auto start = LuaSandbox::Clock::now();
+    preview = sim.preview_throw(th);
+    self.exclude_from_time_limits(LuaSandbox::Clock::now() - start);
+  }
   lua_createtable(L, 0, 3);
   lua_pushnumber(L, preview.miss_m);
   lua_setfield(L, -2, "miss");

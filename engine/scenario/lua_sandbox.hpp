@@ -79,6 +79,9 @@ class LuaSandbox {
   /// `deadline`; leaves `nresults` results. Returns the error message ("" on success); the limits
   /// give their own messages. Throws ScenarioInterrupted when a stop was requested.
   std::string protected_call(int nargs, int nresults, std::int64_t budget, const Deadline& deadline);
+  /// Moves the running call's deadline later: time a C function spent on work that is not the
+  /// script's (bounded by a count of its own).
+  void extend_deadline(Clock::duration by) { deadline_.at += by; }
 
   /// Asks every running script to stop at its next check (async-signal-safe: one atomic store).
   static void request_interrupt();

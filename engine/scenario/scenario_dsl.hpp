@@ -3,7 +3,7 @@
 // the DSL functions by part, each part in a file of its name:
 //   declarations.cpp   scenario{}, drone{}, targets{}, controller{}, hover{}, camera{}, imu{}, airframe{}
 //   expect.cpp         expect{}
-//   events.cpp         at(), every(), when() and the actions: throw{}, push{}, spin{}, …
+//   events.cpp         at(), every(), when(), the actions (throw{}, push{}, spin{}, …) and preview_throw{}
 //   queries_random.cpp sim.time(), drone.position(), clearance(); random.*, math.random
 //   overrides.cpp      --set section.key=value
 //   source_lines.cpp   which line of the file a key was written on
@@ -91,6 +91,13 @@ struct ScenarioScriptLua::Impl {
   std::size_t calls_this_tick = 0;
   static constexpr int kMaxPreviews = 32;  // preview_throw{} calls per run
   int previews = 0;
+  // Time the simulation spent inside the current event call on the script's behalf
+  // (preview_throw{}): moved out of the call's deadline and of the events' time (call_event).
+  LuaSandbox::Clock::duration excluded_time{};
+  void exclude_from_time_limits(LuaSandbox::Clock::duration spent) {
+    excluded_time += spent;
+    lua.extend_deadline(spent);
+  }
   double event_seconds_used = 0.0;  // Lua wall time of all event calls so far
 
   // Records a draw: every one at load time, in order; inside an event only the named ones, each

@@ -188,13 +188,14 @@ void Impl::call_event(int fn, int nresults, const std::string& where, const LuaS
   }
   lua_rawgeti(lua.state(), LUA_REGISTRYINDEX, fn);
   const auto start = LuaSandbox::Clock::now();
+  excluded_time = {};
   std::string err;
   try {
     err = lua.protected_call(0, nresults, lua.limits().callback_instructions, deadline);
   } catch (const ScenarioInterrupted&) {
     throw RunInterrupted("interrupted in the event scheduled at " + where);
   }
-  const auto end = LuaSandbox::Clock::now();
+  const auto end = LuaSandbox::Clock::now() - excluded_time;  // the script's own time
   event_seconds_used += std::chrono::duration<double>(end - start).count();
   // Calls too short for the count hook to look at the clock add up too.
   if (err.empty() && end > deadline.at) {
@@ -277,9 +278,13 @@ std::vector<std::pair<std::string, double>> ScenarioScriptLua::parameters() cons
   std::vector<std::pair<std::string, double>> out;
   for (const RandomDraw& d : impl_->draws) out.emplace_back(d.name.empty() ? d.call + "@" + d.where : d.name, d.value);
   for (const auto& [name, value] : impl_->event_draws) {
-    auto same = std::find_if(out.begin(), out.end(), [&](const auto& p) { return p.first == name; });
-    if (same != out.end()) same->second = value;
-    else out.emplace_back(name, value);
+    bool known = false;
+    for (auto& p : out) {
+      if (p.first != name) continue;
+      p.second = value;
+      known = true;
+    }
+    if (!known) out.emplace_back(name, value);
   }
   return out;
 }

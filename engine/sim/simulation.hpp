@@ -44,7 +44,8 @@ class SimulationControl {
   virtual double clearance() const = 0;                ///< m, to the closest ball or target now
   /// Throws a ball now (spec.t is ignored); at_drone aims at where the drone is now.
   virtual int throw_ball(const ThrowSpec& spec, const std::string& name) = 0;
-  /// The throw's counterfactual, had it been thrown now; throws nothing into the world.
+  /// The throw's counterfactual, had it been thrown now; adds nothing to the world. Throws
+  /// std::invalid_argument as throw_ball does (a throw that cannot reach).
   virtual ThrowPreview preview_throw(const ThrowSpec& spec) const = 0;
   virtual int push(const ForceDisturbance& force, const std::string& name) = 0;
   /// Adds Δω (rad/s, B) to the drone's body rate now.

@@ -42,8 +42,9 @@ local function draw_throw(p)
   return from, speed
 end
 
+local kDraws = 30  -- a throw in view is about half of those drawn: all 30 miss once in 10^9 runs
 at(3.0, function()
-  for _ = 1, 30 do
+  for _ = 1, kDraws do
     local from, speed = draw_throw(drone.position())
     local preview = preview_throw{ from = from, at = "drone", speed = speed }
     if preview.hits and preview.in_view >= kSeenFor then
@@ -51,7 +52,7 @@ at(3.0, function()
       return
     end
   end
-  error("in_view.lua: no throw in 30 draws would hit and be in view for " .. kSeenFor .. " s")
+  error("no throw in " .. kDraws .. " draws would hit and be in view for " .. kSeenFor .. " s")
 end)
 
 expect{ no_collision = true }

@@ -1,9 +1,8 @@
 // Who flies the avoid task (FlightComputerSettings::recovery = kHover): the hover iMPC whenever the
 // drone is away from its hover point with no ball coming (the approach to a new goal, the return
 // after a dodge, or after a ball's track was lost), the avoidance iMPC from the hover point on and
-// through every dodge, so that a
-// dodge starts from the avoidance iMPC's own hover. The hover tasks have one controller and no
-// handover.
+// through every dodge, so that a dodge starts from the avoidance iMPC's own hover. The hover tasks
+// have one controller and no handover.
 //
 // Why the approach is the hover iMPC's: the avoidance weights (p: 80, 30, 30, heading 15, yaw-rate
 // weight 0.4) make a 0.5 m step towards the targets cheaper to start by yawing — which trades the
@@ -98,8 +97,8 @@ class ControllerHandover {
       case Phase::kAvoid:
         if (obstacle_tracked && ball_receding(x)) return Phase::kRecover;
         // The track ended before the ball was seen to pass (a dodge turned the camera away and it
-        // timed out): nothing is left to dodge, and away from the hover point the return is the
-        // hover iMPC's. A ball seen again is a new track and engages the avoidance at once.
+        // timed out): the filter tracks nothing left to dodge, and away from the hover point the
+        // return is the hover iMPC's. A ball seen again is a new track and engages the avoidance.
         if (lost && !at_goal(x)) return Phase::kRecover;
         return Phase::kAvoid;
       case Phase::kRecover:

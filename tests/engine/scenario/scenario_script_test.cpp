@@ -4,9 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 namespace rvs::engine {
 namespace {
@@ -52,8 +54,10 @@ class FakeSim final : public SimulationControl {
   }
   // A throw from ahead of the drone (x > 0) at it hits and is in view for 0.5 s; any other misses.
   mutable std::vector<ThrowSpec> previews;
+  std::chrono::milliseconds preview_cost{0};  // how long the simulation takes over each preview
   ThrowPreview preview_throw(const ThrowSpec& s) const override {
     previews.push_back(s);
+    std::this_thread::sleep_for(preview_cost);
     return s.at_drone && s.world_from.x() > 0.0 ? ThrowPreview{-0.01, 0.5} : ThrowPreview{1.2, 0.0};
   }
   int push(const ForceDisturbance& f, const std::string& name) override {
@@ -396,6 +400,48 @@ TEST(ScenarioEvents, APreviewedThrowIsNotThrownAndItsNamedDrawsAreTheRunsParamet
                 "preview_throw{…} acts on the running simulation: call it inside an event"),
             std::string::npos)
       << load_error("local p = preview_throw{ from = {1, 0, -1}, at = \"drone\", speed = 5 }");
+}
+
+// The previews' time is the simulation's: a tick's events may take longer than the event time
+// limit when that time is spent in preview_throw{}, but not in the script's own Lua.
+TEST(ScenarioEvents, ThePreviewsTimeCountsAgainstNoEventTimeLimit) {
+  ScenarioLoadOptions o;
+  o.limits.tick_event_seconds = 0.05;
+  const char* text = "at(0, function() for i = 1, 10 do preview_throw{ from = {4, 0, -1.5}, at = \"drone\", speed = 8 } end end)";
+  auto script = load(text, o);
+  FakeSim sim;
+  sim.preview_cost = std::chrono::milliseconds(10);
+  EXPECT_NO_THROW(sim.run(*script, 0.0)) << "0.1 s of previews against a 0.05 s limit";
+  EXPECT_EQ(sim.previews.size(), 10u);
+  o.limits.callback_instructions = 1'000'000'000'000;
+  auto spinning = load("at(0, function() local t = 0 for i = 1, 1e12 do t = t + i end end)", o);
+  try {
+    FakeSim other;
+    other.run(*spinning, 0.0);
+    ADD_FAILURE() << "the script's own time was not limited";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("time limit exceeded"), std::string::npos) << e.what();
+  }
+}
+
+// A draw inside an event is checked as at load time, and a run names at most 256 draws in events.
+TEST(ScenarioRandom, DrawsNamedInsideEventsAreCheckedAndBounded) {
+  auto error_of = [](const std::string& text) {
+    try {
+      auto script = load(text);
+      FakeSim sim;
+      sim.run(*script, 0.0);
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of("at(0, function()\n  random.uniform(0, 1, 5)\nend)").find("test.lua:2: random.uniform: argument 3 names the draw and must be a string"),
+            std::string::npos)
+      << error_of("at(0, function()\n  random.uniform(0, 1, 5)\nend)");
+  EXPECT_EQ(error_of("at(0, function() for i = 1, 256 do random.uniform(0, 1, 'p' .. i) end end)"), "");
+  EXPECT_NE(error_of("at(0, function() for i = 1, 257 do random.uniform(0, 1, 'p' .. i) end end)").find("more than 256 names drawn inside events"),
+            std::string::npos);
 }
 
 TEST(ScenarioRandom, SeededFromTheRunAndDeterministic) {

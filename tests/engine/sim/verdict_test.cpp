@@ -162,6 +162,20 @@ expect{ no_collision = true }
   EXPECT_LE(s.throws[0].undisturbed_miss_m, 0.0);
   EXPECT_GT(s.throws[0].in_view_closing_s, 0.4);
   EXPECT_GT(s.throws[1].undisturbed_miss_m, 0.5);
+
+  // A throw that cannot reach is an error in the preview as in the throw, with the line.
+  const RunSummary far = fly(R"(
+scenario{ name = "preview-too-far", duration = 2, perception = "oracle" }
+controller{ task = "hover" }
+at(1, function()
+  local p = drone.position()
+  preview_throw{ from = {p[1] + 20, p[2], p[3]}, at = "drone", speed = 3 }
+end)
+expect{ no_collision = true }
+)");
+  EXPECT_NE(far.error.find("verdict.lua:6"), std::string::npos) << far.error;
+  EXPECT_NE(far.error.find("cannot reach"), std::string::npos) << far.error;
+  EXPECT_TRUE(far.throws.empty());
 }
 
 // Why a dodge failed starts with whether the ball was seen: each throw records when a frame first
