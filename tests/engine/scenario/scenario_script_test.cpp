@@ -93,6 +93,18 @@ class FakeSim final : public SimulationControl {
   }
 };
 
+// The error a script stops with when its events run to `until` s ("" when none).
+std::string run_error(const std::string& text, double until = 0.0) {
+  try {
+    auto script = load(text);
+    FakeSim sim;
+    sim.run(*script, until);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(ScenarioDsl, DeclarationsFillTheSpec) {
   const auto s = load(R"(
     scenario{ name = "mapped", duration = 12, seed = 42, perception = "oracle", telemetry_rate_hz = 50 }
@@ -377,25 +389,11 @@ TEST(ScenarioEvents, APreviewedThrowIsNotThrownAndItsNamedDrawsAreTheRunsParamet
   EXPECT_EQ(parameters[0].first, "launch_x_m");
   EXPECT_DOUBLE_EQ(parameters[0].second, x);
   EXPECT_TRUE(script->draws().empty()) << "draws() are the load-time draws";
-  std::string message;
-  try {
-    auto named = load("at(0, function()\n  preview_throw{ from = {1, 0, -1}, at = \"drone\", speed = 5, name = \"x\" }\nend)");
-    FakeSim other;
-    other.run(*named, 0.0);
-  } catch (const ScenarioError& e) {
-    message = e.what();
-  }
-  EXPECT_NE(message.find("test.lua:2"), std::string::npos) << message;
-  EXPECT_NE(message.find("unknown key 'name'"), std::string::npos) << message;
-  message.clear();
-  try {
-    auto greedy = load("at(0, function() for i = 1, 33 do preview_throw{ from = {-1, 0, -1}, at = \"drone\", speed = 5 } end end)");
-    FakeSim other;
-    other.run(*greedy, 0.0);
-  } catch (const ScenarioError& e) {
-    message = e.what();
-  }
-  EXPECT_NE(message.find("preview_throw{}: more than 32 previews in one run"), std::string::npos) << message;
+  const std::string named = run_error("at(0, function()\n  preview_throw{ from = {1, 0, -1}, at = \"drone\", speed = 5, name = \"x\" }\nend)");
+  EXPECT_NE(named.find("test.lua:2"), std::string::npos) << named;
+  EXPECT_NE(named.find("unknown key 'name'"), std::string::npos) << named;
+  const std::string greedy = run_error("at(0, function() for i = 1, 33 do preview_throw{ from = {-1, 0, -1}, at = \"drone\", speed = 5 } end end)");
+  EXPECT_NE(greedy.find("preview_throw{}: more than 32 previews in one run"), std::string::npos) << greedy;
   EXPECT_NE(load_error("local p = preview_throw{ from = {1, 0, -1}, at = \"drone\", speed = 5 }").find(
                 "preview_throw{…} acts on the running simulation: call it inside an event"),
             std::string::npos)
@@ -426,21 +424,11 @@ TEST(ScenarioEvents, ThePreviewsTimeCountsAgainstNoEventTimeLimit) {
 
 // A draw inside an event is checked as at load time, and a run names at most 256 draws in events.
 TEST(ScenarioRandom, DrawsNamedInsideEventsAreCheckedAndBounded) {
-  auto error_of = [](const std::string& text) {
-    try {
-      auto script = load(text);
-      FakeSim sim;
-      sim.run(*script, 0.0);
-    } catch (const ScenarioError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
-  EXPECT_NE(error_of("at(0, function()\n  random.uniform(0, 1, 5)\nend)").find("test.lua:2: random.uniform: argument 3 names the draw and must be a string"),
+  EXPECT_NE(run_error("at(0, function()\n  random.uniform(0, 1, 5)\nend)").find("test.lua:2: random.uniform: argument 3 names the draw and must be a string"),
             std::string::npos)
-      << error_of("at(0, function()\n  random.uniform(0, 1, 5)\nend)");
-  EXPECT_EQ(error_of("at(0, function() for i = 1, 256 do random.uniform(0, 1, 'p' .. i) end end)"), "");
-  EXPECT_NE(error_of("at(0, function() for i = 1, 257 do random.uniform(0, 1, 'p' .. i) end end)").find("more than 256 names drawn inside events"),
+      << run_error("at(0, function()\n  random.uniform(0, 1, 5)\nend)");
+  EXPECT_EQ(run_error("at(0, function() for i = 1, 256 do random.uniform(0, 1, 'p' .. i) end end)"), "");
+  EXPECT_NE(run_error("at(0, function() for i = 1, 257 do random.uniform(0, 1, 'p' .. i) end end)").find("more than 256 names drawn inside events"),
             std::string::npos);
 }
 
