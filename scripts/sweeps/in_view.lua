@@ -9,12 +9,12 @@
 --   rvs plot runs/in_view
 -- A ball too slow to reach from there is thrown from where it can (80 % of the low arc's range).
 -- The parameters a sweep reports are those of the throw made (the last draw of each name).
--- Measured (camera, evaluation seeds 1000-1399, 400 runs, every one a real threat): 92.0 % dodged
---   (Wilson 95 % 88.9-94.3 %), closest approach median 0.309 m; 4-6 m/s 39/39, 6-8 m/s 88/91
---   (97 %, 91-99), 8-10 m/s 91/95, 10-12 m/s 79/90 (88 %, 79-93), 12-14 m/s 71/85 (84 %, 74-90);
---   within +-10 deg of the axis 117/121, 30-45 deg right 35/45 (78 %, 64-87). 31 of the 32
---   failures are contacts, none below 0.3 m; one dodge (seed 1138, 2.1 m) is not back within
---   4.8 s. No throw from 20-25 deg of elevation stays in view for 0.3 s.
+-- Measured (camera, evaluation seeds 1000-1399, 400 runs, every one a real threat): 92.2 % dodged
+--   (Wilson 95 % 89.2-94.5 %), closest approach median 0.309 m; 4-6 m/s 39/39, 6-8 m/s 89/91
+--   (98 %, 92-99), 8-10 m/s 91/95, 10-12 m/s 79/90 (88 %, 79-93), 12-14 m/s 71/85 (84 %, 74-90);
+--   within +-10 deg of the axis 117/121, 30-45 deg right 36/45 (80 %, 66-89). All 31 failures are
+--   contacts, none below 0.3 m; every dodge is back under 0.3 m of the hover point within 4.8 s.
+--   No throw from 20-25 deg of elevation stays in view for 0.3 s.
 --   `tools/rvs sweep scripts/sweeps/in_view.lua --runs 400 --base-seed 1000 -j 2`.
 
 scenario{ name = "in-view", kind = "sweep", duration = 8, seed = 1, perception = "camera" }
