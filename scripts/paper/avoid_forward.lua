@@ -15,9 +15,10 @@
 --   clearance of 4 mm (Bullet's convex hulls are fuller than the mesh); back under 0.3 m 2.04 s
 --   after the throw (seed 7, before the 30 ms actuation-delay default). Evaluation seeds
 --   1000-1009, with it: 0 of 10 without contact (Wilson 95 % 0-28 %); with the miss measured where
---   the ball crosses (controller.miss_at): 1 of 10 (1005; 2-40 %); every run recovers within the
---   bound (`tools/rvs sweep scripts/paper/avoid_forward.lua --repeat --runs 10 --base-seed 1000
---   -j 2`).
+--   the ball crosses (controller.miss_at): 1 of 10 (1005; 2-40 %), and two runs are also not back
+--   within the bound (1000 never, 1007 after 6.61 s) (`tools/rvs sweep
+--   scripts/paper/avoid_forward.lua --repeat --runs 10 --base-seed 1000 -j 2`; `tools/rvs report
+--   -j 2 --sweep 1000-1009`).
 -- @known-failing: a throw that would hit grazes the drone (1 of 10 evaluation seeds without contact)
 -- @differs: The throw's geometry is a guess (the paper has it only in its video). The previous aim
 --   (0.7 m behind the drone) missed a drone that stayed put by 0.207 m, so its no-collision verdict
