@@ -92,6 +92,11 @@ std::string event_name(Fields& f) { return f.string("name", ""); }
 
 // throw{} and preview_throw{} read the same ball: where it leaves the hand, where it goes, what it is.
 const std::vector<std::string> kThrowKeys = {"from", "at", "speed", "velocity", "radius", "mass", "drag", "drag_coefficient", "restitution"};
+const std::vector<std::string> kNamedThrowKeys = [] {
+  std::vector<std::string> keys = kThrowKeys;
+  keys.push_back("name");
+  return keys;
+}();
 
 ThrowSpec throw_spec(Fields& f) {
   ThrowSpec th;
@@ -131,9 +136,7 @@ ThrowSpec throw_spec(Fields& f) {
 
 int l_throw(Impl& self, lua_State* L) {
   SimulationControl& sim = self.running("throw{…}");
-  std::vector<std::string> keys = kThrowKeys;
-  keys.push_back("name");
-  Fields f(L, 1, "throw{}", keys);
+  Fields f(L, 1, "throw{}", kNamedThrowKeys);
   const ThrowSpec th = throw_spec(f);
   lua_pushinteger(L, sim.throw_ball(th, event_name(f)));
   return 1;
