@@ -68,7 +68,6 @@ GameLoop::GameLoop(const ScenarioSpec& spec)
   }
   plant_.reset(spec_.imu.world_gravity.norm());
   imu_.reset(imu_truth());
-  camera_every_ = ticks_per(spec_.camera.rate_hz);
   control_every_ = ticks_per(1.0 / spec_.onboard.task_mpc().dt);
   telemetry_every_ = ticks_per(spec_.telemetry_rate_hz);
   const auto solves = static_cast<std::size_t>(spec_.duration * 1000.0 / control_every_) + 16;

@@ -187,6 +187,7 @@ class GameLoop {
   static std::string too_many_disturbances();
 
   // ---- sense (stages/sense.cpp) -----------------------------------------------------------------
+  bool frame_clock_due();
   bool frame_lost();
   bool depth_holes_active() const { return time() < holes_until_ && holes_.fraction > 0.0; }
   DepthHoles active_depth_holes();
@@ -227,7 +228,10 @@ class GameLoop {
   ScenarioScript* script_ = nullptr;
   ScriptControl control_{*this};
   std::int64_t tick_ = 0;
-  int camera_every_ = 25, control_every_ = 20, telemetry_every_ = 10;
+  int control_every_ = 20, telemetry_every_ = 10;
+  // The camera's clock: frame k is due at the tick nearest k / rate_hz, so a rate that is no
+  // whole number of ticks (60 Hz: 16⅔) keeps its average instead of rounding every period.
+  std::int64_t frames_due_ = 0, next_frame_tick_ = 0;
   RateThrustCommand pending_command_;  // the onboard stage's command for the actuate stage
   bool command_due_ = false;
 

@@ -69,7 +69,11 @@ inline bool parse_perception(const std::string& word, PerceptionMode* out) {
 struct CameraSpec {
   int width = 848, height = 480;  ///< px
   double hfov_deg = 87.0;         ///< horizontal; the vertical follows from the aspect ratio
-  double rate_hz = 40.0;          ///< the paper's detection rate
+  /// 60 Hz, one of the D455's depth rates at 848 × 480 (it streams up to 90). The paper detects at
+  /// 40 Hz, and its experiments (scripts/paper/) declare that rate; rvs's dodge of a ball that
+  /// is in view for half a second or less is measured markedly better at 60 (README, "Why the
+  /// defaults are what they are").
+  double rate_hz = 60.0;          ///< frames per second
   double latency = 0.025;         ///< s, capture to delivery
   double min_range = 0.33, max_range = 6.0;  ///< m, along the optical axis
   double disparity_sigma = 0.08;  ///< px (s in σ(z) = z² s / (f b))

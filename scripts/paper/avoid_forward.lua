@@ -39,6 +39,7 @@
 
 scenario{ name = "avoid-forward", duration = 12, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
+camera{ rate_hz = 40 }  -- the paper's detection rate (rvs's default is 60)
 targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }
 -- rvs's avoidance controller as shipped (rvs_avoid_settings() in src/flight_computer/
 -- flight_computer.hpp): the paper's weights, limits, d = 2 m and Q_obs = 600, N_iter = 3, with a

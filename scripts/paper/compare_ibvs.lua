@@ -20,7 +20,7 @@
 
 scenario{ name = "compare-ibvs", duration = 10, seed = 7 }
 drone{ position = {-1, -0.6, -3} }
-camera{ tilt_deg = 90, position = {0, 0, 0.05} }
+camera{ tilt_deg = 90, position = {0, 0, 0.05}, rate_hz = 40 }  -- the paper's detection rate
 targets{ {position = {0.3, -0.2, -0.05}, radius = 0.05}, {position = {-0.3, -0.2, -0.05}, radius = 0.05},
          {position = {0.3, 0.2, -0.05}, radius = 0.05}, {position = {-0.3, 0.2, -0.05}, radius = 0.05} }
 controller{ task = "hover", law = "ibvs" }

@@ -25,7 +25,7 @@
 
 scenario{ name = "compare-impc", duration = 10, seed = 7 }
 drone{ position = {-1, -0.6, -3} }
-camera{ tilt_deg = 90, position = {0, 0, 0.05} }
+camera{ tilt_deg = 90, position = {0, 0, 0.05}, rate_hz = 40 }  -- the paper's detection rate
 -- Listed in the order the camera names them at first sight: left to right in the image (image x is
 -- body y), top to bottom (the image top is forward). Targets i and j are the left column.
 targets{ {position = {0.3, -0.2, -0.05}, radius = 0.05}, {position = {-0.3, -0.2, -0.05}, radius = 0.05},

@@ -26,6 +26,7 @@
 
 scenario{ name = "hover-one-target", duration = 25, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
+camera{ rate_hz = 40 }  -- the paper's detection rate (rvs's default is 60)
 targets{ {position = {2.5, 0, -1.5}} }
 controller{ task = "hover-one" }          -- the paper's hover weights, N = 12, N_iter = 1
 hover{ offset = {-0.5, 0, 0} }            -- p_h = p0 - 0.5 e1

@@ -22,6 +22,7 @@
 
 scenario{ name = "sudden-rotation", duration = 16, seed = 7 }
 drone{ position = {0, 0, -1.5}, yaw_deg = 0 }
+camera{ rate_hz = 40 }  -- the paper's detection rate (rvs's default is 60)
 targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }
 controller{ task = "hover" }
 hover{ offset = {-0.5, 0, 0} }

@@ -3,6 +3,7 @@
 #include "engine/sim/game_loop.hpp"
 
 #include <chrono>
+#include <cmath>
 
 namespace rvs::engine {
 
@@ -18,7 +19,7 @@ void GameLoop::setup_camera() {
 
 // Perception at the camera rate: capture now, deliver after the latency (DESIGN §6).
 void GameLoop::sense_stage(double t) {
-  const bool frame_due = tick_ % camera_every_ == 0 && !frame_lost();
+  const bool frame_due = frame_clock_due() && !frame_lost();
   if (!camera_) {
     if (frame_due) oracle_.capture(t, world_.quadrotor_state().world_T_body, objects_not_hidden_by_depth_holes());
     TargetMeasurements z;
@@ -36,6 +37,14 @@ void GameLoop::sense_stage(double t) {
     perception_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
     if (video_ || keep_frames_) keep_for_video(*frame);
   }
+}
+
+// Frame k at the tick nearest k / rate_hz (from tick 0): the rate's own average, whatever the tick.
+bool GameLoop::frame_clock_due() {
+  if (tick_ < next_frame_tick_) return false;
+  ++frames_due_;
+  next_frame_tick_ = std::llround(static_cast<double>(frames_due_) / (spec_.camera.rate_hz * kPhysicsDt));
+  return true;
 }
 
 // A frame drop (CameraSpec::frame_drop): the frame due now never reaches the flight computer.

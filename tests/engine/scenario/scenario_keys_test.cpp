@@ -176,7 +176,7 @@ TEST(ScenarioKeys, TheReadmeTableHasARowPerKeyWithTheDefaultSpecsValue) {
   for (const ScenarioDeclaration& d : scenario_declarations()) keys += d.keys.size();
   EXPECT_EQ(static_cast<std::size_t>(std::count(table.begin(), table.end(), '\n')), keys + 2);
   EXPECT_NE(table.find("| `camera{}` | `width` | `848` | px |"), std::string::npos) << table;
-  EXPECT_NE(table.find("|  | `rate_hz` | `40` | Hz | frames per second |"), std::string::npos) << table;
+  EXPECT_NE(table.find("|  | `rate_hz` | `60` | Hz | frames per second |"), std::string::npos) << table;
   EXPECT_NE(table.find("|  | `horizon` | avoid `20`, hover `12` |"), std::string::npos) << "the MPC keys are per task\n" << table;
   EXPECT_NE(table.find("| `hover{}` | `offset` | `{-0.5, 0, 0}` | m |"), std::string::npos) << table;
 }

@@ -71,7 +71,7 @@ TEST(CameraLoop, HoldsTheHoverWhenAFifthOfTheFramesAreLost) {
   options.write_files = false;
   const RunSummary s = run_scenario(spec, options);
   ASSERT_TRUE(s.complete) << s.error;
-  const int frames = static_cast<int>(spec.duration * spec.camera.rate_hz);  // 320
+  const int frames = static_cast<int>(spec.duration * spec.camera.rate_hz);  // 480
   EXPECT_NEAR(s.faults.frames_dropped, 0.2 * frames, 3.0 * std::sqrt(frames * 0.2 * 0.8)) << "binomial, ±3σ";
   // Every frame is either processed or dropped; the last one may still be in flight at the end.
   EXPECT_LE(s.faults.frames_processed + s.faults.frames_dropped, frames);

@@ -72,8 +72,8 @@ TEST(FaultInjection, AFaultyRunReplaysByteForByteAndReportsItsFaults) {
   EXPECT_GT(f.imu_spikes, 10);
   // The freeze starts at the 3.000 s tick, after the sample due then was taken: 3.0025 … 3.9975 s.
   EXPECT_EQ(f.imu_frozen, 399);
-  // 1 s of frames at 40 Hz, less the 20 % dropped: binomial(40, 0.8) = 32 ± 2.5.
-  EXPECT_NEAR(f.depth_hole_frames, 32, 8);
+  // 1 s of frames at the default 60 Hz, less the 20 % dropped: binomial(60, 0.8) = 48 ± 3.1.
+  EXPECT_NEAR(f.depth_hole_frames, 48, 10);
   EXPECT_GT(f.frames_dropped, 20);
   // Every spike was caught, and every frozen sample from the eighth identical one on (the last
   // live sample and six frozen repeats pass before the run is long enough to tell).
