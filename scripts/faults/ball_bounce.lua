@@ -3,8 +3,8 @@
 -- tennis ball). The hit kicks the body rate in one physics step: the onboard IMU check holds that
 -- sample back as a possible spike and accepts the new level on the next. The filter must follow
 -- the kick from the camera (no divergence, no re-initialisation) and the drone fly back.
--- Measured (oracle, seed 7): 1 contact at 3.71 s; 1 IMU sample held back; no re-initialisation;
--- the estimate within 0.048 m of the truth after the first second; back under 0.15 m 1.2 s after
+-- Measured (oracle, seed 7): 1 contact at 3.71 s; 2 IMU samples held back; no re-initialisation;
+-- the estimate within 0.033 m of the truth after the first second; back under 0.15 m 0.92 s after
 -- the throw.
 scenario{ name = "ball-bounce", duration = 10, seed = 7, perception = "oracle" }
 drone{ position = {0, 0, -1.5} }

@@ -2,9 +2,10 @@
 -- of the image in 32 px blocks, drawn afresh each frame (glare, texture-less patches). A ball
 -- under a hole has no depth and is not measured; one half under a hole gives a biased depth that
 -- the innovation gate catches.
--- Measured (camera, seed 7): 120 frames with holes; frames with both targets measured drop from
--- all to 17 %, with none 41 %; 68 measurements gated; 0.4 s of IMU-only prediction; no
--- re-initialisation; the hover error stays <= 0.033 m through the holes (bound 0.07 m).
+-- Measured (camera, seed 7): 180 frames with holes; telemetry rows with both targets seen
+-- (targets_seen) drop from all to 24 %, with none 17 %; 101 measurements gated; 0.16 s of IMU-only
+-- prediction; no re-initialisation; the hover error stays <= 0.032 m through the holes (bound
+-- 0.07 m).
 scenario{ name = "depth-holes", duration = 12, seed = 7 }
 drone{ position = {0, 0, -1.5} }
 targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }

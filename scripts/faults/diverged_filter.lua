@@ -1,12 +1,12 @@
 -- A diverged filter (issue 9): the IMU driver freezes at 5 s for 1.5 s and 0.1 s later a 3.8 rad/s
 -- yaw stab turns the drone. Bridged on the commands, the filter never sees the stab: its estimate
 -- turns with the commands while the drone has turned away, and when both targets are in view
--- again every frame is gated out. After 20 gated frames in a row (0.5 s) the flight computer
+-- again every frame is gated out. After 20 gated frames in a row (0.33 s) the flight computer
 -- declares the filter diverged, re-initialises it from the next frame, waits the goal delay
 -- (0.3 s, hover thrust) and flies on to the same goal.
--- Measured (oracle, seed 7): one re-initialisation, at 7.05 s (consecutive gate rejections), flying
--- on the new filter 0.03 s later; before it the true error had grown to 1.29 m (1.4 s with only
--- target j in view, which the filter cannot use alone); back under 0.15 m and 0.05 rad 3.28 s
+-- Measured (oracle, seed 7): one re-initialisation, at 6.13 s (consecutive gate rejections), flying
+-- on the new filter 0.05 s later; before it the true error had grown to 1.31 m (0.6 s with only
+-- target j in view, which the filter cannot use alone); back under 0.15 m and 0.05 rad 1.49 s
 -- after the freeze ended.
 scenario{ name = "diverged-filter", duration = 14, seed = 7, perception = "oracle" }
 drone{ position = {0, 0, -1.5} }

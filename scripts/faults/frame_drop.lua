@@ -1,9 +1,9 @@
 -- Camera frame drops (issue 9) on the dodge: a fifth of the frames never arrive (seeded, their
 -- own stream) while the paper's 7.4 m/s ball comes in. The filter predicts through the gaps on the
 -- IMU; the obstacle is seen on fewer frames.
--- Measured (oracle, seed 7): 65 of 320 frames dropped, 45 measurements gated, 1.15 s of IMU-only
--- prediction (the dodge also turns the targets out of view); no contact (closest 0.17 m), no
--- re-initialisation; the commands reach their bounds (7, 7, 5 rad/s, 16 m/s²) and stay inside.
+-- Measured (oracle, seed 7): 94 of 480 frames dropped, 13 measurements gated, 0.26 s of IMU-only
+-- prediction (the dodge also turns the targets out of view); no contact (closest 0.41 m), no
+-- re-initialisation; the commands reach their bounds (7, 7, 5 rad/s, 22 m/s²) and stay inside.
 scenario{ name = "frame-drop-dodge", duration = 8, seed = 7, perception = "oracle" }
 drone{ position = {0, 0, -1.5} }
 targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }

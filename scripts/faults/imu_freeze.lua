@@ -5,8 +5,8 @@
 -- rate loop is tracking (with 30x IMU noise) until live samples return.
 -- Measured (oracle, seed 7): 799 samples frozen, 793 rejected onboard (the first six repeats pass
 -- before the run is long enough to tell), 785 of them bridged by the commands; 1.98 s in the
--- degraded-IMU mode; no re-initialisation; the estimate stays within 0.05 m of the truth; back
--- under the 0.07 m hover bound 0.6 s after the freeze ends.
+-- degraded-IMU mode; no re-initialisation; the estimate stays within 0.043 m of the truth; back
+-- under the 0.07 m hover bound 0.75 s after the freeze ends.
 scenario{ name = "imu-freeze", duration = 14, seed = 7, perception = "oracle" }
 drone{ position = {0, 0, -1.5} }
 targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }

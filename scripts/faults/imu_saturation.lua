@@ -3,11 +3,12 @@
 -- range, counts them and keeps them with 30x noise (the clipped value has the right sign and is
 -- the nearest there is to the truth; the last good sample, from before the stab, would say the
 -- drone is not turning at all).
--- Measured (oracle, seed 7): 68 samples clipped, 68 rejected onboard as saturated; no
--- re-initialisation; back under 0.15 m 3.22 s and under 0.1 rad 2.82 s after the stab. The same
--- stab with the ±2000 °/s range: 3.17 s and 2.75 s, so saturation costs 0.05 s. (Before the iMPC
--- weighed the heading as the heading — TaskWeights in src/control/impc.hpp — the position came
--- back in 2.23 s but the heading took 8.35 s; this script's bounds were 3 s and 9 s then.)
+-- Measured (oracle, seed 7): 67 samples clipped, 68 rejected onboard as saturated; no
+-- re-initialisation; back under 0.15 m 3.29 s and under 0.1 rad 2.87 s after the stab. The same
+-- stab with the ±2000 °/s range: 3.18 s and 2.73 s, so saturation costs 0.11 s and 0.14 s.
+-- (Before the iMPC weighed the heading as the heading — TaskWeights in src/control/impc.hpp — the
+-- position came back in 2.23 s but the heading took 8.35 s; this script's bounds were 3 s and 9 s
+-- then.)
 -- Replacing the clipped readings by the last good sample (the first design) lost the targets:
 -- 8.8 s of IMU-only prediction and never recovered.
 scenario{ name = "imu-saturation", duration = 14, seed = 7, perception = "oracle" }

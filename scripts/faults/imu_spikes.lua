@@ -3,8 +3,8 @@
 -- flaky SPI line, a brown-out). The flight computer must catch each one (a jump from the last good
 -- sample that the next sample does not confirm), replace it with the last good sample and fly on.
 -- Measured (oracle, seed 7): 53 spikes injected, 53 rejected onboard, none let through; no filter
--- re-initialisation; the hover error after 4 s is 0.040 m, as without spikes (0.040 m); after the
--- first second the estimate is never further than 0.0098 m from the truth (0.0097 m without).
+-- re-initialisation; the hover error after 4 s is 0.047 m, about as without spikes (0.046 m); after
+-- the first second the estimate is never further than 0.0080 m from the truth (0.0081 m without).
 scenario{ name = "imu-spikes", duration = 12, seed = 7, perception = "oracle" }
 drone{ position = {0, 0, -1.5} }
 targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }
