@@ -200,6 +200,13 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   if ((m.R.array() <= 0).any()) f.bad("R", "input weights must be positive (the QP needs R > 0)");
   m.R_change = f.vector("R_change", Eigen::VectorXd(m.R_change), "(omega_x, omega_y, omega_z, a_T)");
   if ((m.R_change.array() < 0).any()) f.bad("R_change", "input-change weights must be non-negative (0: off)");
+  m.dive_limit = f.number("dive_limit", m.dive_limit, Range::kNonNegative, "m");
+  m.dive_weight = f.number("dive_weight", m.dive_weight, Range::kNonNegative, "");
+  m.climb_start = f.boolean("climb_start", m.climb_start);
+  if (m.climb_start && m.reference != ImpcSettings::Reference::kRollout)
+    f.bad("climb_start", "needs reference = \"rollout\" (a second start means nothing around the hover point)");
+  m.step_damping = f.vector("step_damping", Eigen::VectorXd(m.step_damping), "(omega_x, omega_y, omega_z, a_T)");
+  if ((m.step_damping.array() < 0).any()) f.bad("step_damping", "damping must be non-negative (0: full steps)");
   m.u_min = f.vector("u_min", Eigen::VectorXd(m.u_min), "(rad/s, rad/s, rad/s, m/s^2)");
   m.u_max = f.vector("u_max", Eigen::VectorXd(m.u_max), "(rad/s, rad/s, rad/s, m/s^2)");
   if ((m.u_min.array() > m.u_max.array()).any()) f.bad("u_min", "must not exceed u_max in any component");

@@ -28,6 +28,10 @@ nlohmann::ordered_json mpc_json(const ImpcSettings& m) {
   j["obstacle_weight"] = m.obstacle_weight;
   j["reference"] = m.reference == ImpcSettings::Reference::kRollout ? "rollout" : "hover-point";
   j["R_change"] = vec4_json(m.R_change);
+  j["step_damping"] = vec4_json(m.step_damping);
+  j["climb_start"] = m.climb_start;
+  j["dive_limit_m"] = m.dive_limit;
+  j["dive_weight"] = m.dive_weight;
   j["miss_distance_m"] = m.miss_distance;
   j["miss_weight"] = m.miss_weight;
   j["miss_model"] = to_string(m.miss_model);

@@ -35,9 +35,14 @@ local from = { distance * math.cos(el) * math.cos(az),
                distance * math.cos(el) * math.sin(az),
                -1.5 - distance * math.sin(el) }
 
--- At t = 3 s as in scripts/default.lua: the drone has settled at p_h (at 2.5 s it is still closing
+-- From t = 3 s, as in scripts/default.lua: the drone has settled at p_h (at 2.5 s it is still closing
 -- the 0.5 m hover excitation, which cost 10-25 points of success in every speed bin).
-at(3.0, function()
+-- The throw's instant, drawn over 0.1 s: a person's throw keeps no time with the camera's frames or
+-- the controller's solves, and the dodge depends on that phase (a throw at the very tick where a
+-- frame and a solve fall together was measured markedly worse: README, "Tuning and evaluation
+-- seeds"). Drawn last, so that the throw's geometry for a seed is what it was.
+local throw_time = random.uniform(3.0, 3.1, "throw_time_s")
+at(throw_time, function()
   throw{ from = from, at = "drone", speed = speed, name = "ball" }
 end)
 

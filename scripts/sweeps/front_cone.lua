@@ -44,7 +44,12 @@ local function launch_point(p)
            p[3] - distance * math.sin(el) - hand_up }
 end
 
-at(3.0, function()
+-- The throw's instant, drawn over 0.1 s: a person's throw keeps no time with the camera's frames or
+-- the controller's solves, and the dodge depends on that phase (a throw at the very tick where a
+-- frame and a solve fall together was measured markedly worse: README, "Tuning and evaluation
+-- seeds"). Drawn last, so that the throw's geometry for a seed is what it was.
+local throw_time = random.uniform(3.0, 3.1, "throw_time_s")
+at(throw_time, function()
   local p = drone.position()
   throw{ from = launch_point(p), at = {p[1], p[2] + aim_y, p[3] + aim_z}, speed = speed, name = "ball" }
 end)

@@ -43,7 +43,12 @@ local function draw_throw(p)
 end
 
 local kDraws = 30  -- a throw in view is about half of those drawn: all 30 miss once in 10^9 runs
-at(3.0, function()
+-- The throw's instant, drawn over 0.1 s: a person's throw keeps no time with the camera's frames or
+-- the controller's solves, and the dodge depends on that phase (a throw at the very tick where a
+-- frame and a solve fall together was measured markedly worse: README, "Tuning and evaluation
+-- seeds").
+local throw_time = random.uniform(3.0, 3.1, "throw_time_s")
+at(throw_time, function()
   for _ = 1, kDraws do
     local from, speed = draw_throw(drone.position())
     local preview = preview_throw{ from = from, at = "drone", speed = speed }

@@ -27,7 +27,12 @@ local speed = random.uniform(4, 14, "speed_mps")
 -- ball starts closer so that its arc can still reach.
 local distance = math.min(5.0, 0.9 * speed * speed / 9.81)
 
-at(3.0, function()
+-- The throw's instant, drawn over 0.1 s: a person's throw keeps no time with the camera's frames or
+-- the controller's solves, and the dodge depends on that phase (a throw at the very tick where a
+-- frame and a solve fall together was measured markedly worse: README, "Tuning and evaluation
+-- seeds"). Drawn last, so that the throw's geometry for a seed is what it was.
+local throw_time = random.uniform(3.0, 3.1, "throw_time_s")
+at(throw_time, function()
   local p = drone.position()
   throw{ from = {p[1] + distance, p[2], p[3] - 0.1}, at = "drone", speed = speed, name = "ball" }
 end)

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "control/riccati.hpp"
+#include "manifold/s2.hpp"
 
 namespace rvs {
 
@@ -112,6 +113,12 @@ std::string ImpcSettings::validate() const {
     err << "actuation_delay = " << actuation_delay << " s: must be in [0, 0.2] s";
   else if (!R_change.allFinite() || (R_change.array() < 0.0).any())
     err << "R_change = (" << R_change.transpose() << "): input-change weights must be finite and non-negative";
+  else if (climb_start && reference != Reference::kRollout)
+    err << "climb_start: needs reference = rollout (a second start has no meaning around the hover point)";
+  else if (!(dive_weight >= 0.0) || !std::isfinite(dive_weight) || !(dive_limit >= 0.0) || !std::isfinite(dive_limit))
+    err << "dive_limit = " << dive_limit << " m, dive_weight = " << dive_weight << ": must be finite and non-negative";
+  else if (!step_damping.allFinite() || (step_damping.array() < 0.0).any())
+    err << "step_damping = (" << step_damping.transpose() << "): must be finite and non-negative (0: full steps)";
   return err.str();
 }
 
@@ -143,6 +150,7 @@ Impc<L>::Impc(const ImpcSettings& settings, const HoverGoal<L>& goal)
   set_weights();
   u_.assign(N, goal_.u_h);
   u_backup_.assign(N, goal_.u_h);
+  u_other_.assign(N, goal_.u_h);
   x_bar_.resize(N + 1);
   stages_.resize(N);
   if constexpr (kDroneDim < kN) drone_stages_.resize(N);
@@ -296,6 +304,22 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
         }
       }
     }
+    if (settings_.dive_weight > 0.0) {
+      // r = ĝ_hᵀ p_h − ĝᵀ p − dive_limit, active when positive: ∂r/∂δp = −ĝᵀ, and through the
+      // gravity direction ∂r/∂g = −pᵀ (I − ĝĝᵀ) / ‖g‖ (a tilt turns the target in the body).
+      const double below = descent_below_limit(x_bar_[k]);
+      if (below > 0.0) {
+        const Vec3 g = x_bar_[k][Part::kG];
+        const Vec3 down = g.normalized();
+        const Vec3 p = x_bar_[k][Part::kP];
+        Tangent J = Tangent::Zero();
+        J.template segment<3>(L::tangent(Part::kP)) = -down;
+        const Vec3 dr_dg = -(p - down.dot(p) * down) / g.norm();
+        J.template segment<2>(L::tangent(Part::kG)) = (dr_dg.transpose() * s2::boxplus_jacobian(g)).transpose();
+        M[k].noalias() += settings_.dive_weight * J * J.transpose();
+        m[k] += settings_.dive_weight * below * J;
+      }
+    }
     if constexpr (L::has(Part::kPObs)) {
       // (23): r = d² - ‖p_obs‖², active when positive; ∂r/∂δp_obs = -2 p̄_obsᵀ.
       const int t = L::tangent(Part::kPObs);
@@ -324,6 +348,10 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
   for (int j = 0; j < N; ++j) h_.template segment<kM>(kM * j) += settings_.R.cwiseProduct(u_[j] - goal_.u_h);
   for (int i = 0; i < N; ++i) H_.template block<kM, kM>(kM * i, kM * i).diagonal() += settings_.R;
   if (!settings_.R_change.isZero()) add_input_change_cost();
+  // Levenberg–Marquardt: on H only, so the step shrinks but its fixed point (h = 0) stays.
+  if (!settings_.step_damping.isZero()) {
+    for (int i = 0; i < N; ++i) H_.template block<kM, kM>(kM * i, kM * i).diagonal() += settings_.step_damping;
+  }
 }
 
 // The ball's states reach neither the drone's dynamics nor, while it is in no stage's cost, the cost:
@@ -375,25 +403,11 @@ bool Impc<L>::take_step(const State& x_init, int iteration, double* step_norm) {
   return false;
 }
 
+// The Gauss–Newton iterations from the plan in u_ (the warm start, or another start).
 template <class L>
-ImpcResult Impc<L>::solve(const State& x_init) {
+ImpcResult Impc<L>::iterate(const State& x_init) {
   ImpcResult result;
   const int N = settings_.horizon;
-  auto clamp = [&](const Vec4& u) { return Vec4(u.cwiseMax(settings_.u_min).cwiseMin(settings_.u_max)); };
-  if (!x_init.all_finite()) {
-    result.status = ImpcStatus::kRejectedNonFinite;
-    result.command = clamp(goal_.u_h);
-    return result;
-  }
-
-  // Warm start: the previous plan shifted by one step (the last input repeated).
-  if (has_warm_start_) {
-    for (int k = 0; k + 1 < N; ++k) u_[k] = u_[k + 1];
-  } else {
-    for (auto& u : u_) u = goal_.u_h;
-  }
-  for (auto& u : u_) u = clamp(u);
-
   Tangent dx0 = Tangent::Zero();
   if (settings_.reference == ImpcSettings::Reference::kHoverPoint) {
     // Sec. III-D: linearise around (x_h, u_h); the warm start only seeds the QP.
@@ -431,6 +445,51 @@ ImpcResult Impc<L>::solve(const State& x_init) {
     }
   }
   if (result.status == ImpcStatus::kQpFailed) roll_out(x_init);
+  return result;
+}
+
+// ImpcSettings::climb_start: a ball whose path from the estimate passes within d_miss.
+template <class L>
+bool Impc<L>::climb_start_applies(const State& x_init) const {
+  if constexpr (!L::has(Part::kPObs)) {
+    return false;
+  } else {
+    return settings_.climb_start && settings_.miss_distance > 0.0 && miss_from(x_init).active;
+  }
+}
+
+template <class L>
+ImpcResult Impc<L>::solve(const State& x_init) {
+  ImpcResult result;
+  const int N = settings_.horizon;
+  auto clamp = [&](const Vec4& u) { return Vec4(u.cwiseMax(settings_.u_min).cwiseMin(settings_.u_max)); };
+  if (!x_init.all_finite()) {
+    result.status = ImpcStatus::kRejectedNonFinite;
+    result.command = clamp(goal_.u_h);
+    return result;
+  }
+
+  // Warm start: the previous plan shifted by one step (the last input repeated).
+  if (has_warm_start_) {
+    for (int k = 0; k + 1 < N; ++k) u_[k] = u_[k + 1];
+  } else {
+    for (auto& u : u_) u = goal_.u_h;
+  }
+  for (auto& u : u_) u = clamp(u);
+
+  result = iterate(x_init);
+  if (climb_start_applies(x_init)) {
+    const double cost_warm = nonlinear_cost();
+    std::swap(u_, u_other_);
+    for (auto& u : u_) u = clamp(Vec4(0.0, 0.0, 0.0, settings_.u_max[3]));
+    const ImpcResult climb = iterate(x_init);
+    if (climb.status != ImpcStatus::kQpFailed && nonlinear_cost() < cost_warm) {
+      result = climb;
+    } else {
+      std::swap(u_, u_other_);
+      roll_out(x_init);
+    }
+  }
   if (settings_.max_iterations == 1 && result.status == ImpcStatus::kNotConverged) {
     result.status = ImpcStatus::kOk;  // N_iter = 1 is a real-time iteration by design, not a failure
   }

@@ -98,10 +98,13 @@ class Impc {
 
   void roll_out(const State& x0);
   bool take_step(const State& x_init, int iteration, double* step_norm);
+  ImpcResult iterate(const State& x_init);
+  bool climb_start_applies(const State& x_init) const;
   double nonlinear_cost() const;
   void linearise_and_condense(const Tangent& dx0);
   void condense_drone_states();
   void add_input_change_cost();
+  double descent_below_limit(const State& x) const;  // max(h − dive_limit, 0) (dive_weight)
   PredictedMiss miss_from(const State& x) const;
   int miss_stage() const;
   void add_miss_cost(const PredictedMiss& miss, const Vec3& x_g, MatX* M, Tangent* m) const;
@@ -133,7 +136,7 @@ class Impc {
   // Trajectory (x̄_k, ū_k) and per-stage linearisation, sized once: stages_ for the whole state,
   // drone_stages_ for the drone's states alone, condensed instead while the ball is in no stage's
   // cost (outside the safe distance at every stage, no predicted-miss term).
-  std::vector<Vec4> u_, u_backup_;
+  std::vector<Vec4> u_, u_backup_, u_other_;  // u_other_: the warm start's plan while the climb's is solved
   std::vector<State> x_bar_;
   condensing::Stages<kN, kM> stages_;
   condensing::Stages<kDroneDim, kM> drone_stages_;

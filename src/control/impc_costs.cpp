@@ -25,6 +25,10 @@ double Impc<L>::nonlinear_cost() const {
         cost += change.dot(settings_.R_change.cwiseProduct(change));
       }
     }
+    if (settings_.dive_weight > 0.0) {
+      const double below = descent_below_limit(x_bar_[k]);
+      cost += settings_.dive_weight * below * below;
+    }
     if constexpr (L::has(Part::kPObs)) {
       const double d = settings_.safe_distance;
       const double violation = std::max(d * d - x_bar_[k][Part::kPObs].squaredNorm(), 0.0);
@@ -36,6 +40,16 @@ double Impc<L>::nonlinear_cost() const {
     }
   }
   return cost;
+}
+
+// The descent below the hover point beyond dive_limit. The drone's displacement from its goal
+// position, in the world, is R_h p_h − R p (p the target in the body, R the attitude); along gravity
+// that is ĝ_hᵀ p_h − ĝᵀ p, with ĝ the gravity direction in the body: the yaw drops out, and a tilt
+// that only turns the target in the image is no descent.
+template <class L>
+double Impc<L>::descent_below_limit(const State& x) const {
+  const double descent = goal_.x_h[Part::kG].normalized().dot(goal_.x_h[Part::kP]) - x[Part::kG].normalized().dot(x[Part::kP]);
+  return std::max(descent - settings_.dive_limit, 0.0);
 }
 
 // Σ_k (u_k − u_{k−1})ᵀ S (u_k − u_{k−1}) in δu around ū: block-tridiagonal in H (S on the diagonal
@@ -117,6 +131,7 @@ void Impc<L>::add_miss_cost(const PredictedMiss& miss, const Vec3& x_g, MatX* M,
 #define RVS_IMPC_COST_TERMS(L)                                                      \
   template double Impc<L>::nonlinear_cost() const;                                  \
   template void Impc<L>::add_input_change_cost();                                   \
+  template double Impc<L>::descent_below_limit(const State&) const;                 \
   template PredictedMiss Impc<L>::miss_from(const State&) const;                \
   template int Impc<L>::miss_stage() const;                                         \
   template void Impc<L>::add_miss_cost(const PredictedMiss&, const Vec3&, MatX*, Tangent*) const;

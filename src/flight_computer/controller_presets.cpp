@@ -45,6 +45,10 @@ void paper(FlightComputerSettings* s) {
 //     the horizon; this looks to where the ball will pass. Not in the paper (its preset keeps it off).
 //   avoidance thrust bound 22 m/s² instead of 16: the airframe gives 27.5 (thrust-to-weight 2.8);
 //     with 16 a dodge climbs at 6 m/s² net of gravity. The recovery takes the same range.
+//   avoidance guards on the dodge's non-convex problem, none in the paper: a second start from a
+//     full-thrust climb while a ball threatens (the cheaper plan is flown), Levenberg–Marquardt
+//     damping of the rate steps (without it a fast ball's solves alternate between the rate
+//     bounds), and a floor 0.8 m below the hover point in the plan's cost.
 void tuned(FlightComputerSettings* s) {
   const FlightComputerSettings defaults;
   s->hover_mpc = defaults.hover_mpc;

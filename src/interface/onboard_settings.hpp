@@ -119,6 +119,25 @@ struct ImpcSettings {
   /// loop and 30 ms motors. Without this term a dodge commands the rate bounds with alternating
   /// signs from one solve to the next, which the lagging plant averages to almost nothing.
   Vec4 R_change = Vec4::Zero();
+  /// While a ball threatens (its predicted miss from the estimate is active), solve a second time
+  /// from a plan that climbs at the thrust bound, and fly the plan of lower nonlinear cost. A ball
+  /// headed at the drone's centre leaves the side of the dodge to the sign of a few centimetres of
+  /// its estimate, and Gauss–Newton from the warm start keeps the side it first took; the climb
+  /// has the most authority (u_max − g against g − u_min). Reference::kRollout only. Not in the
+  /// paper (off there).
+  bool climb_start = false;
+  /// A floor under the dodge: dive_weight · max(h_k − dive_limit, 0)² at every stage, h_k the
+  /// drone's descent below the hover point, ĝ_kᵀ(p_h − p_k) (the target seen that much higher
+  /// along gravity). The robocentric state knows no ground, and (23) with a ball coming from above
+  /// asks for a dive as long as the ball is within d; this keeps a hover point's height above the
+  /// ground in the dodge's plan. dive_weight 0: off (the paper's cost).
+  double dive_limit = 0.8;   ///< m below the hover point
+  double dive_weight = 0.0;
+  /// Levenberg–Marquardt damping of each Gauss–Newton step: μ ‖δu_k‖² added to the QP of every
+  /// iteration, per input (ω_x, ω_y, ω_z, a_T; 0: off, the paper's full steps). It bends the step
+  /// towards the gradient where the model's curvature is weak and leaves the optimum where it is
+  /// (δu = 0 there), unlike R_change, which moves the optimum towards a smooth plan.
+  Vec4 step_damping = Vec4::Zero();
   Vec4 u_min = Vec4::Zero(); ///< (rad/s, rad/s, rad/s, m/s²)
   Vec4 u_max = Vec4::Zero();
   double safe_distance = 2.0;     ///< d (m), Eq. (23)
@@ -335,6 +354,16 @@ inline ImpcSettings rvs_avoid_settings() {
   // 2.8) gives 27.5, and 16 left a dodge half of its climb (6 m/s² net of gravity against 12).
   // The rest stays for the attitude loop's differential thrust. Chosen on tuning seeds (README).
   s.u_max[3] = 22.0;
+  // Three guards on the dodge's non-convex problem, chosen on tuning seeds together (README):
+  // a second start from a full-thrust climb while a ball threatens (Gauss–Newton from the warm
+  // start keeps the side it first took, often a dive on minimum thrust); Levenberg–Marquardt
+  // damping of the rate steps, without which a fast ball's solves command the rate bounds with
+  // alternating signs; and a floor 0.8 m below the hover point, since the damped dive no longer
+  // cancels itself and (23) asks for one as long as a ball from above is within d.
+  s.climb_start = true;
+  s.step_damping = Vec4(100.0, 100.0, 100.0, 0.0);
+  s.dive_limit = 0.8;
+  s.dive_weight = 1e5;
   return s;
 }
 

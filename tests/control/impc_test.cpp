@@ -588,6 +588,115 @@ TEST(Impc, TheMissOfABallThatPassesWithinTheHorizonCountsWhereItCrosses) {
   EXPECT_GT((at_crossing.planned_inputs()[0] - none.planned_inputs()[0]).norm(), 0.5);
 }
 
+// A lob that comes down a few centimetres above the drone's centre. From the warm start (hover)
+// the predicted miss opens upwards of the path, i.e. downwards for the drone, and Gauss–Newton
+// dives on minimum thrust; climbing over the path is the other side, with more thrust to spend.
+ManifoldState<AvoidLayout> lob_just_above_the_centre(const HoverGoal<AvoidLayout>& goal) {
+  ManifoldState<AvoidLayout> x = goal.x_h;
+  x[Part::kPObs] = Vec3(3.0, 0.0, -0.3);     // body z is down: 0.3 m above
+  x[Part::kVObs] = Vec3(-7.0, 0.0, -1.55);  // rising; its arc passes just above the centre
+  return x;
+}
+
+TEST(Impc, TheClimbStartFliesTheCheaperOfTheTwoPlans) {
+  using L = AvoidLayout;
+  ImpcSettings s = rvs_avoid_settings();
+  s.actuation_delay = 0.0;
+  s.climb_start = false;
+  const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  const ManifoldState<L> x = lob_just_above_the_centre(goal);
+  Impc<L> warm_only(s, goal);
+  const ImpcResult warm = warm_only.solve(x);
+  s.climb_start = true;
+  Impc<L> both(s, goal);
+  const ImpcResult chosen = both.solve(x);
+  ASSERT_EQ(warm.status == ImpcStatus::kQpFailed, false);
+  EXPECT_LT(warm.command[3], 9.81) << "from the warm start the dodge dives";
+  EXPECT_GT(chosen.command[3], 9.81) << "the climb's plan is the one flown";
+  EXPECT_LT(chosen.cost, warm.cost) << "and it is the cheaper one";
+
+  // With no ball on its way there is no second start: the same plan as the warm start's alone.
+  ManifoldState<L> calm = goal.x_h;
+  calm[Part::kPObs] = Vec3(100.0, 0.0, 0.0);
+  Impc<L> a(s, goal);
+  s.climb_start = false;
+  Impc<L> b(s, goal);
+  a.solve(calm);
+  b.solve(calm);
+  EXPECT_EQ(a.planned_inputs(), b.planned_inputs());
+}
+
+TEST(Impc, TheDiveLimitHoldsTheDodgesPlanAboveItsFloor) {
+  // The lob above the centre, from the warm start alone: the plan dives on minimum thrust. The
+  // descent is measured as the drone's drop along gravity from the hover point, ĝ_hᵀ p_h − ĝᵀ p.
+  using L = AvoidLayout;
+  ImpcSettings s = rvs_avoid_settings();
+  s.actuation_delay = 0.0;
+  s.climb_start = false;
+  s.dive_limit = 0.2;
+  const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  const ManifoldState<L> x = lob_just_above_the_centre(goal);
+  auto deepest = [&](double weight) {
+    ImpcSettings t = s;
+    t.dive_weight = weight;
+    Impc<L> impc(t, goal);
+    impc.solve(x);
+    double descent = 0.0;
+    for (const auto& xk : impc.predicted_states()) {
+      const double h = goal.x_h[Part::kG].normalized().dot(goal.x_h[Part::kP]) - xk[Part::kG].normalized().dot(xk[Part::kP]);
+      descent = std::max(descent, h);
+    }
+    return descent;
+  };
+  const double free_dive = deepest(0.0);
+  const double held = deepest(1e6);
+  EXPECT_GT(free_dive, 0.35) << "without the floor the plan drops well below 0.2 m";
+  EXPECT_LT(held, 0.25) << "with it the plan stays near its floor";
+}
+
+TEST(Impc, StepDampingShortensTheStepButKeepsTheOptimum) {
+  using L = AvoidLayout;
+  ImpcSettings s = converged_avoid_settings(10);
+  s.miss_model = ImpcSettings::MissModel::kBallistic;
+  s.miss_distance = 1.0;
+  s.miss_weight = 10000.0;
+  const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  // A ball that passes 0.3 m to the right: one side to dodge to, one optimum (the lob above has
+  // two, and a damped descent may settle in the other).
+  ManifoldState<L> x = goal.x_h;
+  x[Part::kPObs] = Vec3(3.0, 0.3, 0.0);
+  x[Part::kVObs] = Vec3(-7.0, 0.0, -0.9);
+  auto plan = [&](const Vec4& damping, int iterations) {
+    ImpcSettings t = s;
+    t.step_damping = damping;
+    t.max_iterations = iterations;
+    Impc<L> impc(t, goal);
+    const ImpcResult r = impc.solve(x);
+    return std::make_pair(r, impc.planned_inputs());
+  };
+  const Vec4 mu(100.0, 100.0, 100.0, 0.0);
+  const auto [full_step, full_plan] = plan(Vec4::Zero(), 1);
+  const auto [damped_step, damped_plan] = plan(mu, 1);
+  EXPECT_LT(damped_step.last_step_norm, 0.9 * full_step.last_step_norm) << "a damped first step is shorter";
+  // Damped, Gauss–Newton converges more slowly (linearly, at a rate set by μ against the curvature).
+  const auto [converged, converged_plan] = plan(Vec4::Zero(), 20000);
+  const auto [damped_converged, damped_converged_plan] = plan(mu, 20000);
+  ASSERT_EQ(converged.status, ImpcStatus::kOk);
+  ASSERT_EQ(damped_converged.status, ImpcStatus::kOk);
+  for (int k = 0; k < s.horizon; ++k) {
+    EXPECT_LT((converged_plan[k] - damped_converged_plan[k]).norm(), 1e-3) << "the damping leaves the optimum where it is, k = " << k;
+  }
+}
+
+TEST(ImpcSettings, ANegativeStepDampingAndAClimbStartAroundTheHoverPointAreNamed) {
+  ImpcSettings s = ImpcSettings::paper_avoid();
+  s.step_damping = Vec4(1, -1, 0, 0);
+  EXPECT_NE(s.validate().find("step_damping"), std::string::npos) << s.validate();
+  ImpcSettings h = ImpcSettings::paper_hover();
+  h.climb_start = true;
+  EXPECT_NE(h.validate().find("climb_start"), std::string::npos) << h.validate();
+}
+
 TEST(ImpcSettings, ANegativeInputChangeWeightIsNamed) {
   ImpcSettings s = ImpcSettings::paper_avoid();
   s.R_change = Vec4(1, -1, 0, 0);
@@ -769,8 +878,14 @@ TEST(Impc, SolveDoesNotAllocate) {
   goal.x_h[Part::kR] = run.goal.x_h[Part::kR];
   Impc<AvoidLayout> impc(ImpcSettings::paper_avoid(), goal);
   impc.solve(run.samples.front().x);
+  // rvs's avoidance iMPC with its second start, which runs while the ball's miss is active.
+  ImpcSettings flown = rvs_avoid_settings();
+  flown.climb_start = true;
+  Impc<AvoidLayout> rvs_impc(flown, goal);
+  rvs_impc.solve(run.samples.front().x);
   testing::AllocationScope scope;
   for (const auto& s : run.samples) impc.solve(s.x);
+  for (const auto& s : run.samples) rvs_impc.solve(s.x);
   EXPECT_EQ(scope.allocations(), 0u);
 }
 
