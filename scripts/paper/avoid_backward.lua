@@ -16,7 +16,9 @@
 --   throw (1.64 s after reacting; bound 4.8 s). The dodge (summary.json throws[].dodge) is 0.97 m,
 --   mostly up: body +0.42 forward, -0.37 right, -0.79 down m within 1.5 s - a climb, not the
 --   paper's 1.3 m backward. The throw would hit a drone that stayed put (undisturbed miss
---   -0.001 m). The seed-7 figures were measured before the 30 ms actuation-delay default.
+--   -0.001 m). The seed-7 figures were measured before the 30 ms actuation-delay default; with the
+--   dodge's climb start, damped rate steps and floor the drone dodges 0.99 m down, the ball passes
+--   0.666 m from its hull, the lowest point is 0.61 m and it is back under 0.3 m 1.75 s after the throw.
 --   Evaluation seeds 1000-1009: 10 of 10 pass (Wilson 95 % 72-100 %), closest approach median
 --   0.274 m (9 of 10 before it) (`tools/rvs sweep scripts/paper/avoid_backward.lua --repeat
 --   --runs 10 --base-seed 1000 -j 2`).

@@ -10,16 +10,12 @@
 --   way out is forward and down, under it.
 -- @bounds: the throw would hit; no collision, altitude >= 0.3 m, recovered (position error < 0.3 m,
 --   as in episode 1) within 3.93 s of the throw.
--- @measured: (camera, seed 7) the drone moves forward and down (0.46 m forward, 0.40 m down at
---   most within 1 s of the throw) but not far enough: the ball touches it in the physics at a mesh
---   clearance of 4 mm (Bullet's convex hulls are fuller than the mesh); back under 0.3 m 2.04 s
---   after the throw (seed 7, before the 30 ms actuation-delay default). Evaluation seeds
---   1000-1009, with it: 0 of 10 without contact (Wilson 95 % 0-28 %); with the miss measured where
---   the ball crosses (controller.miss_at): 1 of 10 (1005; 2-40 %), and two runs are also not back
---   within the bound (1000 never, 1007 after 6.61 s) (`tools/rvs sweep
---   scripts/paper/avoid_forward.lua --repeat --runs 10 --base-seed 1000 -j 2`; `tools/rvs report
---   -j 2 --sweep 1000-1009`).
--- @known-failing: a throw that would hit grazes the drone (1 of 10 evaluation seeds without contact)
+-- @measured: (camera, seed 7) the drone climbs 0.86 m (body: mostly up) and the ball passes
+--   0.070 m from its hull; back under 0.3 m 1.75 s after the throw, never below 1.49 m. Evaluation
+--   seeds 1000-1009: 10 of 10 pass (Wilson 95 % 72-100 %) (`tools/rvs report -j 2 --sweep
+--   1000-1009`). Before the dodge's climb start, damped rate steps and floor (README, "Why the
+--   defaults are what they are") it moved forward and down, not far enough, and passed 1 of 10;
+--   the climb start is what takes it over the lob instead of under it.
 -- @differs: The throw's geometry is a guess (the paper has it only in its video). The previous aim
 --   (0.7 m behind the drone) missed a drone that stayed put by 0.207 m, so its no-collision verdict
 --   could not fail. Against a lob that would hit, the dodge starts too late: 0.3 s between the ball

@@ -10,7 +10,9 @@
 --   as in episode 1) within 2.68 s of the throw.
 -- @measured: (camera, seed 7) the drone moves 0.85 m left (and 0.23 m back) within 1 s of the throw;
 --   the ball passes 0.167 m from its hull; back under 0.3 m 1.97 s after the throw (bound 2.68 s),
---   no contact (seed 7, before the 30 ms actuation-delay default). Evaluation seeds 1000-1009,
+--   no contact (seed 7, before the 30 ms actuation-delay default; with the dodge's climb start,
+--   damped rate steps and floor it dodges 1.12 m up, 0.351 m from the hull, back in 1.77 s).
+--   Evaluation seeds 1000-1009,
 --   with it: 10 of 10 pass (Wilson 95 % 72-100 %), closest approach median 0.127 m (`tools/rvs sweep scripts/paper/avoid_sideward.lua --repeat --runs 10
 --   --base-seed 1000 -j 2`).
 -- @differs: The throw's geometry is a guess (the paper has it only in its video). The previous aim

@@ -6,18 +6,23 @@
 --   rvs plot runs/front_cone                      (success rate against each drawn parameter)
 -- The scatter makes some throws miss a drone that stays put: the sweep counts those apart
 -- ("threats" in summary.json), and the dodge's rate is over the throws that would have hit.
--- Measured (camera, evaluation seeds 1000-1399, 400 runs, of which 290 real threats):
---   91.4 % dodged (Wilson 95 % 87.6-94.1 %), closest approach median 0.271 m; 6-8 m/s 97 %
---   (90-99), 8-10 m/s 100 % (93-100), 10-12 m/s 87 % (75-93), 12-14 m/s 80 % (66-90); within
---   +-10 deg of the axis 95 % (88-98). Every dodge is back under 0.3 m of the hover point within
---   4.8 s. All 25 failures are contacts; 3 also dive below 0.3 m; 1 ball was never measured. A
---   contact reads as a mesh clearance of -5 to +5 mm however straight the hit: the physics stops
---   the ball at the hull, so the clearance of a failure says nothing about how near a miss it was.
+-- Measured (camera, evaluation seeds 1000-1399, 400 runs, of which 291 real threats):
+--   96.6 % dodged (Wilson 95 % 93.8-98.1 %), closest approach median 0.598 m over the threats;
+--   4-6 m/s 90 % (82-95), 6-8 m/s 99 % (69 of 70; 92-100), 8-10 m/s 100 % (93-100), 10-12 m/s
+--   96 % (87-99), 12-14 m/s 100 % (41 of 41; 91-100). Over the 174 threats a drone staying put
+--   would have had in view for 0.3 s as they closed in: 99.4 % (96.8-99.9 %). Of the 10 failures,
+--   8 are contacts with slow lobs (4-6.4 m/s, 16-20 deg up) that no frame shows for more than
+--   41 ms (five never seen): they climb out of the 28 deg half-height of the view and come back
+--   only at the drone. The other 2 dodge (0.35 and 0.37 m) but dive to 0.11 and 0.28 m above the
+--   ground. Every dodge is back under 0.3 m of the hover point within 4.8 s. A contact reads as a
+--   mesh clearance of -5 to +5 mm however straight the hit: the physics stops the ball at the
+--   hull, so the clearance of a failure says nothing about how near a miss it was.
 --   `tools/rvs sweep scripts/sweeps/front_cone.lua --runs 400 --base-seed 1000 -j 2`.
 -- The controller's history on these seeds (README, "Where rvs stands"): 71.3 % before the 30 ms
--- actuation delay, 80.8 % before the predicted miss, 83.3 % with the straight-path miss, the 16 m/s²
--- thrust bound and the avoidance iMPC flying the approach to the goal, 89.3 % with the miss
--- measured at the horizon's end (a ball that passes within the horizon then had none).
+-- actuation delay, 80.8 % before the predicted miss, 83.3 % with the straight-path miss, 89.3 %
+-- with the miss at the horizon's end, 91.4 % with it where the ball crosses (40 Hz, every throw
+-- at 3.000 s); the 60 Hz camera, the throw's instant drawn and the climb start, damped rate steps
+-- and floor of the dodge brought it here.
 
 scenario{ name = "front-cone", kind = "sweep", duration = 8, seed = 1, perception = "camera" }
 

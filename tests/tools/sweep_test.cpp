@@ -138,9 +138,9 @@ int rvs(const std::string& args) {
 TEST(SweepCommand, ShardedAndMergedEqualsOneSweep) {
   const std::string script = std::string(RVS_SOURCE_DIR) + "/scripts/sweeps/envelope.lua";
   const std::string whole = temp_dir("whole"), sharded = temp_dir("sharded");
-  ASSERT_EQ(rvs("sweep " + script + " --runs 4 -j 2 --set scenario.duration=3 --out " + whole), 0);
-  ASSERT_EQ(rvs("sweep " + script + " --runs 4 --shard 1/2 --set scenario.duration=3 --out " + sharded), 0);
-  ASSERT_EQ(rvs("sweep " + script + " --runs 4 --shard 2/2 --set scenario.duration=3 --out " + sharded), 0);
+  ASSERT_EQ(rvs("sweep " + script + " --runs 4 -j 2 --set scenario.duration=3.5 --out " + whole), 0);
+  ASSERT_EQ(rvs("sweep " + script + " --runs 4 --shard 1/2 --set scenario.duration=3.5 --out " + sharded), 0);
+  ASSERT_EQ(rvs("sweep " + script + " --runs 4 --shard 2/2 --set scenario.duration=3.5 --out " + sharded), 0);
   ASSERT_EQ(rvs("sweep " + script + " --merge --out " + sharded), 0);
   std::ifstream in(sharded + "/summary.json");
   const nlohmann::json s = nlohmann::json::parse(in);

@@ -50,6 +50,7 @@ struct ImpcCase {
   rvs::HoverGoal<L> goal;
   std::vector<rvs::ManifoldState<L>> primer, window;
   std::vector<Vec4> commands;  // closed-loop u_0 of each window state
+  bool bounds_must_bind = true;  // the window is chosen where the input bounds are active
 };
 
 template <class L>
@@ -177,6 +178,9 @@ ImpcCase<AvoidLayout> make_parked_case() {
     c.commands.push_back(solves[k].u);
   }
   if (c.window.empty()) c.error = "parked case: no warm-started solve";
+  // The avoidance iMPC's damped rate steps (ImpcSettings::step_damping) recover from the roll
+  // without reaching a rate bound: this case times the solve as flown before a throw, bound or not.
+  c.bounds_must_bind = false;
   return c;
 }
 
@@ -229,7 +233,7 @@ void run_impc(benchmark::State& state, const ImpcCase<L>& c, int expected_horizo
     qp_iterations += r.qp_iterations;
     iterations += r.iterations;
   }
-  if (states_with_bounds == 0) {
+  if (states_with_bounds == 0 && c.bounds_must_bind) {
     state.SkipWithError("no input bound is active in the chosen states");
     return;
   }

@@ -311,12 +311,13 @@ TEST(Verdict, WouldHitFailsForAThrowThatCouldNotHit) {
 // The re-aimed lob of avoid_forward: the dodge leaves a few millimetres on the mesh, but Bullet's
 // fuller hulls touch the ball and bounce it off. That is a collision, not a near miss. The graze
 // depends on the dodge, so the controller and the camera rate are pinned to those the aim was
-// found with (the miss measured at the horizon's end, 40 Hz).
+// found with (the miss measured at the horizon's end, none of the dodge's later guards, 40 Hz).
 TEST(Verdict, AContactInThePhysicsIsACollisionEvenWhereTheMeshCheckSawAGap) {
   const RunSummary s = fly(R"(
 scenario{ name = "graze", duration = 6, seed = 7, perception = "oracle" }
 camera{ rate_hz = 40 }
-controller{ task = "avoid", safe_distance = 2.0, obstacle_weight = 600, miss_at = "horizon-end" }
+controller{ task = "avoid", safe_distance = 2.0, obstacle_weight = 600, miss_at = "horizon-end",
+            climb_start = false, step_damping = {0, 0, 0, 0}, dive_weight = 0 }
 hover{ offset = {-0.5, 0, 0} }
 at(4.0, function()
   local p = drone.position()
