@@ -127,10 +127,11 @@ struct ImpcSettings {
   /// paper (off there).
   bool climb_start = false;
   /// A floor under the dodge: dive_weight · max(h_k − dive_limit, 0)² at every stage, h_k the
-  /// drone's descent below the hover point, ĝ_kᵀ(p_h − p_k) (the target seen that much higher
-  /// along gravity). The robocentric state knows no ground, and (23) with a ball coming from above
-  /// asks for a dive as long as the ball is within d; this keeps a hover point's height above the
-  /// ground in the dodge's plan. dive_weight 0: off (the paper's cost).
+  /// drone's drop along gravity from the hover point, ĝ_hᵀ p_h − ĝ_kᵀ p_k (ĝ the gravity direction
+  /// in the body; Impc::descent_below_limit). The robocentric state knows no ground, and (23) with
+  /// a ball coming from above asks for a dive as long as the ball is within d; this keeps part of a
+  /// hover point's height in the dodge's plan. A soft cost: the drone's downward speed can carry
+  /// it past (README). dive_weight 0: off (the paper's cost).
   double dive_limit = 0.8;   ///< m below the hover point
   double dive_weight = 0.0;
   /// Levenberg–Marquardt damping of each Gauss–Newton step: μ ‖δu_k‖² added to the QP of every
