@@ -478,16 +478,20 @@ ImpcResult Impc<L>::solve(const State& x_init) {
   for (auto& u : u_) u = clamp(u);
 
   result = iterate(x_init);
+  double cost = -1.0;  // the flown plan's nonlinear cost, once it is known
   if (climb_start_applies(x_init)) {
     const double cost_warm = nonlinear_cost();
     std::swap(u_, u_other_);
     for (auto& u : u_) u = clamp(Vec4(0.0, 0.0, 0.0, settings_.u_max[3]));
     const ImpcResult climb = iterate(x_init);
-    if (climb.status != ImpcStatus::kQpFailed && nonlinear_cost() < cost_warm) {
+    const double cost_climb = nonlinear_cost();
+    if (climb.status != ImpcStatus::kQpFailed && cost_climb < cost_warm) {
       result = climb;
+      cost = cost_climb;
     } else {
       std::swap(u_, u_other_);
       roll_out(x_init);
+      cost = cost_warm;
     }
   }
   if (settings_.max_iterations == 1 && result.status == ImpcStatus::kNotConverged) {
@@ -505,7 +509,7 @@ ImpcResult Impc<L>::solve(const State& x_init) {
     return result;
   }
   result.command = u_[0];
-  result.cost = nonlinear_cost();
+  result.cost = cost >= 0.0 ? cost : nonlinear_cost();
   has_warm_start_ = true;
   last_command_ = u_[0];
   return result;
