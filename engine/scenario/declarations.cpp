@@ -206,7 +206,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   if (m.climb_start && m.reference != ImpcSettings::Reference::kRollout)
     f.bad("climb_start", "needs reference = \"rollout\" (a second start means nothing around the hover point)");
   m.step_damping = f.vector("step_damping", Eigen::VectorXd(m.step_damping), "(omega_x, omega_y, omega_z, a_T)");
-  if ((m.step_damping.array() < 0).any()) f.bad("step_damping", "damping must be non-negative (0: full steps)");
+  if ((m.step_damping.array() < 0).any()) f.bad("step_damping", "= a damping below 0: each of the four must be non-negative (0: full steps, the paper's; the rvs preset uses {100, 100, 100, 0})");
   m.u_min = f.vector("u_min", Eigen::VectorXd(m.u_min), "(rad/s, rad/s, rad/s, m/s^2)");
   m.u_max = f.vector("u_max", Eigen::VectorXd(m.u_max), "(rad/s, rad/s, rad/s, m/s^2)");
   if ((m.u_min.array() > m.u_max.array()).any()) f.bad("u_min", "must not exceed u_max in any component");
