@@ -202,6 +202,7 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   if ((m.R_change.array() < 0).any()) f.bad("R_change", "input-change weights must be non-negative (0: off)");
   m.dive_limit = f.number("dive_limit", m.dive_limit, Range::kNonNegative, "m");
   m.dive_weight = f.number("dive_weight", m.dive_weight, Range::kNonNegative, "");
+  m.dive_brake = f.number("dive_brake", m.dive_brake, Range::kNonNegative, "m/s^2");
   m.climb_start = f.boolean("climb_start", m.climb_start);
   if (m.climb_start && m.reference != ImpcSettings::Reference::kRollout)
     f.bad("climb_start", "needs reference = \"rollout\" (a second start means nothing around the hover point)");

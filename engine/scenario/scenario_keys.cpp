@@ -128,6 +128,8 @@ ScenarioDeclaration declare_controller() {
        [](Spec s, Item) { return number(mpc(s).dive_limit); }, nullptr, true},
       {"dive_weight", "", "weight on a plan's drop below the hover point beyond dive_limit (0: off, the paper's cost)",
        [](Spec s, Item) { return number(mpc(s).dive_weight); }, nullptr, true},
+      {"dive_brake", "m/s^2", "the floor counts the drop the drone would fall braking at this rate from its downward speed (0: positions only)",
+       [](Spec s, Item) { return number(mpc(s).dive_brake); }, nullptr, true},
       {"climb_start", "", "while a ball's predicted miss is active, also solve from a full-thrust climb and fly the cheaper plan (`false`: the warm start alone, the paper's)",
        [](Spec s, Item) { return Text(mpc(s).climb_start ? "true" : "false"); }, nullptr, true},
       {"step_damping", "", "Levenberg–Marquardt damping μ of each Gauss–Newton step, μ ‖δu‖² per input (ω_x, ω_y, ω_z, a_T; 0: full steps, the paper's)",

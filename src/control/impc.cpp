@@ -117,6 +117,8 @@ std::string ImpcSettings::validate() const {
     err << "climb_start: needs reference = rollout (a second start has no meaning around the hover point)";
   else if (!(dive_weight >= 0.0) || !std::isfinite(dive_weight) || !(dive_limit >= 0.0) || !std::isfinite(dive_limit))
     err << "dive_limit = " << dive_limit << " m, dive_weight = " << dive_weight << ": must be finite and non-negative";
+  else if (!(dive_brake >= 0.0) || !std::isfinite(dive_brake))
+    err << "dive_brake = " << dive_brake << " m/s²: must be finite and non-negative (0: the floor counts positions only)";
   else if (!step_damping.allFinite() || (step_damping.array() < 0.0).any())
     err << "step_damping = (" << step_damping.transpose() << "): must be finite and non-negative (0: full steps)";
   return err.str();
@@ -305,16 +307,22 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
       }
     }
     if (settings_.dive_weight > 0.0) {
-      // r = ĝ_hᵀ p_h − ĝᵀ p − dive_limit, active when positive: ∂r/∂δp = −ĝᵀ, and through the
-      // gravity direction ∂r/∂g = −pᵀ (I − ĝĝᵀ) / ‖g‖ (a tilt turns the target in the body).
+      // r = ĝ_hᵀ p_h − ĝᵀ p + s (ĝᵀv)² / 2 − dive_limit, s = 1/dive_brake while the drone falls (ĝᵀv > 0),
+      // else 0; active when positive. ∂r/∂δp = −ĝᵀ, ∂r/∂δv = s (ĝᵀv) ĝᵀ, and through the gravity
+      // direction ∂r/∂g = (s (ĝᵀv) v − p)ᵀ (I − ĝĝᵀ) / ‖g‖ (a tilt turns the target and the velocity
+      // in the body).
       const double below = descent_below_limit(x_bar_[k]);
       if (below > 0.0) {
         const Vec3 g = x_bar_[k][Part::kG];
         const Vec3 down = g.normalized();
         const Vec3 p = x_bar_[k][Part::kP];
+        const Vec3 v = x_bar_[k][Part::kV];
+        const double braking = settings_.dive_brake > 0.0 ? std::max(down.dot(v), 0.0) / settings_.dive_brake : 0.0;
         Tangent J = Tangent::Zero();
         J.template segment<3>(L::tangent(Part::kP)) = -down;
-        const Vec3 dr_dg = -(p - down.dot(p) * down) / g.norm();
+        J.template segment<3>(L::tangent(Part::kV)) = braking * down;
+        const Vec3 lever = braking * v - p;
+        const Vec3 dr_dg = (lever - down.dot(lever) * down) / g.norm();
         J.template segment<2>(L::tangent(Part::kG)) = (dr_dg.transpose() * s2::boxplus_jacobian(g)).transpose();
         M[k].noalias() += settings_.dive_weight * J * J.transpose();
         m[k] += settings_.dive_weight * below * J;

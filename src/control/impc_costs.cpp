@@ -45,10 +45,16 @@ double Impc<L>::nonlinear_cost() const {
 // The descent below the hover point beyond dive_limit. The drone's displacement from its goal
 // position, in the world, is R_h p_h − R p (p the target in the body, R the attitude); along gravity
 // that is ĝ_hᵀ p_h − ĝᵀ p, with ĝ the gravity direction in the body: the yaw drops out, and a tilt
-// that only turns the target in the image is no descent.
+// that only turns the target in the image is no descent. With dive_brake, the distance the drone
+// falls before it stops, braking at dive_brake from its downward speed ĝᵀv, counts as descent.
 template <class L>
 double Impc<L>::descent_below_limit(const State& x) const {
-  const double descent = goal_.x_h[Part::kG].normalized().dot(goal_.x_h[Part::kP]) - x[Part::kG].normalized().dot(x[Part::kP]);
+  const Vec3 down = x[Part::kG].normalized();
+  double descent = goal_.x_h[Part::kG].normalized().dot(goal_.x_h[Part::kP]) - down.dot(x[Part::kP]);
+  if (settings_.dive_brake > 0.0) {
+    const double falling = std::max(down.dot(x[Part::kV]), 0.0);
+    descent += falling * falling / (2.0 * settings_.dive_brake);
+  }
   return std::max(descent - settings_.dive_limit, 0.0);
 }
 

@@ -48,7 +48,8 @@ void paper(FlightComputerSettings* s) {
 //   avoidance guards on the dodge's non-convex problem, none in the paper: a second start from a
 //     full-thrust climb while a ball threatens (the cheaper plan is flown), Levenberg–Marquardt
 //     damping of the rate steps (without it a fast ball's solves alternate between the rate
-//     bounds), and a floor 0.8 m below the hover point in the plan's cost.
+//     bounds), and a floor 0.8 m below the hover point in the plan's cost, which counts the drop
+//     the drone would still fall braking at 10 m/s² from its downward speed.
 void tuned(FlightComputerSettings* s) {
   const FlightComputerSettings defaults;
   s->hover_mpc = defaults.hover_mpc;

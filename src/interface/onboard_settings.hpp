@@ -130,10 +130,15 @@ struct ImpcSettings {
   /// drone's drop along gravity from the hover point, ĝ_hᵀ p_h − ĝ_kᵀ p_k (ĝ the gravity direction
   /// in the body; Impc::descent_below_limit). The robocentric state knows no ground, and (23) with
   /// a ball coming from above asks for a dive as long as the ball is within d; this keeps part of a
-  /// hover point's height in the dodge's plan. A soft cost: the drone's downward speed can carry
-  /// it past (README). dive_weight 0: off (the paper's cost).
+  /// hover point's height in the dodge's plan. dive_weight 0: off (the paper's cost).
   double dive_limit = 0.8;   ///< m below the hover point
   double dive_weight = 0.0;
+  /// The floor counts the drone's stopping distance too: h_k + max(ĝ_kᵀv_k, 0)² / (2 dive_brake),
+  /// the drop it would reach braking at dive_brake from its downward speed. On the model the
+  /// positions alone hold the plan within centimetres of its floor; the airframe does not brake as
+  /// the model does (past 60° of tilt the rate loop takes most of the collective thrust), and a
+  /// dodge that reaches the floor falling at 2 m/s went 0.5 m past it. m/s²; 0: positions only.
+  double dive_brake = 0.0;
   /// Levenberg–Marquardt damping of each Gauss–Newton step: μ ‖δu_k‖² added to the QP of every
   /// iteration, per input (ω_x, ω_y, ω_z, a_T; 0: off, the paper's full steps). It bends the step
   /// towards the gradient where the model's curvature is weak and leaves the optimum where it is
@@ -360,11 +365,15 @@ inline ImpcSettings rvs_avoid_settings() {
   // start keeps the side it first took, often a dive on minimum thrust); Levenberg–Marquardt
   // damping of the rate steps, without which a fast ball's solves command the rate bounds with
   // alternating signs; and a floor 0.8 m below the hover point, since the damped dive no longer
-  // cancels itself and (23) asks for one as long as a ball from above is within d.
+  // cancels itself and (23) asks for one as long as a ball from above is within d. The floor
+  // counts the braking distance at 10 m/s² (of the 12.2 the thrust bound leaves when level): a
+  // hard sideways dodge tilts the drone past 60°, where the rate loop takes most of the collective
+  // and the fall goes on for a while after the plan asks it to stop.
   s.climb_start = true;
   s.step_damping = Vec4(100.0, 100.0, 100.0, 0.0);
   s.dive_limit = 0.8;
   s.dive_weight = 1e5;
+  s.dive_brake = 10.0;
   return s;
 }
 

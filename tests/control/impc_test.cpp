@@ -654,6 +654,34 @@ TEST(Impc, TheDiveLimitHoldsTheDodgesPlanAboveItsFloor) {
   EXPECT_LT(held, 0.25) << "with it the plan stays near its floor";
 }
 
+TEST(Impc, TheBrakingFloorStartsToBrakeAFallSooner) {
+  // At the hover point, falling at 2 m/s, no ball near: braking at the 12.2 m/s² of net thrust
+  // it stops 0.16 m down, well inside a 0.5 m floor. Held on its positions alone, the plan brakes
+  // only as hard as its 0.4 s horizon needs; counted with a braking distance at dive_brake = 6 m/s²
+  // (0.33 m at 2 m/s) the floor is nearer and the plan brakes harder at once.
+  using L = AvoidLayout;
+  ImpcSettings s = rvs_avoid_settings();
+  s.actuation_delay = 0.0;
+  s.dive_limit = 0.5;
+  s.dive_weight = 1e5;
+  const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  ManifoldState<L> falling = goal.x_h;
+  falling[Part::kPObs] = Vec3(100.0, 0.0, 0.0);
+  falling[Part::kV] = Vec3(0.0, 0.0, 2.0);  // body z is down
+  auto first_thrust = [&](double brake) {
+    ImpcSettings t = s;
+    t.dive_brake = brake;
+    Impc<L> impc(t, goal);
+    const ImpcResult r = impc.solve(falling);
+    EXPECT_TRUE(r.status == ImpcStatus::kOk || r.status == ImpcStatus::kNotConverged) << to_string(r.status);
+    return r.command[3];
+  };
+  const double positions_only = first_thrust(0.0);
+  const double braked = first_thrust(6.0);
+  EXPECT_GT(positions_only, 9.81) << "both brake";
+  EXPECT_GT(braked, positions_only + 2.0) << "the braking distance makes the floor nearer: brake harder, sooner";
+}
+
 TEST(Impc, StepDampingShortensTheStepButKeepsTheOptimum) {
   using L = AvoidLayout;
   ImpcSettings s = converged_avoid_settings(10);
@@ -692,6 +720,9 @@ TEST(ImpcSettings, ANegativeStepDampingAndAClimbStartAroundTheHoverPointAreNamed
   ImpcSettings s = ImpcSettings::paper_avoid();
   s.step_damping = Vec4(1, -1, 0, 0);
   EXPECT_NE(s.validate().find("step_damping"), std::string::npos) << s.validate();
+  s.step_damping = Vec4::Zero();
+  s.dive_brake = -1.0;
+  EXPECT_NE(s.validate().find("dive_brake"), std::string::npos) << s.validate();
   ImpcSettings h = ImpcSettings::paper_hover();
   h.climb_start = true;
   EXPECT_NE(h.validate().find("climb_start"), std::string::npos) << h.validate();
