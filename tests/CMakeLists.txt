@@ -23,6 +23,7 @@ rvs_add_test(NAME flight_computer_faults_test
   SOURCES flight_computer/imu_sanity_test.cpp flight_computer/flight_computer_faults_test.cpp
   LIBS rvs_onboard rvs_test_support)
 rvs_add_test(NAME controller_handover_test SOURCES flight_computer/controller_handover_test.cpp LIBS rvs_onboard)
+rvs_add_test(NAME level_hold_test SOURCES flight_computer/level_hold_test.cpp LIBS rvs_onboard)
 rvs_add_test(NAME impc_test SOURCES control/impc_test.cpp control/condensing_test.cpp control/riccati_test.cpp LIBS rvs_model_sim rvs_test_support)
 add_subdirectory(tools)
 add_subdirectory(paper)

@@ -164,7 +164,8 @@ bool IteratedEkf<TL>::try_initialise(const TaskMeasurement& z) {
 
   state_.x.setZero();
   state_[Part::kP] = z.body_p;
-  state_[Part::kG] = -held_.accel * (settings_.gravity / a);
+  state_[Part::kG] = has_gravity_prior_ ? Vec3(gravity_prior_ * settings_.gravity) : Vec3(-held_.accel * (settings_.gravity / a));
+  has_gravity_prior_ = false;
   if constexpr (kHasDirection) state_[Part::kR] = z.body_r.normalized();
   cov_.setZero();
   auto set_sigma = [&](Part p, double sigma) {

@@ -84,6 +84,15 @@ class IteratedEkf {
   void reset();
   /// Applies one frame of measurements at its capture time (initialises the filter if needed).
   EkfStatus add_measurement(const TaskMeasurement& z);
+  /// The gravity direction (body) the next initialisation starts from instead of the
+  /// accelerometer's: in flight the accelerometer measures the thrust, which points along the body
+  /// axis at any tilt. For a re-initialisation in flight (flight_computer/level_hold.hpp).
+  void set_gravity_prior(const Vec3& down) {
+    if (down.allFinite() && down.norm() > 1e-6) {
+      gravity_prior_ = down.normalized();
+      has_gravity_prior_ = true;
+    }
+  }
 
   bool initialised() const { return initialised_; }
   bool obstacle_tracked() const { return obstacle_tracked_; }
@@ -130,6 +139,8 @@ class IteratedEkf {
   Covariance cov_ = Covariance::Identity();
   ImuSample held_;
   double held_noise_scale_ = 1.0;
+  Vec3 gravity_prior_ = Vec3::UnitZ();
+  bool has_gravity_prior_ = false;
   double last_nis_ = 0.0;
   int last_dof_ = 0;
   int last_iterations_ = 0;

@@ -46,6 +46,8 @@ class SupervisedFilter {
   }
 
   const IteratedEkf<L>& filter() const { return filter_; }
+  /// Where down is for the next initialisation (IteratedEkf::set_gravity_prior).
+  void set_gravity_prior(const Vec3& down) { filter_.set_gravity_prior(down); }
   /// Filter time of the (latest) initialisation (s); -1 while not initialised.
   double init_time() const { return init_time_; }
   /// Re-initialisations so far: whoever planned on the old estimate must drop that plan.

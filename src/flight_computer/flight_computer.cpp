@@ -52,6 +52,7 @@ void FlightComputer::on_imu(const ImuSample& raw) {
   if (!std::isfinite(imu.t)) return;
   last_imu_t_ = imu.t;
   gyro_.add(imu.t, imu.gyro - status_.gyro_bias);
+  level_.propagate(imu.t, imu.gyro - status_.gyro_bias);
 }
 
 void FlightComputer::on_measurements(const TargetMeasurements& z) {
@@ -78,6 +79,8 @@ void FlightComputer::on_measurements(const TargetMeasurements& z) {
     m.has_direction = true;
     m.body_r = (body_p_j - m.body_p).normalized();  // r = (p_j - p_i)/‖p_j - p_i‖ (Sec. II-A)
   }
+  // Where down is, should this frame start the filter again after a reset (level_hold.hpp).
+  if (level_.valid()) pipeline_->set_gravity_prior(level_.down());
   const EkfStatus st = pipeline_->measure(m);
   status_.last_measurement_status = st;
   if (st == EkfStatus::kOk) ++status_.measurements_used;
@@ -102,7 +105,14 @@ void FlightComputer::on_rgbd_frame(const RgbdFrame& frame) {
 
 RateThrustCommand FlightComputer::compute_command(double t) {
   RateThrustCommand out;
-  pipeline_->command(t, settings_, status_.last_observations, &status_, &out);
+  if (pipeline_->command(t, settings_, status_.last_observations, &status_, &out)) {
+    level_.follow(status_.estimate[Part::kG], last_imu_t_);
+  } else if (level_.valid()) {
+    const ImpcSettings& bounds = settings_.task_mpc();
+    const Vec4 u = level_.command(bounds.u_min, bounds.u_max, settings_.ekf.gravity);
+    out.body_rate = u.head<3>();
+    out.thrust_acc = u[3];
+  }
   repair_command(&out);
   last_command_ = out;
   update_fault_status();

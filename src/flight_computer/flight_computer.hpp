@@ -13,6 +13,7 @@
 #include "estimation/filter_health.hpp"
 #include "estimation/iterated_ekf.hpp"
 #include "flight_computer/gyro_history.hpp"
+#include "flight_computer/level_hold.hpp"
 #include "flight_computer/imu_sanity.hpp"
 #include "flight_computer/onboard_faults.hpp"
 #include "interface/onboard_computer.hpp"
@@ -71,7 +72,8 @@ class FlightComputer final : public OnboardComputer {
   /// A camera frame: perception finds and names the balls, then as on_measurements.
   void on_rgbd_frame(const RgbdFrame& frame) override;
   /// One control step (50 Hz): solves the iMPC from the latest estimate. Before the filter and the
-  /// goal are ready it commands level hover thrust.
+  /// goal are ready it commands level hover thrust at power-up, and after a re-initialisation in
+  /// flight levels the drone on the gyro (level_hold.hpp).
   RateThrustCommand compute_command(double t) override;
   const OnboardView& view() const override { return view_; }
 
@@ -89,6 +91,7 @@ class FlightComputer final : public OnboardComputer {
   std::unique_ptr<Pipeline> pipeline_;
   perception::Perception perception_;
   GyroHistory gyro_;  // the camera's rotation between two frames, for the tracker
+  LevelHold level_;   // down, from the gyro, while the filter cannot fly
   double last_frame_t_ = -1.0;
 
   // Fault handling, kept apart from the flight logic above.

@@ -22,9 +22,13 @@ struct FlightComputer::Pipeline {
   virtual EkfStatus measure(const TaskMeasurement& z) = 0;
   /// The filter's health and re-initialisations (fills the filter fields of `faults`).
   virtual void report_health(OnboardFaultStatus* faults) const = 0;
-  /// `observed`: the last frame's measurements (the IBVS baseline servos on them).
-  virtual void command(double t, const FlightComputerSettings& settings, const TargetMeasurements& observed,
+  /// `observed`: the last frame's measurements (the IBVS baseline servos on them). True when the
+  /// task's controller flew; false while the filter or the goal is not ready (`out` then holds
+  /// level hover thrust).
+  virtual bool command(double t, const FlightComputerSettings& settings, const TargetMeasurements& observed,
                        FlightComputerStatus* status, RateThrustCommand* out) = 0;
+  /// The gravity direction the filter starts from when it initialises again (level_hold.hpp).
+  virtual void set_gravity_prior(const Vec3& down) = 0;
 };
 
 template <class L>
@@ -52,15 +56,16 @@ class TaskPipeline final : public FlightComputer::Pipeline {
     return st;
   }
   void report_health(OnboardFaultStatus* faults) const override { filter_.report(faults); }
+  void set_gravity_prior(const Vec3& down) override { filter_.set_gravity_prior(down); }
 
-  void command(double t, const FlightComputerSettings& settings, const TargetMeasurements& observed,
+  bool command(double t, const FlightComputerSettings& settings, const TargetMeasurements& observed,
                FlightComputerStatus* status, RateThrustCommand* out) override {
     const IteratedEkf<L>& filter = filter_.filter();
     status->initialised = filter.initialised();
     out->t = t;
     out->body_rate.setZero();
     out->thrust_acc = settings.ekf.gravity;
-    if (!filter.initialised()) return;
+    if (!filter.initialised()) return false;
     const auto x = filter.task_state();
     export_estimate(x, status);
     if (!goal_set_ && filter.time() - filter_.init_time() >= settings.goal_delay) {
@@ -69,10 +74,10 @@ class TaskPipeline final : public FlightComputer::Pipeline {
       goal_set_ = true;
     }
     status->goal_set = goal_set_;
-    if (!goal_set_) return;
-    // Re-initialised (a diverged filter): hover thrust until the new velocity estimate has settled,
+    if (!goal_set_) return false;
+    // Re-initialised (a diverged filter): no controller until the new velocity estimate has settled,
     // as at power-up; the goal is kept.
-    if (filter_.resets() > 0 && filter.time() - filter_.init_time() < settings.goal_delay) return;
+    if (filter_.resets() > 0 && filter.time() - filter_.init_time() < settings.goal_delay) return false;
     status->p_h = goal_.x_h[Part::kP];
     status->position_error = (x[Part::kP] - goal_.x_h[Part::kP]).norm();
     if constexpr (L::has(Part::kR)) {
@@ -90,6 +95,7 @@ class TaskPipeline final : public FlightComputer::Pipeline {
     }
     out->body_rate = last_command_.template head<3>();
     out->thrust_acc = last_command_[3];
+    return true;
   }
 
  private:
