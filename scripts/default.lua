@@ -2,11 +2,12 @@
 -- episode 1 (Sec. IV-F). The drone hovers in front of two target balls 2.5 m ahead; a tennis ball
 -- is thrown at it from the front at 7.4 m/s and it must dodge without touching it or the ground.
 -- engine/sim/scenario_spec.hpp keeps the same values as ScenarioSpec's defaults.
--- Measured (camera, 60 Hz): evaluation seeds 1000-1099: 95 of 100 pass (Wilson 95 % 88.8-97.8 %),
--- closest approach median 0.673 m, 5th percentile 0.395 m; the five failures dodge with 0.45-0.70 m
--- to spare but dive to 0.18-0.29 m above the ground (README, "Where rvs stands")
+-- Measured (camera, 60 Hz): evaluation seeds 1000-1099: 100 of 100 pass (Wilson 95 % 96.3-100 %),
+-- closest approach median 0.539 m, 5th percentile 0.191 m; the lowest a dodge goes is 0.32 m above
+-- the ground (median 0.57 m) (README, "Where rvs stands")
 -- (`tools/rvs sweep scripts/default.lua --repeat --runs 100 --base-seed 1000 -j 2`). The history
--- of the controller on these seeds is in the README: 100 of 100 with a median of 0.953 m at 40 Hz
+-- of the controller on these seeds is in the README: 95 of 100 (five dives to 0.18-0.29 m) before
+-- the dodge's floor counted the braking distance; 100 of 100 with a median of 0.953 m at 40 Hz
 -- before the dodge's climb start, damped rate steps and floor; 20 of 20 on seeds 1000-1019 with a
 -- median of 0.264 m before the hover iMPC flew the approach to the goal, the miss was predicted on
 -- the ball's arc and the thrust bound was raised to 22 m/s².

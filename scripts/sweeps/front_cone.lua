@@ -7,14 +7,14 @@
 -- The scatter makes some throws miss a drone that stays put: the sweep counts those apart
 -- ("threats" in summary.json), and the dodge's rate is over the throws that would have hit.
 -- Measured (camera, evaluation seeds 1000-1399, 400 runs, of which 291 real threats):
---   96.6 % dodged (Wilson 95 % 93.8-98.1 %), closest approach median 0.598 m over the threats;
+--   96.9 % dodged (Wilson 95 % 94.2-98.4 %), closest approach median 0.625 m over the threats;
 --   4-6 m/s 90 % (82-95), 6-8 m/s 99 % (69 of 70; 92-100), 8-10 m/s 100 % (93-100), 10-12 m/s
---   96 % (87-99), 12-14 m/s 100 % (41 of 41; 91-100). Over the 174 threats a drone staying put
---   would have had in view for 0.3 s as they closed in: 99.4 % (96.8-99.9 %). Of the 10 failures,
+--   98 % (90-100), 12-14 m/s 100 % (41 of 41; 91-100). Over the 174 threats a drone staying put
+--   would have had in view for 0.3 s as they closed in: 100 % (97.8-100 %). Of the 9 failures,
 --   8 are contacts with slow lobs (4-6.4 m/s, 16-20 deg up) that no frame shows for more than
 --   41 ms (five never seen): they climb out of the 28 deg half-height of the view and come back
---   only at the drone. The other 2 dodge (0.35 and 0.37 m) but dive to 0.11 and 0.28 m above the
---   ground. Every dodge is back under 0.3 m of the hover point within 4.8 s. A contact reads as a
+--   only at the drone. The other dodges (0.37 m) but dives to 0.13 m above the ground (10.7 m/s).
+--   Every dodge is back under 0.3 m of the hover point within 4.8 s. A contact reads as a
 --   mesh clearance of -5 to +5 mm however straight the hit: the physics stops the ball at the
 --   hull, so the clearance of a failure says nothing about how near a miss it was.
 --   `tools/rvs sweep scripts/sweeps/front_cone.lua --runs 400 --base-seed 1000 -j 2`.
