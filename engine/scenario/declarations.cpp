@@ -203,6 +203,8 @@ void apply_controller(Impl& self, Fields& f, lua_State* L) {
   m.dive_limit = f.number("dive_limit", m.dive_limit, Range::kNonNegative, "m");
   m.dive_weight = f.number("dive_weight", m.dive_weight, Range::kNonNegative, "");
   m.dive_brake = f.number("dive_brake", m.dive_brake, Range::kNonNegative, "m/s^2");
+  m.tilt_limit = f.number_in("tilt_limit", m.tilt_limit, 0.0, 3.14159, "rad");
+  m.tilt_weight = f.number("tilt_weight", m.tilt_weight, Range::kNonNegative, "");
   m.climb_start = f.boolean("climb_start", m.climb_start);
   if (m.climb_start && m.reference != ImpcSettings::Reference::kRollout)
     f.bad("climb_start", "needs reference = \"rollout\" (a second start means nothing around the hover point)");

@@ -33,6 +33,8 @@ nlohmann::ordered_json mpc_json(const ImpcSettings& m) {
   j["dive_limit_m"] = m.dive_limit;
   j["dive_weight"] = m.dive_weight;
   j["dive_brake_mps2"] = m.dive_brake;
+  j["tilt_limit_rad"] = m.tilt_limit;
+  j["tilt_weight"] = m.tilt_weight;
   j["miss_distance_m"] = m.miss_distance;
   j["miss_weight"] = m.miss_weight;
   j["miss_model"] = to_string(m.miss_model);

@@ -119,6 +119,9 @@ std::string ImpcSettings::validate() const {
     err << "dive_limit = " << dive_limit << " m, dive_weight = " << dive_weight << ": must be finite and non-negative";
   else if (!(dive_brake >= 0.0) || !std::isfinite(dive_brake))
     err << "dive_brake = " << dive_brake << " m/s²: must be finite and non-negative (0: the floor counts positions only)";
+  else if (!(tilt_limit > 0.0 && tilt_limit < M_PI) || !(tilt_weight >= 0.0) || !std::isfinite(tilt_weight))
+    err << "tilt_limit = " << tilt_limit << " rad, tilt_weight = " << tilt_weight
+        << ": need 0 < tilt_limit < pi and a finite, non-negative weight";
   else if (!step_damping.allFinite() || (step_damping.array() < 0.0).any())
     err << "step_damping = (" << step_damping.transpose() << "): must be finite and non-negative (0: full steps)";
   return err.str();
@@ -326,6 +329,19 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
         J.template segment<2>(L::tangent(Part::kG)) = (dr_dg.transpose() * s2::boxplus_jacobian(g)).transpose();
         M[k].noalias() += settings_.dive_weight * J * J.transpose();
         m[k] += settings_.dive_weight * below * J;
+      }
+    }
+    if (settings_.tilt_weight > 0.0) {
+      // r = cos(tilt_limit) − ĝ_z, active when positive; ∂r/∂g = −e3ᵀ (I − ĝĝᵀ) / ‖g‖.
+      const double over = tilt_above_limit(x_bar_[k]);
+      if (over > 0.0) {
+        const Vec3 g = x_bar_[k][Part::kG];
+        const Vec3 down = g.normalized();
+        const Vec3 dr_dg = -(Vec3::UnitZ() - down.z() * down) / g.norm();
+        Tangent J = Tangent::Zero();
+        J.template segment<2>(L::tangent(Part::kG)) = (dr_dg.transpose() * s2::boxplus_jacobian(g)).transpose();
+        M[k].noalias() += settings_.tilt_weight * J * J.transpose();
+        m[k] += settings_.tilt_weight * over * J;
       }
     }
     if constexpr (L::has(Part::kPObs)) {

@@ -105,6 +105,7 @@ class Impc {
   void condense_drone_states();
   void add_input_change_cost();
   double descent_below_limit(const State& x) const;  // max(h − dive_limit, 0) (dive_weight)
+  double tilt_above_limit(const State& x) const;     // max(cos(tilt_limit) − ĝ_z, 0) (tilt_weight)
   PredictedMiss miss_from(const State& x) const;
   int miss_stage() const;
   void add_miss_cost(const PredictedMiss& miss, const Vec3& x_g, MatX* M, Tangent* m) const;

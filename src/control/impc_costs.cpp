@@ -2,6 +2,7 @@
 // (23) that the line search and the reported cost use, and the two terms rvs adds to the paper's
 // cost, each off by default: the input change between steps and the ball's predicted miss.
 #include <algorithm>
+#include <cmath>
 
 #include "control/impc.hpp"
 #include "control/predicted_miss.hpp"
@@ -28,6 +29,10 @@ double Impc<L>::nonlinear_cost() const {
     if (settings_.dive_weight > 0.0) {
       const double below = descent_below_limit(x_bar_[k]);
       cost += settings_.dive_weight * below * below;
+    }
+    if (settings_.tilt_weight > 0.0) {
+      const double over = tilt_above_limit(x_bar_[k]);
+      cost += settings_.tilt_weight * over * over;
     }
     if constexpr (L::has(Part::kPObs)) {
       const double d = settings_.safe_distance;
@@ -56,6 +61,13 @@ double Impc<L>::descent_below_limit(const State& x) const {
     descent += falling * falling / (2.0 * settings_.dive_brake);
   }
   return std::max(descent - settings_.dive_limit, 0.0);
+}
+
+// How far the tilt is past tilt_limit, in its cosine: the gravity direction in the body is ĝ, and
+// cos(tilt) = ĝ_z whatever the yaw.
+template <class L>
+double Impc<L>::tilt_above_limit(const State& x) const {
+  return std::max(std::cos(settings_.tilt_limit) - x[Part::kG].normalized().z(), 0.0);
 }
 
 // Σ_k (u_k − u_{k−1})ᵀ S (u_k − u_{k−1}) in δu around ū: block-tridiagonal in H (S on the diagonal
@@ -138,6 +150,7 @@ void Impc<L>::add_miss_cost(const PredictedMiss& miss, const Vec3& x_g, MatX* M,
   template double Impc<L>::nonlinear_cost() const;                                  \
   template void Impc<L>::add_input_change_cost();                                   \
   template double Impc<L>::descent_below_limit(const State&) const;                 \
+  template double Impc<L>::tilt_above_limit(const State&) const;                    \
   template PredictedMiss Impc<L>::miss_from(const State&) const;                \
   template int Impc<L>::miss_stage() const;                                         \
   template void Impc<L>::add_miss_cost(const PredictedMiss&, const Vec3&, MatX*, Tangent*) const;

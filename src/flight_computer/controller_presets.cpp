@@ -50,6 +50,8 @@ void paper(FlightComputerSettings* s) {
 //     damping of the rate steps (without it a fast ball's solves alternate between the rate
 //     bounds), and a floor 0.8 m below the hover point in the plan's cost, which counts the drop
 //     the drone would still fall braking at 10 m/s² from its downward speed.
+//   avoidance tilt ceiling at 60° (weight 10⁵ on the cosine past it): the model gives the full
+//     collective at any tilt and rate, the airframe does not, and a dodge planned past 70° falls.
 void tuned(FlightComputerSettings* s) {
   const FlightComputerSettings defaults;
   s->hover_mpc = defaults.hover_mpc;

@@ -139,6 +139,13 @@ struct ImpcSettings {
   /// the model does (past 60° of tilt the rate loop takes most of the collective thrust), and a
   /// dodge that reaches the floor falling at 2 m/s went 0.5 m past it. m/s²; 0: positions only.
   double dive_brake = 0.0;
+  /// A ceiling on the tilt: tilt_weight · max(cos(tilt_limit) − ĝ_k,z, 0)² at every stage, ĝ the
+  /// gravity direction in the body (cos of the tilt is its z). The model the plan flies on gives the
+  /// full collective at any tilt and body rate; the airframe does not (past 60°, rolling at the rate
+  /// bounds, the rate loop takes most of it), and a dodge planned at 75° falls. rad; tilt_weight 0:
+  /// off (the paper's cost).
+  double tilt_limit = 1.0471975511965976;  ///< 60°
+  double tilt_weight = 0.0;
   /// Levenberg–Marquardt damping of each Gauss–Newton step: μ ‖δu_k‖² added to the QP of every
   /// iteration, per input (ω_x, ω_y, ω_z, a_T; 0: off, the paper's full steps). It bends the step
   /// towards the gradient where the model's curvature is weak and leaves the optimum where it is
@@ -374,6 +381,8 @@ inline ImpcSettings rvs_avoid_settings() {
   s.dive_limit = 0.8;
   s.dive_weight = 1e5;
   s.dive_brake = 10.0;
+  s.tilt_limit = 1.0471975511965976;  // 60°
+  s.tilt_weight = 1e5;
   return s;
 }
 

@@ -682,6 +682,36 @@ TEST(Impc, TheBrakingFloorStartsToBrakeAFallSooner) {
   EXPECT_GT(braked, positions_only + 2.0) << "the braking distance makes the floor nearer: brake harder, sooner";
 }
 
+TEST(Impc, TheTiltCeilingKeepsTheDodgesPlanNearItsLimit) {
+  // A ball just beside the centre, fast: the plan rolls hard to get out of its way.
+  using L = AvoidLayout;
+  ImpcSettings s = rvs_avoid_settings();
+  s.actuation_delay = 0.0;
+  s.climb_start = false;
+  // 6°, so that the plan reaches past it; the cost is on the cosine, which moves little at small
+  // tilts, hence the weight.
+  s.tilt_limit = 0.1;
+  const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
+  ManifoldState<L> x = goal.x_h;
+  x[Part::kPObs] = Vec3(2.5, 0.1, 0.0);
+  x[Part::kVObs] = Vec3(-10.0, 0.0, -0.5);
+  auto largest_tilt = [&](double weight) {
+    ImpcSettings t = s;
+    t.tilt_weight = weight;
+    Impc<L> impc(t, goal);
+    for (int k = 0; k < 5; ++k) impc.solve(x);  // converged from its own warm start
+    double tilt = 0.0;
+    for (const auto& xk : impc.predicted_states()) {
+      tilt = std::max(tilt, std::acos(std::clamp(xk[Part::kG].normalized().z(), -1.0, 1.0)));
+    }
+    return tilt;
+  };
+  const double free_tilt = largest_tilt(0.0);
+  const double held = largest_tilt(1e7);
+  EXPECT_GT(free_tilt, 0.25) << "without the ceiling the plan tilts well past 6°";
+  EXPECT_LT(held, 0.13) << "with it the plan stays near 6°";
+}
+
 TEST(Impc, StepDampingShortensTheStepButKeepsTheOptimum) {
   using L = AvoidLayout;
   ImpcSettings s = converged_avoid_settings(10);
@@ -723,6 +753,9 @@ TEST(ImpcSettings, ANegativeStepDampingAndAClimbStartAroundTheHoverPointAreNamed
   s.step_damping = Vec4::Zero();
   s.dive_brake = -1.0;
   EXPECT_NE(s.validate().find("dive_brake"), std::string::npos) << s.validate();
+  s.dive_brake = 0.0;
+  s.tilt_limit = 0.0;
+  EXPECT_NE(s.validate().find("tilt_limit"), std::string::npos) << s.validate();
   ImpcSettings h = ImpcSettings::paper_hover();
   h.climb_start = true;
   EXPECT_NE(h.validate().find("climb_start"), std::string::npos) << h.validate();
