@@ -7,16 +7,16 @@
 -- The scatter makes some throws miss a drone that stays put: the sweep counts those apart
 -- ("threats" in summary.json), and the dodge's rate is over the throws that would have hit.
 -- Measured (camera, evaluation seeds 1000-1399, 400 runs, of which 291 real threats):
---   96.9 % dodged (Wilson 95 % 94.2-98.4 %), closest approach median 0.625 m over the threats;
+--   97.3 % dodged (Wilson 95 % 94.7-98.6 %), closest approach median 0.624 m over the threats;
 --   4-6 m/s 90 % (82-95), 6-8 m/s 99 % (69 of 70; 92-100), 8-10 m/s 100 % (93-100), 10-12 m/s
---   98 % (90-100), 12-14 m/s 100 % (41 of 41; 91-100). Over the 174 threats a drone staying put
---   would have had in view for 0.3 s as they closed in: 100 % (97.8-100 %). Of the 9 failures,
---   8 are contacts with slow lobs (4-6.4 m/s, 16-20 deg up) that no frame shows for more than
---   41 ms (five never seen): they climb out of the 28 deg half-height of the view and come back
---   only at the drone. The other dodges (0.37 m) but dives to 0.13 m above the ground (10.7 m/s).
---   Every dodge is back under 0.3 m of the hover point within 4.8 s. A contact reads as a
---   mesh clearance of -5 to +5 mm however straight the hit: the physics stops the ball at the
---   hull, so the clearance of a failure says nothing about how near a miss it was.
+--   100 % (93-100), 12-14 m/s 100 % (41 of 41; 91-100). Over the 174 threats a drone staying put
+--   would have had in view for 0.3 s as they closed in: 100 % (97.8-100 %). All 8 failures are
+--   contacts with slow lobs (4-6.4 m/s, 16-20 deg up) that no frame shows for more than 41 ms
+--   (five never seen): they climb out of the 28 deg half-height of the view and come back only at
+--   the drone. No dodge goes below 0.3 m above the ground, and every one is back under 0.3 m of
+--   the hover point within 4.8 s. A contact reads as a mesh clearance of -5 to +5 mm however
+--   straight the hit: the physics stops the ball at the hull, so the clearance of a failure says
+--   nothing about how near a miss it was.
 --   `tools/rvs sweep scripts/sweeps/front_cone.lua --runs 400 --base-seed 1000 -j 2`.
 -- The controller's history on these seeds (README, "Where rvs stands"): 71.3 % before the 30 ms
 -- actuation delay, 80.8 % before the predicted miss, 83.3 % with the straight-path miss, 89.3 %

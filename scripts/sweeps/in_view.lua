@@ -9,12 +9,12 @@
 --   rvs plot runs/in_view
 -- A ball too slow to reach from there is thrown from where it can (80 % of the low arc's range).
 -- The parameters a sweep reports are those of the throw made (the last draw of each name).
--- Measured (camera, evaluation seeds 1000-1399, 400 runs, every one a real threat): 99.0 % dodged
---   (Wilson 95 % 97.5-99.6 %), closest approach median 0.588 m; 4-6 m/s 30/30, 6-8 m/s 87/89
---   (98 %, 92-99), 8-10 m/s 101/102, 10-12 m/s 92/92, 12-14 m/s 86/87 (99 %, 94-100). One failure
---   is a contact (13.7 m/s); three dodge with 0.35-0.48 m to spare but dive to 0.11-0.25 m above
---   the ground (7-9 m/s, -5 to +5 deg of elevation). Every dodge is back under 0.3 m of the hover
---   point within 4.8 s. No throw from 20-25 deg of elevation stays in view for 0.3 s.
+-- Measured (camera, evaluation seeds 1000-1399, 400 runs, every one a real threat): 99.3 % dodged
+--   (Wilson 95 % 97.8-99.7 %), closest approach median 0.586 m; 4-6 m/s 30/30, 6-8 m/s 88/89
+--   (99 %, 94-100), 8-10 m/s 101/102, 10-12 m/s 92/92, 12-14 m/s 86/87 (99 %, 94-100). One failure
+--   is a contact (13.7 m/s); two dodge with 0.35-0.39 m to spare but dive to 0.24-0.25 m above
+--   the ground (7.9 and 9.3 m/s, -5 and +5 deg of elevation). Every dodge is back under 0.3 m of
+--   the hover point within 4.8 s. No throw from 20-25 deg of elevation stays in view for 0.3 s.
 --   `tools/rvs sweep scripts/sweeps/in_view.lua --runs 400 --base-seed 1000 -j 2`.
 
 scenario{ name = "in-view", kind = "sweep", duration = 8, seed = 1, perception = "camera" }
