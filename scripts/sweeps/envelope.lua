@@ -5,12 +5,13 @@
 -- run replays alone with `rvs run scripts/sweeps/envelope.lua --seed S`.
 -- Oracle perception keeps a run at ~0.3 s; pass --perception camera for the rendered pipeline.
 -- Measured (oracle, evaluation seeds 1000-1299, 300 runs; a contact in the physics counts):
---   20.0 % (Wilson 95 % 15.9-24.9 %), closest approach median 0.000 m. The elevation decides:
---   level throws (0-15 deg) 44 % (35-54 %), 15-30 deg 11 % (6-19 %), 30-45 deg 3 % (1-9 %):
+--   20.3 % (Wilson 95 % 16.2-25.2 %), closest approach median 0.000 m. The elevation decides:
+--   level throws (0-15 deg) 45 % (36-55 %), 15-30 deg 11 % (6-19 %), 30-45 deg 3 % (1-9 %):
 --   above 28 deg the ball starts outside the camera's vertical field of view and is seen late.
---   Of the 33 throws a drone staying put would have had in view for 0.3 s, 32 are dodged. 239 of
---   the 240 failures are contacts. That is with the 60 Hz camera rate, the throw's instant drawn
---   over 3.0-3.1 s and the dodge's climb start, damped rate steps and floor; before them 18.7 %
+--   Of the 33 throws a drone staying put would have had in view for 0.3 s, all 33 are dodged. All
+--   239 failures are contacts. That is with the floor's braking distance and the tilt ceiling
+--   (20.0 % and 32 of 33 without them), the 60 Hz camera rate, the throw's instant drawn over
+--   3.0-3.1 s and the dodge's climb start, damped rate steps and floor; before those 18.7 %
 --   (14.7-23.5 %). With the miss measured at the horizon's end: 17.0 %
 --   (13.2-21.7 %). Before the ballistic miss, the 22 m/s² thrust bound and the
 --   hover iMPC flying the approach: 17.7 % (13.8-22.4 %); before the predicted-miss default:

@@ -5,10 +5,11 @@
 -- and with the paper's horizon: --set controller.horizon=4. Oracle perception (fast); pass
 -- --perception camera for the rendered pipeline. Each run replays alone with --seed S.
 -- Measured (oracle, evaluation seeds 1000-1399, 400 runs; a contact in the physics counts):
---   99.5 % (Wilson 95 % 98.2-99.9 %), closest approach median 0.631 m, 5th percentile 0.269 m;
---   by speed: 4-6 m/s 100 % (96-100), 6-8 m/s 99 % (94-100), 8-10 m/s 99 % (93-100), 10-12 m/s
---   100 % (95-100), 12-14 m/s 100 % (95-100); both failures dodge but dive below 0.3 m. That is
---   with the 60 Hz camera rate, the throw's instant drawn over 3.0-3.1 s and the dodge's climb
+--   99.5 % (Wilson 95 % 98.2-99.9 %), closest approach median 0.625 m, 5th percentile 0.282 m;
+--   by speed: 4-6 m/s 100 % (96-100), 6-8 m/s 100 % (96-100), 8-10 m/s 98 % (91-99), 10-12 m/s
+--   100 % (95-100), 12-14 m/s 100 % (95-100); both failures dodge (0.55, 0.57 m) but dive to 0.23
+--   and 0.27 m. That is with the floor's braking distance and the tilt ceiling (the same 99.5 %,
+--   median 0.631 m, without them), the 60 Hz camera rate, the throw's instant drawn over 3.0-3.1 s and the dodge's climb
 --   start, damped rate steps and floor; before them: 98.2 % (96.4-99.1 %), median 0.301 m, 12-14
 --   m/s 96 %. With the miss measured at the horizon's end: 97.5 %
 --   (95.5-98.6 %), 12-14 m/s 91 %. Before the ballistic miss, the 22 m/s² thrust bound and
