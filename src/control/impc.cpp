@@ -174,6 +174,7 @@ void Impc<L>::set_goal(const HoverGoal<L>& goal) {
 
 template <class L>
 void Impc<L>::set_weights() {
+  goal_height_ = goal_.x_h[Part::kG].normalized().dot(goal_.x_h[Part::kP]);
   q_ = stage_weights(settings_.Q);
   terminal_ = settings_.terminal == ImpcSettings::Terminal::kLqr ? lqr_cost_to_go() : stage_weights(settings_.P_N);
 }
@@ -324,24 +325,17 @@ void Impc<L>::linearise_and_condense(const Tangent& dx0) {
         Tangent J = Tangent::Zero();
         J.template segment<3>(L::tangent(Part::kP)) = -down;
         J.template segment<3>(L::tangent(Part::kV)) = braking * down;
-        const Vec3 lever = braking * v - p;
-        const Vec3 dr_dg = (lever - down.dot(lever) * down) / g.norm();
-        J.template segment<2>(L::tangent(Part::kG)) = (dr_dg.transpose() * s2::boxplus_jacobian(g)).transpose();
-        M[k].noalias() += settings_.dive_weight * J * J.transpose();
-        m[k] += settings_.dive_weight * below * J;
+        J.template segment<2>(L::tangent(Part::kG)) = gravity_direction_gradient(g, braking * v - p);
+        add_squared_residual(settings_.dive_weight, below, J, &M[k], &m[k]);
       }
     }
     if (settings_.tilt_weight > 0.0) {
       // r = cos(tilt_limit) − ĝ_z, active when positive; ∂r/∂g = −e3ᵀ (I − ĝĝᵀ) / ‖g‖.
       const double over = tilt_above_limit(x_bar_[k]);
       if (over > 0.0) {
-        const Vec3 g = x_bar_[k][Part::kG];
-        const Vec3 down = g.normalized();
-        const Vec3 dr_dg = -(Vec3::UnitZ() - down.z() * down) / g.norm();
         Tangent J = Tangent::Zero();
-        J.template segment<2>(L::tangent(Part::kG)) = (dr_dg.transpose() * s2::boxplus_jacobian(g)).transpose();
-        M[k].noalias() += settings_.tilt_weight * J * J.transpose();
-        m[k] += settings_.tilt_weight * over * J;
+        J.template segment<2>(L::tangent(Part::kG)) = gravity_direction_gradient(x_bar_[k][Part::kG], -Vec3::UnitZ());
+        add_squared_residual(settings_.tilt_weight, over, J, &M[k], &m[k]);
       }
     }
     if constexpr (L::has(Part::kPObs)) {

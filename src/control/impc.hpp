@@ -13,6 +13,7 @@
 #include "control/condensing.hpp"
 #include "control/predicted_miss.hpp"
 #include "interface/onboard_settings.hpp"
+#include "manifold/s2.hpp"
 #include "manifold/state.hpp"
 #include "model/robocentric_model.hpp"
 
@@ -109,12 +110,24 @@ class Impc {
   PredictedMiss miss_from(const State& x) const;
   int miss_stage() const;
   void add_miss_cost(const PredictedMiss& miss, const Vec3& x_g, MatX* M, Tangent* m) const;
+  // weight · r² in its Gauss–Newton model about the stage: M += weight J Jᵀ, m += weight r J.
+  static void add_squared_residual(double weight, double r, const Tangent& J, MatX* M, Tangent* m) {
+    M->noalias() += weight * J * J.transpose();
+    *m += weight * r * J;
+  }
+  // ∂(ĝᵀa)/∂δg in the S² chart at g, ĝ = g/‖g‖: (a − ĝ ĝᵀa)ᵀ / ‖g‖ times the chart's basis.
+  static Vec2 gravity_direction_gradient(const Vec3& g, const Vec3& a) {
+    const Vec3 down = g.normalized();
+    const Vec3 d = (a - down.dot(a) * down) / g.norm();
+    return (d.transpose() * s2::boxplus_jacobian(g)).transpose();
+  }
   MatX stage_weights(const TaskWeights& w) const;
   MatX lqr_cost_to_go() const;
   void set_weights();  // q_ and terminal_ for the current goal (the r block depends on r_h)
 
   ImpcSettings settings_;
   HoverGoal<L> goal_;
+  double goal_height_ = 0.0;  // ĝ_hᵀ p_h: the goal's height along gravity, from which a descent counts
   MatX q_;         // Q in the chart at x_h (block-diagonal, see stage_weights)
   MatX terminal_;  // P_N in the chart at x_h (stage_weights(P_N) or the Riccati solution)
   BoxQpSolver qp_;

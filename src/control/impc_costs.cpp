@@ -55,7 +55,7 @@ double Impc<L>::nonlinear_cost() const {
 template <class L>
 double Impc<L>::descent_below_limit(const State& x) const {
   const Vec3 down = x[Part::kG].normalized();
-  double descent = goal_.x_h[Part::kG].normalized().dot(goal_.x_h[Part::kP]) - down.dot(x[Part::kP]);
+  double descent = goal_height_ - down.dot(x[Part::kP]);
   if (settings_.dive_brake > 0.0) {
     const double falling = std::max(down.dot(x[Part::kV]), 0.0);
     descent += falling * falling / (2.0 * settings_.dive_brake);
@@ -141,8 +141,7 @@ void Impc<L>::add_miss_cost(const PredictedMiss& miss, const Vec3& x_g, MatX* M,
     J.template segment<3>(L::tangent(Part::kVObs)) = miss.dr_dv_obs;
     if (settings_.miss_model == ImpcSettings::MissModel::kRelative) J.template segment<3>(L::tangent(Part::kV)) = miss.dr_dv;
     J.template segment<2>(L::tangent(Part::kG)) = (miss.dr_dg.transpose() * s2::boxplus_jacobian(x_g)).transpose();
-    M->noalias() += settings_.miss_weight * J * J.transpose();
-    *m += settings_.miss_weight * miss.residual * J;
+    add_squared_residual(settings_.miss_weight, miss.residual, J, M, m);
   }
 }
 

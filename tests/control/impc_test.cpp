@@ -598,6 +598,14 @@ ManifoldState<AvoidLayout> lob_just_above_the_centre(const HoverGoal<AvoidLayout
   return x;
 }
 
+// The largest of f(x_k) over the states of the plan the last solve left.
+template <class F>
+double largest_over_plan(const Impc<AvoidLayout>& impc, F f) {
+  double largest = 0.0;
+  for (const auto& xk : impc.predicted_states()) largest = std::max(largest, f(xk));
+  return largest;
+}
+
 TEST(Impc, TheClimbStartFliesTheCheaperOfTheTwoPlans) {
   using L = AvoidLayout;
   ImpcSettings s = rvs_avoid_settings();
@@ -641,12 +649,9 @@ TEST(Impc, TheDiveLimitHoldsTheDodgesPlanAboveItsFloor) {
     t.dive_weight = weight;
     Impc<L> impc(t, goal);
     impc.solve(x);
-    double descent = 0.0;
-    for (const auto& xk : impc.predicted_states()) {
-      const double h = goal.x_h[Part::kG].normalized().dot(goal.x_h[Part::kP]) - xk[Part::kG].normalized().dot(xk[Part::kP]);
-      descent = std::max(descent, h);
-    }
-    return descent;
+    return largest_over_plan(impc, [&](const ManifoldState<L>& xk) {
+      return goal.x_h[Part::kG].normalized().dot(goal.x_h[Part::kP]) - xk[Part::kG].normalized().dot(xk[Part::kP]);
+    });
   };
   const double free_dive = deepest(0.0);
   const double held = deepest(1e6);
@@ -700,11 +705,9 @@ TEST(Impc, TheTiltCeilingKeepsTheDodgesPlanNearItsLimit) {
     t.tilt_weight = weight;
     Impc<L> impc(t, goal);
     for (int k = 0; k < 5; ++k) impc.solve(x);  // converged from its own warm start
-    double tilt = 0.0;
-    for (const auto& xk : impc.predicted_states()) {
-      tilt = std::max(tilt, std::acos(std::clamp(xk[Part::kG].normalized().z(), -1.0, 1.0)));
-    }
-    return tilt;
+    return largest_over_plan(impc, [](const ManifoldState<L>& xk) {
+      return std::acos(std::clamp(xk[Part::kG].normalized().z(), -1.0, 1.0));
+    });
   };
   const double free_tilt = largest_tilt(0.0);
   const double held = largest_tilt(1e7);
