@@ -7,6 +7,7 @@
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/glcorearb.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <sstream>
 #include <vector>
@@ -91,9 +92,17 @@ std::string create_context(EGLDisplay display, Created* out) {
   return {};
 }
 
+// llvmpipe rasterises on worker threads of its own, one per core, unless LP_NUM_THREADS says
+// otherwise; it reads the variable when the display is initialised. rvs already renders on a
+// thread of its own beside the game loop (engine/sensors/rgbd_camera.hpp), so the workers would
+// only add threads that contend for the same cores and the hand-offs between them: with 0 the
+// camera thread rasterises its frames itself. The user's own setting wins. The image is the same.
+void rasterise_on_the_rendering_thread() { setenv("LP_NUM_THREADS", "0", /*overwrite=*/0); }
+
 std::string try_surfaceless(const char* client_extensions, Created* out) {
   if (!has_extension(client_extensions, "EGL_MESA_platform_surfaceless"))
     return "EGL_MESA_platform_surfaceless is not offered by this EGL";
+  rasterise_on_the_rendering_thread();
   return create_context(eglGetPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr), out);
 }
 

@@ -14,6 +14,6 @@ target_include_directories(rvs_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rvs_sweep PUBLIC rvs_engine_core nlohmann_json::nlohmann_json)
 rvs_target_defaults(rvs_sweep)
 
-add_executable(rvs rvs_main.cpp child_pool.cpp scenario_tests.cpp)
+add_executable(rvs rvs_main.cpp child_pool.cpp huge_page_malloc.cpp scenario_tests.cpp)
 target_link_libraries(rvs PRIVATE rvs_model_sim rvs_sweep rvs_engine rvs_view CLI11::CLI11)
 rvs_target_defaults(rvs)

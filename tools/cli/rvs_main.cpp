@@ -30,6 +30,7 @@
 #include "flight_computer/flight_computer.hpp"
 #include "model_sim.hpp"
 #include "child_pool.hpp"
+#include "huge_page_malloc.hpp"
 #include "scenario_tests.hpp"
 #include "sweep.hpp"
 #include "view_window.hpp"
@@ -577,6 +578,7 @@ void add_scenario_options(CLI::App* app, ScenarioArgs* args, std::uint64_t* seed
 }
 
 int main(int argc, char** argv) {
+  rvs::tools::reexec_with_huge_page_malloc(argv);
   std::set_terminate(on_terminate);
   CLI::App app{"rvs — robocentric visual servoing quadrotor simulator"};
   app.require_subcommand(1);
