@@ -3,12 +3,17 @@
 #include "engine/sim/game_loop.hpp"
 
 #include <chrono>
+#include <opencv2/core/utility.hpp>
 #include <cmath>
 
 namespace rvs::engine {
 
 // The rendered camera: the ball model is uploaded once; scene_ is refilled each frame.
 void GameLoop::setup_camera() {
+  // The loop and the camera thread keep this machine's cores busy; OpenCV's own pool (TBB) would
+  // split each conversion and threshold of perception across cores that are not free, and its
+  // workers spin while they wait. Same results, less CPU.
+  cv::setNumThreads(1);
   camera_ = std::make_unique<RgbdCamera>(spec_.camera, body_T_camera(spec_.onboard), rng_.fork());
   ball_asset_ = load_asset(resolve("assets/ball/manifest.json")).model;
   scene_.items.reserve(spec_.targets.size() + 8);
