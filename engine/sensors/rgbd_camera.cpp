@@ -42,6 +42,7 @@ RgbdCamera::RgbdCamera(const CameraSpec& spec, const Eigen::Isometry3d& body_T_c
       renderer_(renderer_settings(spec, platform)), noise_(noise_spec(spec), rng), platform_(renderer_.platform_description()) {
   const int in_flight = static_cast<int>(std::ceil(spec.latency * spec.rate_hz)) + 2;
   queue_.resize(static_cast<std::size_t>(in_flight));
+  scenes_.resize(queue_.size());
   rgba_.resize(queue_.size());
   holes_.resize(queue_.size());
   render_ms_.assign(queue_.size(), 0.0);
@@ -61,45 +62,61 @@ RgbdCamera::RgbdCamera(const CameraSpec& spec, const Eigen::Isometry3d& body_T_c
 RgbdCamera::~RgbdCamera() {
   {
     std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [&] { return job_ == Job::kNone; });
-    job_ = Job::kStop;
+    changed_.wait(lock, [&] { return pending_ == 0 && job_model_ == nullptr; });
+    stop_ = true;
   }
   changed_.notify_all();
   thread_.join();
 }
 
+// The camera thread: models to upload first, then the queued frames in capture order.
 void RgbdCamera::run() {
+  const int n = static_cast<int>(queue_.size());
+  std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [&] { return job_ != Job::kNone; });
-    if (job_ == Job::kStop) return;
-    const Job job = job_;
-    lock.unlock();
-    try {
-      if (job == Job::kAddModel) {
-        job_handle_ = renderer_.add_model(*job_model_);
-      } else {
-        RgbdFrame& f = queue_[job_slot_];
-        const auto start = std::chrono::steady_clock::now();
-        renderer_.render_rgba(job_scene_, &rgba_[job_slot_], &f.depth);
-        render_ms_[job_slot_] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    changed_.wait(lock, [&] { return stop_ || job_model_ != nullptr || pending_ > 0; });
+    if (job_model_ != nullptr) {
+      const Model* model = job_model_;
+      lock.unlock();
+      int handle = -1;
+      try {
+        handle = renderer_.add_model(*model);
+      } catch (...) {
+        lock.lock();
+        error_ = std::current_exception();
+        lock.unlock();
       }
+      lock.lock();
+      job_handle_ = handle;
+      job_model_ = nullptr;
+      changed_.notify_all();
+      continue;
+    }
+    if (pending_ == 0) return;  // stop_, with nothing left to render
+    const int slot = render_slot_;
+    lock.unlock();
+    bool rendered = true;
+    try {
+      const auto start = std::chrono::steady_clock::now();
+      renderer_.render_rgba(scenes_[slot], &rgba_[slot], &queue_[slot].depth);
+      render_ms_[slot] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     } catch (...) {
+      rendered = false;
       lock.lock();
       error_ = std::current_exception();
       lock.unlock();
     }
     lock.lock();
-    if (job == Job::kRender) rendered_[job_slot_] = 1;
-    job_ = Job::kNone;
-    lock.unlock();
+    rendered_[slot] = rendered;
+    render_slot_ = (slot + 1) % n;
+    --pending_;
     changed_.notify_all();
   }
 }
 
 void RgbdCamera::wait_idle() {
   std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait(lock, [&] { return job_ == Job::kNone; });
+  changed_.wait(lock, [&] { return pending_ == 0 && job_model_ == nullptr; });
   if (error_) {
     std::exception_ptr e = error_;
     error_ = nullptr;
@@ -107,18 +124,13 @@ void RgbdCamera::wait_idle() {
   }
 }
 
-void RgbdCamera::post(Job job) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    job_ = job;
-  }
-  changed_.notify_all();
-}
-
 int RgbdCamera::add_model(const Model& model) {
   wait_idle();
-  job_model_ = &model;
-  post(Job::kAddModel);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    job_model_ = &model;
+  }
+  changed_.notify_all();
   wait_idle();
   return job_handle_;
 }
@@ -132,25 +144,29 @@ void RgbdCamera::release_delivered() {
 }
 
 void RgbdCamera::capture(double t, const Eigen::Isometry3d& world_T_body, SceneSnapshot* scene, const DepthHoles& holes) {
-  wait_idle();  // the previous frame is finished; the thread is free
   release_delivered();
   const int n = static_cast<int>(queue_.size());
   if (size_ == n) {  // cannot happen with the queue sized from latency and rate; drop the oldest
+    wait_idle();     // (once its render is done: the thread may be drawing into it)
     head_ = (head_ + 1) % n;
     --size_;
   }
   const int slot = (head_ + size_) % n;
   scene->world_T_camera = world_T_body * body_T_camera_;
-  job_scene_.world_T_camera = scene->world_T_camera;
-  job_scene_.items = scene->items;  // reuses its capacity
-  job_scene_.ground = scene->ground;
-  job_scene_.backdrop = scene->backdrop;
+  SceneSnapshot& queued = scenes_[slot];  // not in flight: the thread does not touch it
+  queued.world_T_camera = scene->world_T_camera;
+  queued.items = scene->items;  // reuses its capacity
+  queued.ground = scene->ground;
+  queued.backdrop = scene->backdrop;
   holes_[slot] = holes;
   queue_[slot].t_capture = t;
-  rendered_[slot] = 0;
-  job_slot_ = slot;
   ++size_;
-  post(Job::kRender);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    rendered_[slot] = 0;
+    ++pending_;
+  }
+  changed_.notify_all();
 }
 
 const RgbdFrame* RgbdCamera::deliver(double t) {

@@ -3,13 +3,14 @@
 // stamped with its capture time — as a driver hands frames to the flight computer.
 //
 // Rendering runs on the camera's own thread, as on the real drone the camera works while the
-// flight computer computes: capture() hands the scene over and returns; deliver() waits only if
-// that frame is not rendered yet. The camera thread only draws and reads the frame back; deliver()
-// finishes it (packs the colour to BGR, adds the depth noise and holes) on the caller's thread,
-// while the camera thread already renders the next frame: the game loop waits for the renderer
-// in capture(), so work taken off the camera thread shortens every frame. Frames depend only on
-// their scene snapshot and the noise generators, which deliver() uses in capture order (frames are
-// delivered in that order), so runs stay byte-identical.
+// flight computer computes: capture() queues the scene and returns at once; the camera thread
+// renders the queued frames in capture order; deliver() waits only if its frame is not rendered
+// yet, which is one camera latency after its capture. The loop can thus run ahead of the
+// renderer by up to the frames in flight, and the camera thread never waits for a capture while
+// a frame is queued. The camera thread only draws and reads frames back; deliver() finishes each
+// (packs the colour to BGR, adds the depth noise and holes) on the caller's thread. Frames depend
+// only on their scene snapshot and the noise generators, which deliver() uses in capture order
+// (frames are delivered in that order), so runs stay byte-identical.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -60,10 +61,8 @@ class RgbdCamera {
   double last_render_ms() const { return last_render_ms_; }
 
  private:
-  enum class Job { kNone, kAddModel, kRender, kStop };
   void run();
-  void post(Job job);           // waits for the thread to be idle, then hands it the job
-  void wait_idle();             // rethrows what the thread threw
+  void wait_idle();             // until every queued frame is rendered; rethrows what the thread threw
   void release_delivered();
   void finish(int slot);        // BGR packing, noise and holes of a rendered frame (caller's thread)
 
@@ -76,6 +75,7 @@ class RgbdCamera {
   std::string platform_;
   // Frames in flight: at most ⌈latency · rate⌉ + 1; their pixel buffers are allocated once.
   std::vector<RgbdFrame> queue_;
+  std::vector<SceneSnapshot> scenes_;  // per queue slot: what its frame shows (items' capacity kept)
   std::vector<cv::Mat> rgba_;       // per queue slot: the colour as read back, before packing
   std::vector<DepthHoles> holes_;   // per queue slot: the holes to punch at delivery
   std::vector<double> render_ms_;   // per queue slot
@@ -84,13 +84,14 @@ class RgbdCamera {
   bool delivered_pending_ = false;  // the head was handed out and is released on the next call
   double last_render_ms_ = 0.0;
 
-  // The camera thread and what it is handed (guarded by mutex_).
+  // The camera thread and what it is handed (guarded by mutex_): the queued frames are the
+  // `pending_` slots from `render_slot_` on.
   std::mutex mutex_;
   std::condition_variable changed_;
-  Job job_ = Job::kNone;
-  SceneSnapshot job_scene_;
-  int job_slot_ = -1;
-  const Model* job_model_ = nullptr;
+  int pending_ = 0;
+  int render_slot_ = 0;
+  bool stop_ = false;
+  const Model* job_model_ = nullptr;  // a model to upload (add_model), null when none
   int job_handle_ = -1;
   std::exception_ptr error_;
   std::thread thread_;
