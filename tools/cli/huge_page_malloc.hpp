@@ -10,11 +10,10 @@ namespace rvs::tools {
 /// so call it first in main, before any thread exists. A debugger follows the exec; set the
 /// tunable beforehand (either value) to keep one process.
 ///
-/// Why: a camera run's start-up and frames touch some 100 MB of fresh heap (Mesa's JIT and
-/// framebuffers, OpenCV's images, assimp's 16 MB OBJ line buffer per file), and on a
-/// virtualised host each 4 KiB page's first touch costs microseconds; huge pages take
-/// a camera run's page faults from about 24 000 to 6 000. The choice of pages changes no
-/// computed value.
+/// Why: a camera run's start-up and frames touch tens of megabytes of fresh heap (Mesa's JIT and
+/// framebuffers, OpenCV's images, assimp's 16 MB OBJ line buffer per file), and on a virtualised
+/// host the first touch of each 4 KiB page costs microseconds; huge pages make a fraction of
+/// those faults. The choice of pages changes no computed value.
 void reexec_with_huge_page_malloc(char** argv);
 
 }  // namespace rvs::tools

@@ -3,8 +3,8 @@
 #include "engine/sim/game_loop.hpp"
 
 #include <chrono>
-#include <opencv2/core/utility.hpp>
 #include <cmath>
+#include <opencv2/core/utility.hpp>
 
 namespace rvs::engine {
 
