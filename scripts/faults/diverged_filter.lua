@@ -3,11 +3,12 @@
 -- turns with the commands while the drone has turned away, and when both targets are in view
 -- again every frame is gated out. After 20 gated frames in a row (0.33 s) the flight computer
 -- declares the filter diverged, re-initialises it from the next frame, waits the goal delay
--- (0.3 s, levelled on the gyro) and flies on to the same goal.
+-- (0.3 s, on zero rates and hover thrust: the gyro is still frozen, so the level hold does not
+-- know which way is down) and flies on to the same goal.
 -- Measured (oracle, seed 7): one re-initialisation, at 6.13 s (consecutive gate rejections), flying
 -- on the new filter 0.05 s later; before it the true error had grown to 1.31 m (0.6 s with only
--- target j in view, which the filter cannot use alone); back under 0.15 m and 0.05 rad 1.49 s
--- after the freeze ended.
+-- target j in view, which the filter cannot use alone); back under 0.15 m and 0.05 rad 1.48 s
+-- after the freeze began.
 scenario{ name = "diverged-filter", duration = 14, seed = 7, perception = "oracle" }
 drone{ position = {0, 0, -1.5} }
 targets{ {position = {2.5, -0.25, -1.5}}, {position = {2.5, 0.25, -1.5}} }

@@ -45,14 +45,15 @@ void FlightComputer::on_imu(const ImuSample& raw) {
   // The driver is not trusted: what reaches the filter is checked, and replaced if bad.
   ImuSample imu;
   double noise_scale = 1.0;
-  imu_sanity_.check(raw, last_command_, status_.gyro_bias, status_.accel_bias, &imu, &noise_scale);
+  const ImuVerdict verdict = imu_sanity_.check(raw, last_command_, status_.gyro_bias, status_.accel_bias, &imu, &noise_scale);
   pipeline_->imu(imu, noise_scale);
   update_fault_status();
   publish_view();
   if (!std::isfinite(imu.t)) return;
   last_imu_t_ = imu.t;
   gyro_.add(imu.t, imu.gyro - status_.gyro_bias);
-  level_.propagate(imu.t, imu.gyro - status_.gyro_bias);
+  if (verdict == ImuVerdict::kGood) level_.propagate(imu.t, imu.gyro - status_.gyro_bias);
+  else level_.lose();
 }
 
 void FlightComputer::on_measurements(const TargetMeasurements& z) {
@@ -106,7 +107,11 @@ void FlightComputer::on_rgbd_frame(const RgbdFrame& frame) {
 RateThrustCommand FlightComputer::compute_command(double t) {
   RateThrustCommand out;
   if (pipeline_->command(t, settings_, status_.last_observations, &status_, &out)) {
-    level_.follow(status_.estimate[Part::kG], last_imu_t_);
+    // The filter's down, while it is trusted: its IMU stream real, its last frame not gated out.
+    // A filter bridged over replaced samples, or one whose frames the gate refuses, may be
+    // drifting towards the divergence that would hand it to the level hold.
+    if (imu_sanity_.bad_run() == 0 && status_.last_measurement_status != EkfStatus::kRejectedByGate)
+      level_.follow(status_.estimate[Part::kG], last_imu_t_);
   } else if (level_.valid()) {
     const ImpcSettings& bounds = settings_.task_mpc();
     const Vec4 u = level_.command(bounds.u_min, bounds.u_max, settings_.ekf.gravity);

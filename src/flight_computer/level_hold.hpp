@@ -33,7 +33,11 @@ class LevelHold {
     if (dt > 0.0) t_ = t;
   }
 
-  /// True once the filter has flown: before that (power-up) the drone is level and at rest.
+  /// Down is no longer known: a gyro sample was replaced (frozen, saturated, a spike), so what
+  /// would be integrated is the command, not the motion. Until the next follow().
+  void lose() { valid_ = false; }
+  /// True once the filter has flown and no replaced gyro sample came since its last estimate;
+  /// before the first (power-up) the drone is level and at rest.
   bool valid() const { return valid_; }
   /// The gravity direction in the body (unit).
   const Vec3& down() const { return down_; }

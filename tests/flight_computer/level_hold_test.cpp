@@ -26,6 +26,20 @@ TEST(LevelHold, IntegratesTheGyroIntoTheGravityDirection) {
   EXPECT_NEAR(level.down().y(), std::sin(0.5), 1e-9);
 }
 
+TEST(LevelHold, AReplacedGyroSampleLosesDownUntilTheFilterFliesAgain) {
+  // The flight computer calls lose() for a sample its sanity check replaced: integrating the
+  // commanded rates would turn down with the commands, not with the drone (faults/frozen_roll.lua).
+  LevelHold level;
+  level.follow(Vec3(0.0, 0.0, 9.81), 0.0);
+  level.lose();
+  EXPECT_FALSE(level.valid());
+  level.propagate(0.001, Vec3(1.0, 0.0, 0.0));
+  EXPECT_FALSE(level.valid()) << "a real sample after the replaced ones does not bring down back";
+  level.follow(9.81 * Vec3(0.0, std::sin(0.2), std::cos(0.2)), 0.002);
+  ASSERT_TRUE(level.valid());
+  EXPECT_NEAR(level.down().y(), std::sin(0.2), 1e-12);
+}
+
 TEST(LevelHold, ItsCommandLevelsATiltedDroneAndHoldsTheHeight) {
   LevelHold level;
   const double tilt = 0.8;  // rad, about the tilt a hard dodge leaves
