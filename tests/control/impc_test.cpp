@@ -598,6 +598,15 @@ ManifoldState<AvoidLayout> lob_just_above_the_centre(const HoverGoal<AvoidLayout
   return x;
 }
 
+// The rvs preset's avoidance iMPC on one start (no climb start) and solved from the state as given
+// (no actuation-delay prediction): one term of the dodge's cost at a time.
+ImpcSettings rvs_avoid_single_start() {
+  ImpcSettings s = rvs_avoid_settings();
+  s.actuation_delay = 0.0;
+  s.climb_start = false;
+  return s;
+}
+
 // The largest of f(x_k) over the states of the plan the last solve left.
 template <class F>
 double largest_over_plan(const Impc<AvoidLayout>& impc, F f) {
@@ -608,9 +617,7 @@ double largest_over_plan(const Impc<AvoidLayout>& impc, F f) {
 
 TEST(Impc, TheClimbStartFliesTheCheaperOfTheTwoPlans) {
   using L = AvoidLayout;
-  ImpcSettings s = rvs_avoid_settings();
-  s.actuation_delay = 0.0;
-  s.climb_start = false;
+  ImpcSettings s = rvs_avoid_single_start();
   const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
   const ManifoldState<L> x = lob_just_above_the_centre(goal);
   Impc<L> warm_only(s, goal);
@@ -638,9 +645,7 @@ TEST(Impc, TheDiveLimitHoldsTheDodgesPlanAboveItsFloor) {
   // The lob above the centre, from the warm start alone: the plan dives on minimum thrust. The
   // descent is measured as the drone's drop along gravity from the hover point, ĝ_hᵀ p_h − ĝᵀ p.
   using L = AvoidLayout;
-  ImpcSettings s = rvs_avoid_settings();
-  s.actuation_delay = 0.0;
-  s.climb_start = false;
+  ImpcSettings s = rvs_avoid_single_start();
   s.dive_limit = 0.2;
   const auto goal = make_hover_goal<L>(Vec3(2, 0, 0), Vec3(0, 0, 9.81), Vec3(0, 1, 0));
   const ManifoldState<L> x = lob_just_above_the_centre(goal);
@@ -690,9 +695,7 @@ TEST(Impc, TheBrakingFloorStartsToBrakeAFallSooner) {
 TEST(Impc, TheTiltCeilingKeepsTheDodgesPlanNearItsLimit) {
   // A ball just beside the centre, fast: the plan rolls hard to get out of its way.
   using L = AvoidLayout;
-  ImpcSettings s = rvs_avoid_settings();
-  s.actuation_delay = 0.0;
-  s.climb_start = false;
+  ImpcSettings s = rvs_avoid_single_start();
   // 6°, so that the plan reaches past it; the cost is on the cosine, which moves little at small
   // tilts, hence the weight.
   s.tilt_limit = 0.1;
